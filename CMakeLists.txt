@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(catf VERSION 0.1.0 LANGUAGES CXX)
 
-# Parts: map <- feasibility <- predictor <- cli. Data flows one way; nothing flows back.
+# Parts: common <- map <- feasibility, dataset <- predictor <- cli. Data flows one way; nothing flows back.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -23,6 +23,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(Threads REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(map)
 # Parts added as they land; each guarded so a checkout without one still builds.
 set(CATF_PARTS "feasibility;dataset;predictor" CACHE STRING "Parts to build besides map (all by default)")

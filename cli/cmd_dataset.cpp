@@ -39,13 +39,17 @@ int cmd_dataset(const std::vector<std::string>& argv) {
     for (const auto& [name, n] : s.tracks_per_type) types += (types.empty() ? "" : ",") + json_string(name) + ":" + std::to_string(n);
     for (const auto& [name, n] : s.states_per_type) states += (states.empty() ? "" : ",") + json_string(name) + ":" + std::to_string(n);
     std::printf("{\"tracks\":%zu,\"states\":%zu,\"frames\":%zu,\"duration_s\":%.3f,\"types\":{%s},\"type_states\":{%s},"
-                "\"recordings\":%zu,\"samples\":%zu,\"dt\":%.4f,\"source\":%s,\"format\":%s}\n",
-                s.tracks, s.states, s.frames, s.duration_s, types.c_str(), states.c_str(), s.recordings, s.samples, dt,
+                "\"recordings\":%zu,\"samples\":%zu,\"approximate_states\":%zu,\"dt\":%.4f,\"source\":%s,\"format\":%s}\n",
+                s.tracks, s.states, s.frames, s.duration_s, types.c_str(), states.c_str(), s.recordings, s.samples,
+                s.approximate_states, dt,
                 json_string(source).c_str(), json_string(format).c_str());
     return 0;
   }
   std::printf("tracks     %s (%s), %zu recording(s)\n", source.c_str(), format.c_str(), s.recordings);
   std::printf("agents     %zu tracks, %zu states\n", s.tracks, s.states);
+  if (s.approximate_states)
+    std::printf("uncertain  %zu states read approximately (a position shape's centre, an interval's midpoint)\n",
+                s.approximate_states);
   std::printf("frames     %zu (%.1f s at %.1f Hz)\n", s.frames, s.duration_s, dt > 0 ? 1.0 / dt : 0.0);
   for (const auto& [name, n] : s.tracks_per_type)
     std::printf("type       %-12s %zu tracks, %zu states\n", name.c_str(), n,

@@ -26,7 +26,8 @@ dataset::Split parse_split(const std::string& name) {
 int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
-  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--stride", "--max-samples", "--threads"}) valued.insert(f);
+  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--stride", "--max-samples", "--threads", "--unmapped"})
+    valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
   const Args args(argv, valued, switches);
@@ -50,7 +51,10 @@ int cmd_eval(const std::vector<std::string>& argv) {
   const predictor::Predictor model = load_model_flag(args);
   const LoadedData data = load_data(args);
   if (data.sources.size() != 1) throw UsageError("eval reads one map: give --towns 1 (the default)");
-  const Evaluated e = evaluate_split(model, data.sources.front(), split, data_options, args.has("--filter") ? &filter : nullptr);
+  feasibility::CheckOptions checks;
+  checks.unmapped = unmapped_flag(args);
+  const Evaluated e =
+      evaluate_split(model, data.sources.front(), split, data_options, args.has("--filter") ? &filter : nullptr, checks);
 
   const std::string model_name = args.get("--model", "default");
   if (args.has("--json")) {
@@ -66,6 +70,11 @@ int cmd_eval(const std::vector<std::string>& argv) {
     std::printf("  %2zu   %8.3f   %8.3f   %.4f\n", m.displacement.k, m.displacement.min_ade, m.displacement.min_fde,
                 m.offroad.rate);
   std::printf("  NLL %.3f\n", e.after.neg_multi_log_likelihood);
+  if (!e.after.at_k.empty() && e.after.at_k.back().offroad.outside_waypoints)
+    std::printf("  %.2f %% of the waypoints lie outside the map's extent (%s; --unmapped %s)\n",
+                100.0 * e.after.at_k.back().offroad.outside_map_rate,
+                checks.unmapped == feasibility::Unmapped::Exclude ? "left out of r_o" : "counted as off-road",
+                checks.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count");
   return 0;
 }
 

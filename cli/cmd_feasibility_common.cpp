@@ -24,8 +24,15 @@ feasibility::Predictions read_predictions_flag(const Args& args) {
   return feasibility::read_predictions(path, options);
 }
 
+feasibility::Unmapped unmapped_flag(const Args& args) {
+  const std::string name = args.get("--unmapped", "count");
+  if (name != "count" && name != "exclude") throw UsageError("--unmapped must be count or exclude, got '" + name + "'");
+  return feasibility::parse_unmapped(name);
+}
+
 Checks check_options(const Args& args) {
   Checks checks;
+  checks.options.unmapped = unmapped_flag(args);
   checks.options.threads = static_cast<unsigned>(count_flag(args, "--threads", 1, true));
   if (args.has("--footprint")) {
     const std::string text = args.get("--footprint");

@@ -18,9 +18,12 @@ namespace catf::cli {
 // --pred, --agents, --renormalize, --absolute.
 inline const std::set<std::string> kPredFlags = {"--pred", "--agents"};
 inline const std::set<std::string> kPredSwitches = {"--renormalize", "--absolute"};
-// --obstacles, --footprint, --ground-z, --z-min, --z-max, --threads.
+// --obstacles, --footprint, --ground-z, --z-min, --z-max, --threads, --unmapped.
 inline const std::set<std::string> kCheckFlags = {"--obstacles", "--footprint", "--ground-z", "--z-min", "--z-max",
-                                                  "--threads"};
+                                                  "--threads", "--unmapped"};
+
+// --unmapped count|exclude (default count).
+feasibility::Unmapped unmapped_flag(const Args& args);
 
 // Reads --pred (either format). For l5kit offsets it needs --agents or --absolute (usage error).
 feasibility::Predictions read_predictions_flag(const Args& args);

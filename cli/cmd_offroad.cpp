@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "catf/common/file_io.h"
 #include "catf/feasibility/metrics.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
@@ -32,7 +33,7 @@ void write_per_agent(const std::string& path, const feasibility::Predictions& p,
     out += std::to_string(pa.hypotheses) + ',' + std::to_string(pa.waypoints) + ',' + std::to_string(pa.offroad) + ',' +
            json_number(pa.waypoints ? static_cast<double>(pa.offroad) / static_cast<double>(pa.waypoints) : 0.0) + '\n';
   }
-  feasibility::write_file_atomically(path, out);
+  catf::write_file_atomically(path, out);
 }
 
 void write_per_step(const std::string& path, const feasibility::OffroadRate& r) {
@@ -43,7 +44,7 @@ void write_per_step(const std::string& path, const feasibility::OffroadRate& r) 
            json_number(r.step_waypoints[t] ? static_cast<double>(r.step_offroad[t]) / static_cast<double>(r.step_waypoints[t])
                                            : 0.0) +
            '\n';
-  feasibility::write_file_atomically(path, out);
+  catf::write_file_atomically(path, out);
 }
 
 }  // namespace
@@ -72,15 +73,22 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     std::printf(
         "{\"offroad_rate\":%s,\"offroad_waypoints\":%zu,\"waypoints\":%zu,\"agents\":%zu,\"hypotheses\":%zu,"
-        "\"k\":%zu,\"obstacle_waypoints\":%zu,\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,"
-        "\"query_ms\":%.3f}\n",
+        "\"k\":%zu,\"obstacle_waypoints\":%zu,\"outside_map_rate\":%s,\"outside_waypoints\":%zu,\"unmapped\":\"%s\","
+        "\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,\"query_ms\":%.3f}\n",
         json_number(r.rate).c_str(), r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, k, r.obstacle_waypoints,
+        json_number(r.outside_map_rate).c_str(), r.outside_waypoints,
+        r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count",
         predictions.hypothesis_count(), json_string(feasibility::format_name(predictions.format)).c_str(),
         json_string(args.get("--map")).c_str(), json_string(args.get("--pred")).c_str(), query_ms);
     return 0;
   }
   std::printf("r_o,%zu = %.6f (%zu of %zu waypoints infeasible; %zu agents, %zu of %zu hypotheses counted)\n", k, r.rate,
               r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, predictions.hypothesis_count());
+  if (r.outside_waypoints)
+    std::printf("outside the map: %zu waypoints of the counted hypotheses (%.2f %%) lie outside the map's extent%s\n",
+                r.outside_waypoints, 100.0 * r.outside_map_rate,
+                r.unmapped == feasibility::Unmapped::Exclude ? ", left out of r_o (--unmapped exclude)"
+                                                             : ", counted as off-road (--unmapped exclude leaves them out)");
   if (checks.obstacles)
     std::printf("obstacles: %zu of the infeasible waypoints hit an obstacle (%zu occupied columns of %.3f m)\n",
                 r.obstacle_waypoints, checks.obstacles->stats().columns, checks.obstacles->stats().resolution);

@@ -13,6 +13,7 @@
 #include "catf/predictor/predictor.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
+#include "tracks_flag.h"
 #include "map_source.h"
 
 namespace catf::cli {
@@ -66,9 +67,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const predictor::Predictor model = predictor::Predictor::load(model_path);
   const OpenedMap opened = open_map(args);
-  dataset::TrackReadOptions read;
-  if (args.has("--tracks-format")) read.format = dataset::parse_track_format(args.get("--tracks-format"));
-  const std::vector<dataset::Recording> recordings = dataset::read_tracks(tracks_path, read);
+  const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index);
   const predictor::FeatureSpec spec = model.feature_spec();
   const predictor::MapContext context(opened.map ? &*opened.map : nullptr, opened.index, spec);
 
@@ -106,6 +105,9 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const std::size_t k3 = std::min<std::size_t>(3, K);
   const double before1 = feasibility::offroad_rate(opened.index, predictions, 1).rate;
   const double before3 = feasibility::offroad_rate(opened.index, predictions, k3).rate;
+  // Every hypothesis' waypoints: how many leave the map's extent (a small map's off-road rate
+  // counts those as off-road).
+  const feasibility::OffroadRate all = feasibility::offroad_rate(opened.index, predictions, K);
   double after1 = before1, after3 = before3;
   feasibility::FilterReport report;
   if (args.has("--filter")) {
@@ -122,10 +124,11 @@ int cmd_predict(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"agents\":%zu,\"hypotheses\":%zu,\"steps\":%d,\"frames\":[%s],"
                 "\"offroad_rate_1\":%s,\"offroad_rate_3\":%s,\"filtered\":%s,\"offroad_rate_1_filtered\":%s,"
-                "\"offroad_rate_3_filtered\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s}\n",
+                "\"offroad_rate_3_filtered\":%s,\"outside_map_waypoints\":%zu,\"outside_map_rate\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s}\n",
                 json_string(model_path).c_str(), predictor::kind_name(model.config().kind), forecasts.size(), K,
                 model.config().future, frame_list.c_str(), json_number(before1).c_str(), json_number(before3).c_str(),
-                args.has("--filter") ? "true" : "false", json_number(after1).c_str(), json_number(after3).c_str(), prep_ms,
+                args.has("--filter") ? "true" : "false", json_number(after1).c_str(), json_number(after3).c_str(),
+                all.outside_waypoints, json_number(all.outside_map_rate).c_str(), prep_ms,
                 predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str());
   } else {
     std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s, %zu hypotheses of %d steps, %.1f ms; off-road rate r_o,1 %.4f r_o,%zu %.4f",
@@ -134,7 +137,8 @@ int cmd_predict(const std::vector<std::string>& argv) {
     if (args.has("--filter"))
       std::fprintf(stderr, " -> %.4f and %.4f filtered (%zu of %zu hypotheses infeasible, %zu agents reordered)", after1,
                    after3, report.infeasible_hypotheses, report.hypotheses_in, report.agents_reordered);
-    std::fprintf(stderr, "; wrote %s\n", out_path.c_str());
+    std::fprintf(stderr, "; %zu of %zu waypoints (%.1f %%) left the map's extent; wrote %s\n", all.outside_waypoints,
+                 predictions.waypoints.size(), 100.0 * all.outside_map_rate, out_path.c_str());
   }
   return 0;
 }

@@ -2,9 +2,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
-
+#include "catf/common/csv.h"
+#include "catf/common/file_io.h"
 #include "catf/map/error.h"
 #include "commands.h"
 #include "map_source.h"
@@ -12,58 +11,39 @@
 namespace catf::cli {
 namespace {
 
+// The points and, for the output, each row of the input as CSV text (every column kept, so the
+// answer can be joined back), the header first.
 struct PointsFile {
   std::vector<map::Point> points;
-  std::vector<std::string> x_text, y_text;  // as written, so the output repeats them exactly
+  std::vector<std::string> rows;
 };
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  for (std::string& f : fields) {
-    while (!f.empty() && (f.back() == '\r' || f.back() == ' ')) f.pop_back();
-    while (!f.empty() && f.front() == ' ') f.erase(f.begin());
+std::string csv_row(const std::vector<std::string_view>& fields) {
+  std::string row;
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    if (k) row += ',';
+    csv::append_field(row, std::string(fields[k]));
   }
-  return fields;
+  return row;
 }
 
-// Reads a CSV whose header names columns x and y (other columns are ignored).
+// Reads a CSV whose header names columns x and y (any case, in any place; a gzip file too).
 PointsFile read_points(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw map::MapError(path + ": cannot open the points file");
-  std::string line;
-  if (!std::getline(in, line)) throw map::MapError(path + ": empty file, expected a header x,y");
-  const std::vector<std::string> header = split_csv_line(line);
-  std::size_t xi = header.size(), yi = header.size();
-  for (std::size_t k = 0; k < header.size(); ++k) {
-    if (header[k] == "x") xi = k;
-    if (header[k] == "y") yi = k;
-  }
-  if (xi == header.size() || yi == header.size())
-    throw map::MapError(path + ": line 1: header must name columns x and y, got '" + line + "'");
+  csv::CsvReader reader(read_file(path, {std::size_t{2} << 30, "points file"}), path);
+  std::vector<std::string_view> fields;
+  if (!reader.next(fields)) throw map::MapError(path + ": empty file, expected a header x,y");
+  const std::size_t columns = fields.size();
+  const std::size_t xi = csv::column(fields, "x"), yi = csv::column(fields, "y");
+  if (xi == std::string::npos || yi == std::string::npos)
+    csv::fail(path, reader.line(), "header must name columns x and y, got '" + csv_row(fields) + "'");
   PointsFile file;
-  for (std::size_t number = 2; std::getline(in, line); ++number) {
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> fields = split_csv_line(line);
-    if (fields.size() != header.size())
-      throw map::MapError(path + ": line " + std::to_string(number) + ": expected " + std::to_string(header.size()) +
-                          " fields, got " + std::to_string(fields.size()));
-    map::Point p;
-    for (int axis = 0; axis < 2; ++axis) {
-      const std::string& text = fields[axis == 0 ? xi : yi];
-      char* end = nullptr;
-      const double v = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0' || !std::isfinite(v))
-        throw map::MapError(path + ": line " + std::to_string(number) + ": field " + (axis == 0 ? "x" : "y") +
-                            " '" + text + "' is not a finite number");
-      (axis == 0 ? p.x : p.y) = v;
-    }
-    file.points.push_back(p);
-    file.x_text.push_back(fields[xi]);
-    file.y_text.push_back(fields[yi]);
+  file.rows.push_back(csv_row(fields));
+  while (reader.next(fields)) {
+    if (fields.size() != columns)
+      csv::fail(path, reader.line(),
+                "expected " + std::to_string(columns) + " fields, got " + std::to_string(fields.size()));
+    file.points.push_back({csv::finite_field(reader, fields[xi], "x"), csv::finite_field(reader, fields[yi], "y")});
+    file.rows.push_back(csv_row(fields));
   }
   return file;
 }
@@ -83,8 +63,7 @@ int cmd_query(const std::vector<std::string>& argv) {
   if (args.has("--xy")) {
     const auto& xy = args.all("--xy");
     input.points.push_back({parse_double(xy[0], "--xy X"), parse_double(xy[1], "--xy Y")});
-    input.x_text.push_back(xy[0]);
-    input.y_text.push_back(xy[1]);
+    input.rows = {"x,y", xy[0] + "," + xy[1]};
   } else {
     input = read_points(args.get("--points"));
   }
@@ -105,11 +84,9 @@ int cmd_query(const std::vector<std::string>& argv) {
                 opened.index.stats().build_ms);
     return 0;
   }
-  std::string out = "x,y,drivable\n";
+  std::string out = input.rows[0] + ",drivable\n";
   for (std::size_t k = 0; k < drivable.size(); ++k) {
-    out += input.x_text[k];
-    out += ',';
-    out += input.y_text[k];
+    out += input.rows[k + 1];
     out += drivable[k] ? ",1\n" : ",0\n";
   }
   std::fwrite(out.data(), 1, out.size(), stdout);

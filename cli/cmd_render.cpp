@@ -13,6 +13,7 @@
 #include "catf/dataset/town.h"
 #include "catf/map/load.h"
 #include "commands.h"
+#include "tracks_flag.h"
 #include "map_source.h"
 
 namespace catf::cli {
@@ -66,10 +67,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   std::vector<dataset::Recording> recordings;
   if (args.has("--map")) {
     opened.emplace(open_map(args));
-    dataset::TrackReadOptions tro;
-    if (args.has("--tracks-format")) tro.format = dataset::parse_track_format(args.get("--tracks-format"));
-    tro.l5kit_ego = args.has("--l5kit-ego");
-    recordings = dataset::read_tracks(args.get("--tracks"), tro);
+    recordings = read_tracks_flag(args, &opened->index);
   } else {
     dataset::TownOptions to;
     const long seed = args.integer("--seed", 1);

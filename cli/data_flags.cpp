@@ -10,6 +10,7 @@
 #include "catf/dataset/town.h"
 #include "catf/map/error.h"
 #include "map_source.h"
+#include "tracks_flag.h"
 
 namespace catf::cli {
 
@@ -28,9 +29,7 @@ LoadedData load_data(const Args& args) {
     s.name = args.get("--map");
     s.map = std::move(opened.map);
     s.index = std::make_unique<map::GridIndex>(std::move(opened.index));
-    dataset::TrackReadOptions read;
-    if (args.has("--tracks-format")) read.format = dataset::parse_track_format(args.get("--tracks-format"));
-    s.recordings = dataset::read_tracks(args.get("--tracks"), read);
+    s.recordings = read_tracks_flag(args, s.index.get());
     data.description = "map " + args.get("--map") + ", tracks " + args.get("--tracks");
     data.sources.push_back(std::move(s));
     return data;
@@ -72,7 +71,8 @@ predictor::Predictor load_model_flag(const Args& args) {
 }
 
 Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& source, dataset::Split split,
-                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter) {
+                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter,
+                         const feasibility::CheckOptions& checks) {
   Evaluated out;
   const predictor::FeatureSpec spec = predictor::FeatureSpec::of(model.config(), true);
   const std::vector<predictor::DataSource> refs = {
@@ -90,12 +90,12 @@ Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& 
     out.predictions.agents[i].scene_id = key;
     out.truth.agents[i].scene_id = key;
   }
-  out.before = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6});
+  out.before = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6}, checks);
   out.after = out.before;
   if (filter) {
     const std::vector<std::uint8_t> flags = feasibility::check_waypoints(*source.index, out.predictions);
     out.predictions = feasibility::filter_predictions(out.predictions, flags, *filter);
-    out.after = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6});
+    out.after = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6}, checks);
   }
   return out;
 }
@@ -108,6 +108,10 @@ std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) 
              json_number(what[3] == 'A' ? m.displacement.min_ade : m.displacement.min_fde);
   for (const feasibility::MetricsAtK& m : e.at_k)
     out += ",\"offroad_rate_" + std::to_string(m.displacement.k) + "\":" + json_number(m.offroad.rate);
+  // Outside the map's extent: per K, and without a suffix for the largest K (all hypotheses).
+  for (const feasibility::MetricsAtK& m : e.at_k)
+    out += ",\"outside_map_rate_" + std::to_string(m.displacement.k) + "\":" + json_number(m.offroad.outside_map_rate);
+  if (!e.at_k.empty()) out += ",\"outside_map_rate\":" + json_number(e.at_k.back().offroad.outside_map_rate);
   return out + ",\"nll\":" + json_number(e.neg_multi_log_likelihood);
 }
 

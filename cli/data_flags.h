@@ -61,8 +61,9 @@ struct Evaluated {
   double predict_s = 0.0;
 };
 Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& source, dataset::Split split,
-                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter);
-// "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"nll":.. (no braces).
+                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter,
+                         const feasibility::CheckOptions& checks = {});
+// "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"outside_map_rate":..,"nll":.. (no braces).
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples);
 
 }  // namespace catf::cli

@@ -13,7 +13,7 @@ target_include_directories(catf_map
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(catf_map
-  PUBLIC Threads::Threads
+  PUBLIC catf::common Threads::Threads
   PRIVATE CGAL::CGAL pugixml::pugixml nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_compile_options(catf_map PRIVATE -Wall -Wextra)
 

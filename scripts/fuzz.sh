@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-$(nproc)}
 shared=../shared/data
-targets=(fuzz_lanelet2 fuzz_argoverse2 fuzz_commonroad fuzz_geojson fuzz_index_file fuzz_prediction_csv fuzz_tracks fuzz_zarr fuzz_checkpoint)
+targets=(fuzz_lanelet2 fuzz_argoverse2 fuzz_commonroad fuzz_geojson fuzz_index_file fuzz_prediction_csv fuzz_tracks fuzz_zarr fuzz_checkpoint fuzz_gunzip)
 
 mkdir -p build-fuzz
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -34,6 +34,9 @@ seeds() {  # seeds <target> <dir>: fill the target's seed directory
     fuzz_prediction_csv) cp tests/data/predictions/*.csv "$dir"/ ;;
     fuzz_tracks)  # the first byte picks the reader: 0 INTERACTION CSV, 1 CommonRoad
       for f in tests/data/tracks/*.csv "$shared"/interaction/*.csv; do [ -f "$f" ] && { printf '\x00'; head -c 60000 "$f"; } > "$dir/$(basename "$f")"; done
+      for f in "$shared"/interaction/recorded_trackfiles/*/vehicle_tracks_000.csv.gz; do
+        [ -f "$f" ] && { printf '\x00'; gzip -dc "$f" | head -c 60000 || true; } > "$dir/$(basename "$(dirname "$f")").csv"
+      done
       for f in "$shared"/commonroad/*.xml; do [ -f "$f" ] && { printf '\x01'; head -c 60000 "$f"; } > "$dir/$(basename "$f")"; done ;;
     fuzz_zarr)  # the first byte picks: 0 .zarray metadata, 1 a chunk of the frames array
       for a in "$shared"/l5kit/single_scene.zarr/*/; do
@@ -41,6 +44,12 @@ seeds() {  # seeds <target> <dir>: fill the target's seed directory
       done
       [ -f "$shared/l5kit/single_scene.zarr/frames/0" ] && { printf '\x01'; cat "$shared/l5kit/single_scene.zarr/frames/0"; } > "$dir/frames_chunk"
       printf '\x00{"zarr_format":2}' > "$dir/meta_min" ;;
+    fuzz_gunzip)  # real gzip files: the INTERACTION and CommonRoad recordings (their first 60 kB)
+      for f in "$shared"/interaction/recorded_trackfiles/DR_USA_Intersection_EP0/vehicle_tracks_00[01].csv.gz \
+               "$shared"/commonroad/ngsim_us101/USA_US101-1_1_T-1.xml.gz; do
+        [ -f "$f" ] && head -c 60000 "$f" > "$dir/$(basename "$f")"
+      done
+      printf 'x' | gzip -c > "$dir/tiny.gz" ;;
     fuzz_checkpoint) head -c 60000 data/models/catf_cpu.catf > "$dir/model_head"; printf 'CATFMODL' > "$dir/magic" ;;
   esac
   return 0

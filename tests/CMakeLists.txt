@@ -7,13 +7,27 @@ get_filename_component(CATF_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABS
 
 file(GLOB CATF_MAP_TEST_SOURCES CONFIGURE_DEPENDS map/*.cpp)
 add_executable(catf_map_tests ${CATF_MAP_TEST_SOURCES})
-target_link_libraries(catf_map_tests PRIVATE catf::map pugixml::pugixml GTest::gtest_main)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)  # the real-map test projects nodes itself
+target_link_libraries(catf_map_tests PRIVATE catf::map pugixml::pugixml ${GeographicLib_LIBRARIES} GTest::gtest_main)
 target_include_directories(catf_map_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/map/src)
 target_compile_definitions(catf_map_tests PRIVATE
   CATF_SHARED_DATA="${CATF_SHARED_DATA}"
   CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 gtest_discover_tests(catf_map_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The common base: files, CSV.
+find_package(ZLIB REQUIRED)  # the tests write gzip files
+file(GLOB CATF_COMMON_TEST_SOURCES CONFIGURE_DEPENDS common/*.cpp)
+add_executable(catf_common_tests ${CATF_COMMON_TEST_SOURCES})
+target_link_libraries(catf_common_tests PRIVATE catf::common ZLIB::ZLIB GTest::gtest_main)
+target_include_directories(catf_common_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(catf_common_tests PRIVATE
+  CATF_SHARED_DATA="${CATF_SHARED_DATA}"
+  CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+gtest_discover_tests(catf_common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # One suite per part: tests/<part>/*.cpp -> catf_<part>_tests, linked to catf::<part>.
 foreach(part feasibility dataset predictor)
@@ -38,7 +52,8 @@ endif()
 file(GLOB CATF_CLI_TEST_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 if(CATF_CLI_TEST_SOURCES)
   add_executable(catf_cli_tests ${CATF_CLI_TEST_SOURCES})
-  target_link_libraries(catf_cli_tests PRIVATE catf::map GTest::gtest_main)
+  find_package(nlohmann_json REQUIRED)
+  target_link_libraries(catf_cli_tests PRIVATE catf::map nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
   target_include_directories(catf_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(catf_cli_tests PRIVATE
     CATF_SHARED_DATA="${CATF_SHARED_DATA}"

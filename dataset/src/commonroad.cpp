@@ -1,5 +1,7 @@
 // CommonRoad XML dynamic obstacles: <dynamicObstacle> (2020a) and <obstacle> with role dynamic
-// (2018b), the initial state plus the trajectory's states, one frame per time step.
+// (2018b), the initial state plus the trajectory's states, one frame per time step. Uncertain
+// values are read where they appear: a position given as shapes (rectangle, circle, polygon) at
+// their centre, an interval at its midpoint; Recording::approximate_states counts such states.
 #include <pugixml.hpp>
 
 #include <algorithm>
@@ -26,9 +28,12 @@ struct Ctx {
       fail(node, where + " <" + node.name() + ">: '" + std::string(text_value) + "' is not a finite number");
     return v;
   }
-  // A CommonRoad value: <exact>, or the midpoint of <intervalStart>/<intervalEnd>.
-  bool value(pugi::xml_node parent, const char* child, const std::string& where, double& out) const {
+  // A CommonRoad value: <exact>, or the midpoint of <intervalStart>/<intervalEnd> (then
+  // *uncertain is set, when given).
+  bool value(pugi::xml_node parent, const char* child, const std::string& where, double& out,
+             bool* uncertain = nullptr) const {
     const pugi::xml_node node = parent.child(child);
+    if (uncertain) *uncertain = false;
     if (!node) return false;
     if (const pugi::xml_node e = node.child("exact")) {
       out = number(e, where + " " + child);
@@ -36,7 +41,10 @@ struct Ctx {
     }
     const pugi::xml_node a = node.child("intervalStart"), b = node.child("intervalEnd");
     if (a && b) {
-      out = 0.5 * (number(a, where + " " + child) + number(b, where + " " + child));
+      const double lo = number(a, where + " " + child), hi = number(b, where + " " + child);
+      if (hi < lo) fail(node, where + ": <" + child + "> interval ends before it starts");
+      out = 0.5 * (lo + hi);
+      if (uncertain) *uncertain = true;
       return true;
     }
     fail(node, where + ": <" + child + "> has neither <exact> nor an interval");
@@ -47,29 +55,82 @@ struct ObstacleState {
   std::int64_t time;
   AgentState state;
   bool has_velocity;
+  bool approximate;  // some value was uncertain (a shape, an interval): its centre was taken
 };
+
+// A shape's centre: <rectangle>/<circle> give a <center>, a <polygon> its vertices' mean.
+bool shape_centre(const Ctx& ctx, pugi::xml_node shape, const std::string& where, double& x, double& y) {
+  const std::string tag = shape.name();
+  if (tag == "rectangle" || tag == "circle") {
+    const pugi::xml_node c = shape.child("center");
+    if (!c || !c.child("x") || !c.child("y")) ctx.fail(shape, where + ": <" + tag + "> needs a <center> with <x> and <y>");
+    x = ctx.number(c.child("x"), where);
+    y = ctx.number(c.child("y"), where);
+    return true;
+  }
+  if (tag == "polygon") {
+    double sx = 0.0, sy = 0.0;
+    std::size_t n = 0;
+    for (pugi::xml_node pt : shape.children("point")) {
+      if (!pt.child("x") || !pt.child("y")) ctx.fail(pt, where + ": <point> needs <x> and <y>");
+      sx += ctx.number(pt.child("x"), where);
+      sy += ctx.number(pt.child("y"), where);
+      ++n;
+    }
+    if (n == 0) ctx.fail(shape, where + ": <polygon> has no points");
+    x = sx / static_cast<double>(n);
+    y = sy / static_cast<double>(n);
+    return true;
+  }
+  return false;
+}
+
+// The position: an exact <point>, or the centre of the shapes given (their mean when several).
+void read_position(const Ctx& ctx, pugi::xml_node position, const std::string& where, ObstacleState& out) {
+  if (const pugi::xml_node point = position.child("point")) {
+    if (!point.child("x") || !point.child("y")) ctx.fail(point, where + ": <point> needs <x> and <y>");
+    out.state.x = ctx.number(point.child("x"), where);
+    out.state.y = ctx.number(point.child("y"), where);
+    return;
+  }
+  double sx = 0.0, sy = 0.0;
+  std::size_t n = 0;
+  for (pugi::xml_node shape : position.children()) {
+    double x = 0.0, y = 0.0;
+    if (shape.type() != pugi::node_element || !shape_centre(ctx, shape, where, x, y)) continue;
+    sx += x;
+    sy += y;
+    ++n;
+  }
+  if (n == 0)
+    ctx.fail(position, where + ": <position> has no <point>, <rectangle>, <circle> or <polygon> (a position "
+                               "given only as a lanelet cannot be placed)");
+  out.state.x = sx / static_cast<double>(n);
+  out.state.y = sy / static_cast<double>(n);
+  out.approximate = true;
+}
 
 ObstacleState read_state(const Ctx& ctx, pugi::xml_node node, const std::string& where) {
   ObstacleState out{};
   const pugi::xml_node position = node.child("position");
   if (!position) ctx.fail(node, where + " has no <position>");
-  const pugi::xml_node point = position.child("point");
-  if (!point) ctx.fail(position, where + ": only point positions are supported (not shapes or intervals)");
-  if (!point.child("x") || !point.child("y")) ctx.fail(point, where + ": <point> needs <x> and <y>");
-  out.state.x = ctx.number(point.child("x"), where);
-  out.state.y = ctx.number(point.child("y"), where);
+  read_position(ctx, position, where, out);
   double t = 0.0;
-  const pugi::xml_node time = node.child("time");
-  if (!time || !time.child("exact")) ctx.fail(node, where + " has no <time><exact>");
-  t = ctx.number(time.child("exact"), where + " time");
-  if (t != std::floor(t) || std::fabs(t) > 1e12) ctx.fail(time, where + ": time step '" + std::string(time.child("exact").child_value()) + "' is not an integer");
+  bool uncertain = false;
+  if (!ctx.value(node, "time", where, t, &uncertain)) ctx.fail(node, where + " has no <time>");
+  if (uncertain) t = std::floor(t);  // an interval of steps: its midpoint, rounded down to a step
+  if (t != std::floor(t) || std::fabs(t) > 1e12) ctx.fail(node.child("time"), where + ": time step " + std::to_string(t) + " is not an integer");
   out.time = static_cast<std::int64_t>(t);
+  out.approximate = out.approximate || uncertain;
   double heading = 0.0;
-  if (!ctx.value(node, "orientation", where, heading)) ctx.fail(node, where + " has no <orientation>");
+  if (!ctx.value(node, "orientation", where, heading, &uncertain)) ctx.fail(node, where + " has no <orientation>");
+  out.approximate = out.approximate || uncertain;
   out.state.heading = heading;
   double v = 0.0, v_lat = 0.0;
-  out.has_velocity = ctx.value(node, "velocity", where, v);
-  ctx.value(node, "velocityY", where, v_lat);  // 2020a: lateral speed, when given
+  out.has_velocity = ctx.value(node, "velocity", where, v, &uncertain);
+  out.approximate = out.approximate || (out.has_velocity && uncertain);
+  if (ctx.value(node, "velocityY", where, v_lat, &uncertain))  // 2020a: lateral speed, when given
+    out.approximate = out.approximate || uncertain;
   out.state.vx = v * std::cos(heading) - v_lat * std::sin(heading);
   out.state.vy = v * std::sin(heading) + v_lat * std::cos(heading);
   return out;
@@ -90,8 +151,8 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
   Recording rec;
   rec.source = name;
   rec.format = "commonroad";
-  rec.scene_id = root.attribute("benchmarkID") ? root.attribute("benchmarkID").value() : detail::file_stem(name);
-  if (rec.scene_id.empty()) rec.scene_id = detail::file_stem(name);
+  rec.scene_id = root.attribute("benchmarkID") ? root.attribute("benchmarkID").value() : catf::file_stem(name);
+  if (rec.scene_id.empty()) rec.scene_id = catf::file_stem(name);
   rec.dt = 0.1;
   if (const pugi::xml_attribute a = root.attribute("timeStepSize")) {
     double dt = 0.0;
@@ -165,6 +226,7 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
     t.present.assign(n, 0);
     const std::uint16_t type = rec.intern_type(ob.type);
     for (ObstacleState& s : ob.states) {
+      rec.approximate_states += s.approximate ? 1 : 0;
       s.state.length = ob.length;
       s.state.width = ob.width;
       s.state.type = type;
@@ -189,6 +251,6 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
   return rec;
 }
 
-Recording read_commonroad(const std::string& path) { return parse_commonroad(detail::read_file(path), path); }
+Recording read_commonroad(const std::string& path) { return parse_commonroad(read_file_as<DataError>(path, {detail::kMaxTextBytes, "CommonRoad file"}), path); }
 
 }  // namespace catf::dataset

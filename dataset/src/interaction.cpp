@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "catf/dataset/readers.h"
+#include "catf/common/csv.h"
 #include "io_util.h"
 
 namespace catf::dataset {
@@ -42,7 +43,7 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
   Recording rec;
   rec.source = name;
   rec.format = "interaction";
-  rec.scene_id = detail::file_stem(name) + (has_case ? "_case" + c.key : "");
+  rec.scene_id = catf::file_stem(name) + (has_case ? "_case" + c.key : "");
   std::int64_t lo = INT64_MAX, hi = INT64_MIN;
   for (TrackRows& t : c.tracks) {
     std::sort(t.rows.begin(), t.rows.end(), [](const Row& a, const Row& b) { return a.frame < b.frame; });
@@ -116,49 +117,39 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
 }  // namespace
 
 std::vector<Recording> parse_interaction_csv(const std::string& text, const std::string& name) {
-  std::size_t pos = 0, line_no = 0;
+  csv::CsvReader reader(text, name);  // skips a UTF-8 byte order mark
   std::vector<std::string_view> fields;
-  auto next_line = [&](std::string_view& line) {
-    if (pos >= text.size()) return false;
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    line = std::string_view(text).substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    return true;
+  if (!reader.next(fields)) throw DataError(name + ": empty file, expected an INTERACTION CSV header");
+  // Column names match without regard to case ("X" is x).
+  const std::vector<std::string_view> header = fields;
+  const auto col = [&](const char* key) {
+    const std::size_t c = csv::column(header, key);
+    return c == std::string::npos ? -1 : static_cast<int>(c);
   };
-  std::string_view line;
-  if (!next_line(line)) throw DataError(name + ": empty file, expected an INTERACTION CSV header");
-  if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) line.remove_prefix(3);  // UTF-8 BOM
-  detail::split_csv(line, fields);
-  std::map<std::string, int> column;
-  for (std::size_t i = 0; i < fields.size(); ++i) column.emplace(std::string(fields[i]), static_cast<int>(i));
-  const auto col = [&](const char* key) { auto it = column.find(key); return it == column.end() ? -1 : it->second; };
   const int c_track = col("track_id"), c_frame = col("frame_id"), c_x = col("x"), c_y = col("y");
   for (const char* key : {"track_id", "frame_id", "x", "y"})
-    if (col(key) < 0) fail(name, 1, std::string("header has no column '") + key + "' (INTERACTION CSV: track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width)");
+    if (col(key) < 0) fail(name, reader.line(), std::string("header has no column '") + key + "' (INTERACTION CSV: track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width)");
   const int c_ts = col("timestamp_ms"), c_type = col("agent_type"), c_vx = col("vx"), c_vy = col("vy"),
             c_psi = col("psi_rad"), c_len = col("length"), c_wid = col("width"), c_case = col("case_id");
   const bool has_v = c_vx >= 0 && c_vy >= 0, has_extent = c_len >= 0 && c_wid >= 0;
-  const std::size_t ncols = fields.size();
+  const std::size_t ncols = header.size();
 
   std::vector<CaseRows> cases;
   std::unordered_map<std::string, std::size_t> case_index;
   std::string case_key, id;
-  while (next_line(line)) {
-    if (detail::trim(line).empty()) continue;
-    detail::split_csv(line, fields);
+  while (reader.next(fields)) {
+    const std::size_t line_no = reader.line();
     if (fields.size() != ncols)
       fail(name, line_no, "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(ncols));
     const auto number = [&](int c, const char* field) {
       double v = 0.0;
-      if (!detail::parse_finite(fields[static_cast<std::size_t>(c)], v))
+      if (!csv::parse_double(fields[static_cast<std::size_t>(c)], v) || !std::isfinite(v))
         fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(c)]) + "' is not a finite number");
       return v;
     };
     const auto integer = [&](int c, const char* field) {
-      std::int64_t v = 0;
-      if (!detail::parse_int(fields[static_cast<std::size_t>(c)], v))
+      long long v = 0;
+      if (!csv::parse_integral(fields[static_cast<std::size_t>(c)], v))
         fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(c)]) + "' is not an integer");
       return v;
     };
@@ -200,7 +191,7 @@ std::vector<Recording> parse_interaction_csv(const std::string& text, const std:
 }
 
 std::vector<Recording> read_interaction_csv(const std::string& path) {
-  return parse_interaction_csv(detail::read_file(path), path);
+  return parse_interaction_csv(read_file_as<DataError>(path, {detail::kMaxTextBytes, "tracks file"}), path);
 }
 
 std::string format_interaction_csv(const Recording& rec) {
@@ -225,7 +216,7 @@ std::string format_interaction_csv(const Recording& rec) {
 }
 
 void write_interaction_csv(const std::string& path, const Recording& recording) {
-  detail::write_file_atomic(path, format_interaction_csv(recording));
+  catf::write_file_atomically(path, format_interaction_csv(recording));
 }
 
 }  // namespace catf::dataset

@@ -55,11 +55,11 @@ void write_png(const std::string& path, const Image& image) {
   chunk(png, "IHDR", ihdr);
   chunk(png, "IDAT", z);
   chunk(png, "IEND", "");
-  detail::write_file_atomic(path, png);
+  catf::write_file_atomically(path, png);
 }
 
 Image read_png(const std::string& path) {
-  const std::string bytes = detail::read_file(path);
+  const std::string bytes = read_file_as<DataError>(path, {std::size_t{1} << 30, "PNG file", false});
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   if (bytes.size() < 8 || std::memcmp(b, kSignature, 8) != 0) throw DataError(path + ": not a PNG file");
   std::size_t pos = 8;

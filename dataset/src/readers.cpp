@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include "io_util.h"
 
@@ -33,14 +32,14 @@ TrackFormat detect_track_format(const std::string& path) {
       return TrackFormat::L5kit;
     throw DataError(path + ": a directory that is not a zarr group (no .zgroup, no agents/.zarray)");
   }
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::string name = fs::path(path).filename().string();
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (name.size() > 3 && name.compare(name.size() - 3, 3, ".gz") == 0) name.resize(name.size() - 3);
+  const std::string ext = fs::path(name).extension().string();
   if (ext == ".xml") return TrackFormat::CommonRoad;
   if (ext == ".csv") return TrackFormat::Interaction;
-  std::ifstream in(path, std::ios::binary);
-  std::string head(512, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
+  // Otherwise by content (decompressed when it is gzip).
+  const std::string head = read_file_as<DataError>(path, {detail::kMaxTextBytes, "tracks file"}).substr(0, 512);
   if (head.find("<commonRoad") != std::string::npos) return TrackFormat::CommonRoad;
   const std::string first = head.substr(0, head.find('\n'));
   if (first.find("track_id") != std::string::npos && first.find("frame_id") != std::string::npos) return TrackFormat::Interaction;

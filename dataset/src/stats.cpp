@@ -7,6 +7,7 @@ TrackStats compute_stats(const std::vector<Recording>& recordings, const SampleO
   s.recordings = recordings.size();
   for (std::size_t r = 0; r < recordings.size(); ++r) {
     const Recording& rec = recordings[r];
+    s.approximate_states += rec.approximate_states;
     s.tracks += rec.tracks.size();
     s.frames += static_cast<std::size_t>(rec.frame_count);
     s.duration_s += rec.duration_s();
@@ -21,6 +22,18 @@ TrackStats compute_stats(const std::vector<Recording>& recordings, const SampleO
     s.samples += enumerate_samples(rec, static_cast<std::uint32_t>(r), sampling).size();
   }
   return s;
+}
+
+OutsideCount positions_outside(const std::vector<Recording>& recordings, const map::Box& extent) {
+  OutsideCount c;
+  for (const Recording& rec : recordings)
+    for (const Track& t : rec.tracks)
+      for (std::size_t k = 0; k < t.states.size(); ++k) {
+        if (!t.present[k]) continue;
+        ++c.total;
+        c.outside += !extent.contains(t.states[k].x, t.states[k].y);
+      }
+  return c;
 }
 
 }  // namespace catf::dataset

@@ -121,9 +121,9 @@ void write_town(const Town& town, const TownOptions& options, const std::string&
   std::filesystem::create_directories(directory, ec);
   if (ec) throw DataError(directory + ": cannot create the directory (" + ec.message() + ")");
   const std::filesystem::path dir(directory);
-  detail::write_file_atomic((dir / "map.geojson").string(), town.geojson);
+  catf::write_file_atomically((dir / "map.geojson").string(), town.geojson);
   write_interaction_csv((dir / "tracks.csv").string(), town.tracks);
-  detail::write_file_atomic((dir / "town.json").string(), town_stats_json(town.stats, options) + "\n");
+  catf::write_file_atomically((dir / "town.json").string(), town_stats_json(town.stats, options) + "\n");
 }
 
 }  // namespace catf::dataset

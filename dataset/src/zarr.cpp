@@ -78,7 +78,7 @@ ZarrArray ZarrArray::open(const std::string& directory) {
   const std::string meta = (std::filesystem::path(directory) / ".zarray").string();
   std::error_code ec;
   if (!std::filesystem::exists(meta, ec)) throw DataError(directory + ": not a zarr array (no .zarray)");
-  return from_metadata(read_file(meta), meta, directory);
+  return from_metadata(read_file_as<DataError>(meta, {std::size_t{64} << 20, "zarr metadata"}), meta, directory);
 }
 
 ZarrArray ZarrArray::from_metadata(const std::string& text, const std::string& name, const std::string& directory) {
@@ -206,7 +206,7 @@ void ZarrArray::read(std::size_t begin, std::size_t end, std::vector<std::uint8_
       for (std::size_t r = lo; r < hi; ++r) std::memcpy(out.data() + (r - begin) * itemsize_, fill_.data(), itemsize_);
       continue;
     }
-    decode_chunk(read_file(file.string()), file.string(), chunk);
+    decode_chunk(read_file_as<DataError>(file.string(), {std::size_t{2} << 30, "zarr chunk", false}), file.string(), chunk);
     std::memcpy(out.data() + (lo - begin) * itemsize_, chunk.data() + (lo - k * chunk_) * itemsize_, (hi - lo) * itemsize_);
   }
 }

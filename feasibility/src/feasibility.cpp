@@ -4,6 +4,12 @@
 
 namespace catf::feasibility {
 
+Unmapped parse_unmapped(const std::string& name) {
+  if (name == "count") return Unmapped::Count;
+  if (name == "exclude") return Unmapped::Exclude;
+  throw FeasibilityError("unknown --unmapped policy '" + name + "' (count or exclude)");
+}
+
 std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const Predictions& predictions,
                                           const CheckOptions& options) {
   std::vector<std::uint8_t> flags(predictions.waypoints.size());
@@ -19,7 +25,11 @@ void check_waypoints(const map::GridIndex& index, const Predictions& predictions
     index.drivable(predictions.waypoints.data(), n, flags);
   else
     index.drivable_parallel(predictions.waypoints.data(), n, flags, options.threads);
-  for (std::size_t i = 0; i < n; ++i) flags[i] = flags[i] ? 0 : kOffRoad;
+  const map::Box& extent = index.stats().map_extent;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point& p = predictions.waypoints[i];
+    flags[i] = flags[i] ? 0 : (extent.contains(p.x, p.y) ? kOffRoad : kOffRoad | kOutsideMap);
+  }
   if (options.obstacles && options.obstacles->stats().columns > 0) {
     std::vector<std::uint8_t> hit(n);
     std::vector<double> headings;

@@ -20,9 +20,10 @@ void most_confident(const AgentPrediction& agent, std::size_t k, std::vector<std
 }
 
 // A rate with its per-agent and per-step tallies sized and zeroed.
-OffroadRate empty_rate(const Predictions& predictions, std::size_t k) {
+OffroadRate empty_rate(const Predictions& predictions, std::size_t k, Unmapped unmapped) {
   OffroadRate r;
   r.k = k;
+  r.unmapped = unmapped;
   r.agents = predictions.agents.size();
   r.per_agent.resize(r.agents);
   r.step_waypoints.assign(predictions.max_steps(), 0);
@@ -30,33 +31,75 @@ OffroadRate empty_rate(const Predictions& predictions, std::size_t k) {
   return r;
 }
 
-OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k) {
+namespace {
+
+// Tallies of a part of the agents; the per-step ones are merged by the caller.
+struct Tally {
+  std::vector<std::size_t> step_waypoints, step_offroad;
+  std::size_t hypotheses = 0, waypoints = 0, offroad = 0, obstacle = 0, outside = 0, all_waypoints = 0;
+  explicit Tally(std::size_t steps) : step_waypoints(steps, 0), step_offroad(steps, 0) {}
+};
+
+// One counted hypothesis' waypoint flags (check_waypoints' bits) into its agent and the tally.
+void tally_hypothesis(const std::uint8_t* f, std::size_t steps, Unmapped unmapped, AgentOffroad& pa, Tally& t) {
+  for (std::size_t s = 0; s < steps; ++s) {
+    const bool outside = (f[s] & kOutsideMap) != 0;
+    pa.outside += outside;
+    if (outside && unmapped == Unmapped::Exclude) continue;
+    const bool bad = f[s] != 0;
+    ++pa.waypoints;
+    pa.offroad += bad;
+    ++t.step_waypoints[s];
+    t.step_offroad[s] += bad;
+    t.obstacle += (f[s] & kObstacle) != 0;
+  }
+}
+
+void finish_agent(const AgentPrediction& agent, const AgentOffroad& pa, Tally& t) {
+  t.hypotheses += pa.hypotheses;
+  t.waypoints += pa.waypoints;
+  t.offroad += pa.offroad;
+  t.outside += pa.outside;
+  t.all_waypoints += pa.hypotheses * agent.steps;
+}
+
+void merge(OffroadRate& r, const Tally& t) {
+  r.hypotheses += t.hypotheses;
+  r.waypoints += t.waypoints;
+  r.offroad_waypoints += t.offroad;
+  r.obstacle_waypoints += t.obstacle;
+  r.outside_waypoints += t.outside;
+  for (std::size_t s = 0; s < t.step_waypoints.size(); ++s) {
+    r.step_waypoints[s] += t.step_waypoints[s];
+    r.step_offroad[s] += t.step_offroad[s];
+  }
+}
+
+void finish_rate(OffroadRate& r, std::size_t all_waypoints) {
+  r.rate = r.waypoints ? static_cast<double>(r.offroad_waypoints) / static_cast<double>(r.waypoints) : 0.0;
+  r.outside_map_rate = all_waypoints ? static_cast<double>(r.outside_waypoints) / static_cast<double>(all_waypoints) : 0.0;
+}
+
+}  // namespace
+
+OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
+                         Unmapped unmapped) {
   if (flags.size() != predictions.waypoints.size())
     throw FeasibilityError("offroad_rate: " + std::to_string(flags.size()) + " flags for " +
                            std::to_string(predictions.waypoints.size()) + " waypoints");
-  OffroadRate r = empty_rate(predictions, k);
+  OffroadRate r = empty_rate(predictions, k, unmapped);
+  Tally tally(r.step_waypoints.size());
   std::vector<std::size_t> top;
   for (std::size_t a = 0; a < r.agents; ++a) {
     const AgentPrediction& agent = predictions.agents[a];
     most_confident(agent, k, top);
     AgentOffroad& pa = r.per_agent[a];
     pa.hypotheses = top.size();
-    pa.waypoints = top.size() * agent.steps;
-    for (std::size_t h : top) {
-      const std::uint8_t* f = flags.data() + agent.offset + h * agent.steps;
-      for (std::size_t t = 0; t < agent.steps; ++t) {
-        const bool bad = f[t] != 0;
-        pa.offroad += bad;
-        r.step_offroad[t] += bad;
-        r.obstacle_waypoints += (f[t] & kObstacle) != 0;
-      }
-      for (std::size_t t = 0; t < agent.steps; ++t) ++r.step_waypoints[t];
-    }
-    r.hypotheses += pa.hypotheses;
-    r.waypoints += pa.waypoints;
-    r.offroad_waypoints += pa.offroad;
+    for (std::size_t h : top) tally_hypothesis(flags.data() + agent.offset + h * agent.steps, agent.steps, unmapped, pa, tally);
+    finish_agent(agent, pa, tally);
   }
-  r.rate = r.waypoints ? static_cast<double>(r.offroad_waypoints) / static_cast<double>(r.waypoints) : 0.0;
+  merge(r, tally);
+  finish_rate(r, tally.all_waypoints);
   return r;
 }
 
@@ -64,31 +107,25 @@ namespace {
 
 // Without obstacles: query only the counted hypotheses, straight from Predictions::waypoints into
 // a small reused buffer, and tally as we go (no buffer the size of all waypoints). Agents
-// [first, last) write their own per_agent entries; the step tallies are the caller's to merge.
+// [first, last) write their own per_agent entries.
 void tally_range(const map::GridIndex& index, const Predictions& predictions, std::size_t k, std::size_t first,
-                 std::size_t last, OffroadRate& r, std::vector<std::size_t>& step_waypoints,
-                 std::vector<std::size_t>& step_offroad, std::size_t& hypotheses, std::size_t& waypoints,
-                 std::size_t& offroad) {
+                 std::size_t last, OffroadRate& r, Tally& tally) {
   std::vector<std::size_t> top;
-  std::vector<std::uint8_t> drivable(predictions.max_steps());
+  std::vector<std::uint8_t> flags(predictions.max_steps());
+  const map::Box& extent = index.stats().map_extent;
   for (std::size_t a = first; a < last; ++a) {
     const AgentPrediction& agent = predictions.agents[a];
     most_confident(agent, k, top);
     AgentOffroad& pa = r.per_agent[a];
     pa.hypotheses = top.size();
-    pa.waypoints = top.size() * agent.steps;
     for (std::size_t h : top) {
-      index.drivable(predictions.waypoints.data() + agent.offset + h * agent.steps, agent.steps, drivable.data());
-      for (std::size_t t = 0; t < agent.steps; ++t) {
-        const std::size_t bad = drivable[t] == 0;
-        pa.offroad += bad;
-        step_offroad[t] += bad;
-        ++step_waypoints[t];
-      }
+      const Point* w = predictions.waypoints.data() + agent.offset + h * agent.steps;
+      index.drivable(w, agent.steps, flags.data());
+      for (std::size_t t = 0; t < agent.steps; ++t)
+        flags[t] = flags[t] ? 0 : (extent.contains(w[t].x, w[t].y) ? kOffRoad : kOffRoad | kOutsideMap);
+      tally_hypothesis(flags.data(), agent.steps, r.unmapped, pa, tally);
     }
-    hypotheses += pa.hypotheses;
-    waypoints += pa.waypoints;
-    offroad += pa.offroad;
+    finish_agent(agent, pa, tally);
   }
 }
 
@@ -97,24 +134,14 @@ void tally_range(const map::GridIndex& index, const Predictions& predictions, st
 OffroadRate offroad_rate(const map::GridIndex& index, const Predictions& predictions, std::size_t k,
                          const CheckOptions& options) {
   if (options.obstacles && options.obstacles->stats().columns > 0)
-    return offroad_rate(predictions, check_waypoints(index, predictions, options), k);
-  OffroadRate r = empty_rate(predictions, k);
+    return offroad_rate(predictions, check_waypoints(index, predictions, options), k, options.unmapped);
+  OffroadRate r = empty_rate(predictions, k, options.unmapped);
   const std::size_t h_max = r.step_waypoints.size();
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, r.agents / 64)));
-  struct Part {
-    std::vector<std::size_t> step_waypoints, step_offroad;
-    std::size_t hypotheses = 0, waypoints = 0, offroad = 0;
-  };
-  std::vector<Part> parts(threads);
-  for (Part& part : parts) {
-    part.step_waypoints.assign(h_max, 0);
-    part.step_offroad.assign(h_max, 0);
-  }
+  std::vector<Tally> parts(threads, Tally(h_max));
   auto work = [&](unsigned i) {
-    const std::size_t first = r.agents * i / threads, last = r.agents * (i + 1) / threads;
-    tally_range(index, predictions, k, first, last, r, parts[i].step_waypoints, parts[i].step_offroad,
-                parts[i].hypotheses, parts[i].waypoints, parts[i].offroad);
+    tally_range(index, predictions, k, r.agents * i / threads, r.agents * (i + 1) / threads, r, parts[i]);
   };
   if (threads == 1) {
     work(0);
@@ -124,16 +151,12 @@ OffroadRate offroad_rate(const map::GridIndex& index, const Predictions& predict
     work(0);
     for (std::thread& t : pool) t.join();
   }
-  for (const Part& part : parts) {
-    r.hypotheses += part.hypotheses;
-    r.waypoints += part.waypoints;
-    r.offroad_waypoints += part.offroad;
-    for (std::size_t t = 0; t < h_max; ++t) {
-      r.step_waypoints[t] += part.step_waypoints[t];
-      r.step_offroad[t] += part.step_offroad[t];
-    }
+  std::size_t all_waypoints = 0;
+  for (const Tally& part : parts) {
+    merge(r, part);
+    all_waypoints += part.all_waypoints;
   }
-  r.rate = r.waypoints ? static_cast<double>(r.offroad_waypoints) / static_cast<double>(r.waypoints) : 0.0;
+  finish_rate(r, all_waypoints);
   return r;
 }
 
@@ -261,7 +284,8 @@ Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions,
   e.agents = predictions.agents.size();
   e.hypotheses = predictions.hypothesis_count();
   for (std::size_t k : ks)
-    e.at_k.push_back({offroad_rate(predictions, flags, k), displacement_metrics(predictions, truth, match, k)});
+    e.at_k.push_back(
+        {offroad_rate(predictions, flags, k, options.unmapped), displacement_metrics(predictions, truth, match, k)});
   e.neg_multi_log_likelihood = mean_neg_multi_log_likelihood(predictions, truth, match);
   return e;
 }

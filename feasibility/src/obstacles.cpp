@@ -1,5 +1,6 @@
 // The OctoMap obstacle layer: occupied voxels in a height band, projected to a 2D column grid.
 #include "catf/feasibility/obstacles.h"
+#include "catf/common/file_io.h"
 
 #include <octomap/OcTree.h>
 
@@ -223,30 +224,26 @@ void write_point_octree(const std::vector<Point3>& points, double resolution, co
     tree.updateNode(octomap::point3d(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)), true);
   }
   tree.updateInnerOccupancy();
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
   const bool full = path.size() >= 3 && path.compare(path.size() - 3, 3, ".ot") == 0;
+  std::ostringstream out(std::ios::binary);
   bool ok = false;
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (full) {
-      ok = tree.write(out);
-    } else {
-      // OcTree::writeBinary's own header, without its progress chatter on stderr.
-      tree.toMaxLikelihood();
-      tree.prune();
-      out << "# Octomap OcTree binary file\n# written by catf::feasibility::write_point_octree\n";
-      out.precision(17);
-      out << "id " << tree.getTreeType() << "\nsize " << tree.size() << "\nres " << tree.getResolution() << "\ndata\n";
-      tree.writeBinaryData(out);
-      ok = out.good();
-    }
-    out.close();
-    ok = ok && !out.fail();
+  if (full) {
+    ok = tree.write(out);
+  } else {
+    // OcTree::writeBinary's own header, without its progress chatter on stderr.
+    tree.toMaxLikelihood();
+    tree.prune();
+    out << "# Octomap OcTree binary file\n# written by catf::feasibility::write_point_octree\n";
+    out.precision(17);
+    out << "id " << tree.getTreeType() << "\nsize " << tree.size() << "\nres " << tree.getResolution() << "\ndata\n";
+    tree.writeBinaryData(out);
+    ok = out.good();
   }
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw FeasibilityError(path + ": cannot write the octree");
+  if (!ok) throw FeasibilityError(path + ": cannot write the octree");
+  try {
+    write_file_atomically(path, out.str());
+  } catch (const Error& e) {
+    throw FeasibilityError(std::string("cannot write the octree: ") + e.what());
   }
 }
 

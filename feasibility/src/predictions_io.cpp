@@ -10,17 +10,21 @@
 #include <unordered_map>
 
 #include "catf/feasibility/predictions.h"
-#include "csv.h"
+#include "catf/common/csv.h"
+#include "catf/common/file_io.h"
 
 namespace catf::feasibility {
 
-using internal::append_field;
-using internal::append_number;
-using internal::column;
-using internal::CsvReader;
-using internal::fail;
-using internal::finite_field;
-using internal::integer_field;
+// Text inputs above this size (decompressed) are refused (README "Limits").
+constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
+
+using csv::append_field;
+using csv::append_number;
+using csv::column;
+using csv::CsvReader;
+using csv::fail;
+using csv::finite_field;
+using csv::integer_field;
 
 const char* format_name(PredictionFormat format) { return format == PredictionFormat::Long ? "long" : "l5kit"; }
 
@@ -373,7 +377,7 @@ Predictions parse_predictions(const std::string& text, const std::string& name, 
 }
 
 Predictions read_predictions(const std::string& path, const ReadOptions& options) {
-  return parse_predictions_text(internal::read_file(path, "predictions file"), path, options);
+  return parse_predictions_text(read_file(path, {kMaxTextBytes, "predictions file"}), path, options);
 }
 
 // ---- agent positions ------------------------------------------------------------------------
@@ -408,7 +412,7 @@ std::vector<AgentPosition> parse_agent_positions(const std::string& text, const 
 }
 
 std::vector<AgentPosition> read_agent_positions(const std::string& path) {
-  return parse_agent_positions(internal::read_file(path, "agents file"), path);
+  return parse_agent_positions(read_file(path, {kMaxTextBytes, "agents file"}), path);
 }
 
 // ---- ground truth ---------------------------------------------------------------------------
@@ -495,7 +499,7 @@ GroundTruth parse_ground_truth(const std::string& text, const std::string& name)
 }
 
 GroundTruth read_ground_truth(const std::string& path) {
-  return parse_ground_truth_text(internal::read_file(path, "ground truth file"), path);
+  return parse_ground_truth_text(read_file(path, {kMaxTextBytes, "ground truth file"}), path);
 }
 
 // ---- writers --------------------------------------------------------------------------------
@@ -584,24 +588,7 @@ std::string format_predictions(const Predictions& p) {
 }
 
 void write_predictions(const Predictions& predictions, const std::string& path) {
-  write_file_atomically(path, format_predictions(predictions));
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
-  if (!file) throw FeasibilityError(path + ": cannot write: " + std::strerror(errno));
-  bool ok = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-  ok = std::fflush(file) == 0 && ok;
-  ok = ::fsync(::fileno(file)) == 0 && ok;
-  const int saved = errno;
-  ok = std::fclose(file) == 0 && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = ok ? errno : saved;
-    std::remove(tmp.c_str());
-    throw FeasibilityError(path + ": cannot write: " + std::strerror(err));
-  }
+  catf::write_file_atomically(path, format_predictions(predictions));
 }
 
 }  // namespace catf::feasibility

@@ -315,6 +315,7 @@ GridIndex GridIndex::build(const DrivableMap& map, const GridOptions& options) {
   Box box;
   for (const FlatEdge& e : flat.edges) box.expand({e.ax, e.ay});
   lay_out_grid(box, flat.edges.size(), options, g);
+  g.map_extent = box;
   progress("edges to cells", 0.1);
   const std::vector<std::uint64_t> pairs = edge_cell_pairs(flat, g);
 

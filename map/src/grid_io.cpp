@@ -1,14 +1,15 @@
 // Saving and loading a built index. Layout (little-endian, README "Index files"):
 //   "CATFGRID" | u32 version | u32 0x01020304 | f64 x0 y0 cell_size margin build_ms
+//   | f64 map extent min_x min_y max_x max_y
 //   | u32 nx ny | u64 record count, run count, source polygons, source edges | corner_x | corner_y
 //   | blocks | records | run starts | u64 FNV-1a of all before.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <string>
-#include <unistd.h>
 
+#include "catf/common/checksum.h"
+#include "catf/common/file_io.h"
 #include "catf/map/error.h"
 #include "grid_layout.h"
 
@@ -16,19 +17,10 @@ namespace catf::map {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: the map extent
 constexpr std::uint32_t kEndianMark = 0x01020304;
 // Refuse grids above this many cells when loading (README "Limits"), before allocating.
 constexpr std::uint64_t kMaxLoadCells = std::uint64_t{1} << 28;
-
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 class Writer {
  public:
@@ -80,6 +72,9 @@ void validate(const GridIndex::Impl& g, const Reader& in) {
   if (!finite(g.x0) || !finite(g.y0) || !(g.cell_size > 0.0) || !finite(g.cell_size) || !(g.margin >= 0.0) ||
       !finite(g.margin))
     in.fail("bad grid geometry");
+  const Box& e = g.map_extent;
+  if (!finite(e.min_x) || !finite(e.min_y) || !finite(e.max_x) || !finite(e.max_y) || e.empty())
+    in.fail("bad map extent");
   for (double v : g.corner_x) if (!finite(v)) in.fail("non-finite cell corner");
   for (double v : g.corner_y) if (!finite(v)) in.fail("non-finite cell corner");
   std::uint64_t next = 0, runs = 0;
@@ -135,6 +130,7 @@ void GridIndex::save(const std::string& path) const {
   out.put(g.cell_size);
   out.put(g.margin);
   out.put(g.stats.build_ms);
+  for (double v : {g.map_extent.min_x, g.map_extent.min_y, g.map_extent.max_x, g.map_extent.max_y}) out.put(v);
   out.put(g.nx);
   out.put(g.ny);
   out.put(static_cast<std::uint64_t>(g.records.size()));
@@ -150,31 +146,15 @@ void GridIndex::save(const std::string& path) const {
   out.put(checksum);
 
   // Atomic: a reader sees the old file or the whole new one, never a part.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) throw MapError(path + ": cannot write the index (cannot create " + tmp + ")");
-    file.write(out.buffer().data(), static_cast<std::streamsize>(out.buffer().size()));
-    file.flush();
-    if (!file) {
-      std::remove(tmp.c_str());
-      throw MapError(path + ": cannot write the index (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw MapError(path + ": cannot move the written index into place");
+  try {
+    write_file_atomically(path, out.buffer());
+  } catch (const Error& e) {
+    throw MapError(std::string("cannot write the index: ") + e.what());
   }
 }
 
 GridIndex GridIndex::load(const std::string& path) {
-  std::ifstream file(path, std::ios::binary | std::ios::ate);
-  if (!file) throw MapError(path + ": cannot open the index file");
-  const std::streamoff size = file.tellg();
-  if (size < 0) throw MapError(path + ": cannot read the index file");
-  std::string data(static_cast<std::size_t>(size), '\0');
-  file.seekg(0);
-  if (!file.read(data.data(), size)) throw MapError(path + ": cannot read the index file");
+  const std::string data = read_file_as<MapError>(path, {std::size_t{16} << 30, "index file", false});
   return load_from_memory(data, path);
 }
 
@@ -200,6 +180,8 @@ GridIndex GridIndex::load_from_memory(const std::string& data, const std::string
   g.margin = in.get<double>("header");
   g.inv_cell_size = 1.0 / g.cell_size;
   const double build_ms = in.get<double>("header");
+  for (double* v : {&g.map_extent.min_x, &g.map_extent.min_y, &g.map_extent.max_x, &g.map_extent.max_y})
+    *v = in.get<double>("header");
   g.nx = in.get<std::uint32_t>("header");
   g.ny = in.get<std::uint32_t>("header");
   const auto records = in.get<std::uint64_t>("header");

@@ -74,6 +74,7 @@ struct GridIndex::Impl {
   // expanded rectangle grows by `margin` on each side (far more than any rounding of the
   // cell lookup), and every edge meeting the expanded rectangle is local to the cell.
   double x0 = 0.0, y0 = 0.0, cell_size = 1.0, inv_cell_size = 1.0, margin = 0.0;
+  Box map_extent;  // the bounding box of the polygons' vertices
   std::uint32_t nx = 0, ny = 0;  // cells
   std::uint32_t bx = 0, by = 0;  // blocks: ceil(nx / 8), ceil(ny / 8)
   std::vector<double> corner_x;  // per column: x of the expanded rectangle's right side

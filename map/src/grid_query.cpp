@@ -61,6 +61,7 @@ void GridIndex::Impl::finish() {
   stats.ny = ny;
   stats.cell_size = cell_size;
   stats.extent = {x0, y0, x0 + nx * cell_size, y0 + ny * cell_size};
+  stats.map_extent = map_extent;
   stats.boundary_cells = stats.inside_cells = 0;
   stats.boundary_edge_refs = 0;
   for (const Block& b : blocks) {

@@ -1,9 +1,8 @@
 #include "catf/map/load.h"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
+#include "catf/common/file_io.h"
 #include "catf/map/error.h"
 
 namespace catf::map {
@@ -18,21 +17,8 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Files above this size are refused before reading (README "Limits").
+// Files above this size (decompressed) are refused (README "Limits").
 constexpr std::size_t kMaxMapFileBytes = std::size_t{2} << 30;
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw MapError(path + ": cannot open the file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw MapError(path + ": cannot read the file");
-  if (static_cast<std::size_t>(size) > kMaxMapFileBytes)
-    throw MapError(path + ": file is larger than the 2 GiB limit for maps");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.seekg(0);
-  if (!in.read(text.data(), size)) throw MapError(path + ": cannot read the file");
-  return text;
-}
 
 }  // namespace
 
@@ -58,7 +44,8 @@ const char* format_name(MapFormat format) {
 }
 
 MapFormat detect_format(const std::string& path, const std::string& text) {
-  const std::string p = lower(path);
+  std::string p = lower(path);
+  if (ends_with(p, ".gz")) p.resize(p.size() - 3);  // read_file has decompressed it
   if (ends_with(p, ".osm")) return MapFormat::Lanelet2;
   if (ends_with(p, ".geojson")) return MapFormat::GeoJson;
   const std::string head = text.substr(0, 4096);
@@ -76,7 +63,7 @@ MapFormat detect_format(const std::string& path, const std::string& text) {
 }
 
 DrivableMap load_map(const std::string& path, const LoadOptions& options) {
-  const std::string text = read_file(path);
+  const std::string text = read_file_as<MapError>(path, {kMaxMapFileBytes, "map"});
   const MapFormat format = options.format == MapFormat::Auto ? detect_format(path, text) : options.format;
   DrivableMap map;
   switch (format) {

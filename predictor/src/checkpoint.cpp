@@ -4,7 +4,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "catf/feasibility/predictions.h"
+#include "catf/common/checksum.h"
+#include "catf/common/file_io.h"
 #include "catf/predictor/error.h"
 
 namespace catf::predictor::internal {
@@ -24,15 +25,6 @@ std::uint64_t get_u64(const std::string& s, std::size_t at) {
 }
 
 }  // namespace
-
-std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h) {
-  const unsigned char* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 std::string encode_checkpoint(const CheckpointFile& file) {
   std::string out(kMagic, sizeof kMagic);
@@ -73,18 +65,14 @@ CheckpointFile decode_checkpoint(const std::string& bytes, const std::string& na
 
 void write_checkpoint(const std::string& path, const CheckpointFile& file) {
   try {
-    feasibility::write_file_atomically(path, encode_checkpoint(file));
+    catf::write_file_atomically(path, encode_checkpoint(file));
   } catch (const std::exception& e) {
     throw PredictorError(path + ": cannot write the model file: " + e.what());
   }
 }
 
 CheckpointFile read_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw PredictorError(path + ": cannot open the model file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return decode_checkpoint(buf.str(), path);
+  return decode_checkpoint(read_file_as<PredictorError>(path, {std::size_t{4} << 30, "model file", false}), path);
 }
 
 }  // namespace catf::predictor::internal

@@ -27,6 +27,4 @@ CheckpointFile decode_checkpoint(const std::string& bytes, const std::string& na
 void write_checkpoint(const std::string& path, const CheckpointFile& file);
 CheckpointFile read_checkpoint(const std::string& path);
 
-std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull);
-
 }  // namespace catf::predictor::internal

@@ -177,6 +177,52 @@ TEST(CommonRoad, Format2018bObstaclesAndBadInput) {
   expect_error([&] { parse_commonroad("<commonRoad/>", "empty.xml"); }, "no dynamic obstacles");
 }
 
+TEST(CommonRoad, UncertainStatesAreReadAtTheirCentreAndCounted) {
+  // As in the 2018b highway recordings (DEU_A9-*): the initial state's position is a rectangle,
+  // its orientation and velocity intervals; a trajectory state with a circle; exact states too.
+  const std::string doc = R"(<?xml version="1.0"?>
+<commonRoad commonRoadVersion="2018b" benchmarkID="DEU_A9-2_1_T-1" timeStepSize="0.1">
+  <obstacle id="3536"><role>dynamic</role><type>car</type>
+    <shape><rectangle><length>4.5</length><width>1.8</width></rectangle></shape>
+    <initialState>
+      <position><rectangle><length>1.0</length><width>0.5</width><orientation>0.0</orientation>
+        <center><x>100.0</x><y>-4.0</y></center></rectangle></position>
+      <orientation><intervalStart>-0.02</intervalStart><intervalEnd>0.06</intervalEnd></orientation>
+      <time><exact>0</exact></time>
+      <velocity><intervalStart>29.0</intervalStart><intervalEnd>31.0</intervalEnd></velocity>
+      <acceleration><intervalStart>-1</intervalStart><intervalEnd>1</intervalEnd></acceleration>
+    </initialState>
+    <trajectory>
+      <state><position><circle><radius>0.3</radius><center><x>103.0</x><y>-4.0</y></center></circle></position>
+        <orientation><exact>0</exact></orientation><time><exact>1</exact></time><velocity><exact>30</exact></velocity></state>
+      <state><position><point><x>106.0</x><y>-4.0</y></point></position>
+        <orientation><exact>0</exact></orientation><time><exact>2</exact></time><velocity><exact>30</exact></velocity></state>
+      <state><position><polygon><point><x>108</x><y>-5</y></point><point><x>110</x><y>-5</y></point>
+        <point><x>110</x><y>-3</y></point><point><x>108</x><y>-3</y></point></polygon></position>
+        <orientation><exact>0</exact></orientation><time><exact>3</exact></time><velocity><exact>30</exact></velocity></state>
+    </trajectory>
+  </obstacle>
+</commonRoad>)";
+  const Recording r = parse_commonroad(doc, "DEU_A9-2_1_T-1.xml");
+  ASSERT_EQ(r.tracks.size(), 1u);
+  EXPECT_EQ(r.frame_count, 4);
+  EXPECT_EQ(r.approximate_states, 3u);  // the rectangle, the circle and the polygon
+  const Track& t = r.tracks[0];
+  EXPECT_EQ(t.id, "3536");
+  EXPECT_DOUBLE_EQ(t.states[0].x, 100.0);
+  EXPECT_DOUBLE_EQ(t.states[0].y, -4.0);
+  EXPECT_NEAR(t.states[0].heading, 0.02, 1e-12);                   // the interval's midpoint
+  EXPECT_NEAR(std::hypot(t.states[0].vx, t.states[0].vy), 30.0, 1e-9);  // likewise
+  EXPECT_DOUBLE_EQ(t.states[1].x, 103.0);
+  EXPECT_DOUBLE_EQ(t.states[2].x, 106.0);
+  EXPECT_DOUBLE_EQ(t.states[3].x, 109.0);  // the polygon's vertices' mean
+  EXPECT_DOUBLE_EQ(t.states[3].y, -4.0);
+  // A position given only by a lanelet cannot be placed: a clear error.
+  std::string lanelet = doc;
+  lanelet.replace(lanelet.find("<point><x>106.0</x><y>-4.0</y></point>"), 38, "<lanelet ref=\"7\"/>");
+  expect_error([&] { parse_commonroad(lanelet, "lanelet.xml"); }, "obstacle 3536 trajectory state 1: <position> has no <point>");
+}
+
 TEST(L5kit, SharedSingleScene) {
   CATF_SHARED_OR_SKIP(path, "l5kit/single_scene.zarr");
   const std::vector<Recording> recs = read_tracks(path);

@@ -76,7 +76,7 @@ TEST(LongFormat, ErrorsNameFileLineAndField) {
     try {
       parse_predictions(std::string(kHeader) + c.rows, "pred.csv");
       ADD_FAILURE() << "accepted";
-    } catch (const FeasibilityError& e) {
+    } catch (const catf::Error& e) {  // the common CSV reader's errors, and FeasibilityError
       for (const std::string& n : c.needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
     }
   }

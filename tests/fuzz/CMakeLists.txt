@@ -9,6 +9,10 @@ foreach(reader lanelet2 argoverse2 commonroad geojson)
   target_link_options(fuzz_${reader} PRIVATE ${CATF_FUZZ_LINK})
 endforeach()
 
+add_executable(fuzz_gunzip fuzz_gunzip.cpp)
+target_link_libraries(fuzz_gunzip PRIVATE catf::common)
+target_link_options(fuzz_gunzip PRIVATE ${CATF_FUZZ_LINK})
+
 add_executable(fuzz_index_file fuzz_index_file.cpp)
 target_link_libraries(fuzz_index_file PRIVATE catf::map)
 target_link_options(fuzz_index_file PRIVATE ${CATF_FUZZ_LINK})

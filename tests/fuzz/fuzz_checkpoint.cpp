@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const internal::CheckpointFile file = internal::decode_checkpoint(bytes, "fuzz-input");
     if (internal::encode_checkpoint(file) != bytes) __builtin_trap();
-  } catch (const PredictorError&) {
+  } catch (const catf::Error&) {
   }
   // Also as the body of a well-formed container: exercises the section parsing past the checksum.
   internal::CheckpointFile wrapped;

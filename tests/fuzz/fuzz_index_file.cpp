@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const double t = k / 64.0;
       (void)index.drivable(box.min_x + t * box.width(), box.min_y + t * t * box.height());
     }
-  } catch (const catf::map::MapError&) {
+  } catch (const catf::Error&) {
   }
   return 0;
 }

@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     for (const catf::map::Point& p : map.polygons.front().outer)
       if (!index.drivable(p.x, p.y)) __builtin_trap();  // vertices are drivable by definition
-  } catch (const catf::map::MapError&) {
+  } catch (const catf::Error&) {
   }
   return 0;
 }

@@ -19,15 +19,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     again.absolute = true;
     const Predictions back = parse_predictions(format_predictions(predictions), "round-trip", again);
     if (back.agents.size() != predictions.agents.size()) __builtin_trap();
-  } catch (const FeasibilityError&) {
+  } catch (const catf::Error&) {
   }
   try {
     (void)parse_ground_truth(text, "fuzz-input");
-  } catch (const FeasibilityError&) {
+  } catch (const catf::Error&) {
   }
   try {
     (void)parse_agent_positions(text, "fuzz-input");
-  } catch (const FeasibilityError&) {
+  } catch (const catf::Error&) {
   }
   return 0;
 }

@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.partial_future = data[0] & 2;
     const std::vector<SampleRef> refs = enumerate_samples(recordings, options);
     for (std::size_t k = 0; k < refs.size() && k < 8; ++k) (void)make_sample(recordings, refs[k], options);
-  } catch (const DataError&) {
+  } catch (const catf::Error&) {
   }
   return 0;
 }

@@ -42,7 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else {
       g_array->decode_chunk(bytes, "0", out);
     }
-  } catch (const catf::dataset::DataError&) {
+  } catch (const catf::Error&) {
   }
   return 0;
 }

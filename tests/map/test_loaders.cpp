@@ -159,6 +159,61 @@ TEST(LoadLanelet2, MultipolygonJoinsWaysReversingWhereNeededAndKeepsItsHole) {
   EXPECT_TRUE(drivable_exact(map, in_area.x, in_area.y));
 }
 
+// A lanelet whose bounds are given as several ways (INTERACTION's GL, MA, EP1, FT, SR, EP, MT,
+// LN maps do this): the ways chain end to end, in any member order, each reversed as needed.
+std::string split_lanelet(int id, const std::vector<int>& left, const std::vector<int>& right) {
+  std::string s = "<relation id='" + std::to_string(id) + "'>";
+  for (int w : left) s += "<member type='way' ref='" + std::to_string(w) + "' role='left'/>";
+  for (int w : right) s += "<member type='way' ref='" + std::to_string(w) + "' role='right'/>";
+  return s + tags("lanelet", "road") + "</relation>\n";
+}
+
+const std::string kSplitNodes = node(1, 3e-5, 0) + node(2, 3e-5, 1e-4) + node(3, 3e-5, 2e-4) + node(4, 3e-5, 3e-4) +
+                                node(5, 0, 0) + node(6, 0, 1.5e-4) + node(7, 0, 3e-4);
+
+TEST(LoadLanelet2, BoundOfSeveralWaysIsTheirChainInAnyOrderAndDirection) {
+  // Left 1-2-3-4 as ways 10 (1-2), 11 (3-2, backwards) and 12 (3-4), listed 12, 10, 11; right
+  // 5-6-7 as ways 13 (6-7) and 14 (6-5, backwards).
+  const std::string ways = way(10, {1, 2}) + way(11, {3, 2}) + way(12, {3, 4}) + way(13, {6, 7}) + way(14, {6, 5});
+  const DrivableMap map = load_lanelet2(osm(kSplitNodes + ways + split_lanelet(100, {12, 10, 11}, {13, 14})), "split.osm", {});
+  ASSERT_EQ(map.polygons.size(), 1u);
+  EXPECT_TRUE(map.report.warnings.empty());
+  const Ring want = {ll(3e-5, 0), ll(3e-5, 1e-4), ll(3e-5, 2e-4), ll(3e-5, 3e-4), ll(0, 3e-4), ll(0, 1.5e-4), ll(0, 0)};
+  Ring got = starting_at(map.polygons[0].outer, ll(3e-5, 0));
+  if (got[1] != want[1]) std::reverse(got.begin() + 1, got.end());  // either orientation
+  expect_ring(got, want);
+  const Point inside = ll(1.5e-5, 2.5e-4);
+  EXPECT_TRUE(drivable_exact(map, inside.x, inside.y));
+}
+
+TEST(LoadLanelet2, BoundWaysThatDoNotChainAreAnErrorNamingTheWays) {
+  // Way 12 (3-4) shares no end with 10 (1-2): the left bound has a gap.
+  const std::string ways = way(10, {1, 2}) + way(12, {3, 4}) + way(13, {5, 6, 7});
+  test::expect_error<MapError>(
+      [&] { load_lanelet2(osm(kSplitNodes + ways + split_lanelet(100, {10, 12}, {13})), "gap.osm", {}); },
+      {"gap.osm", "lanelet 100", "left bound's ways 10, 12 do not form one chain", "way 12"});
+}
+
+TEST(LoadLanelet2, MissingNodeOfASplitBoundIsReportedAsAMissingNode) {
+  const std::string ways = way(10, {1, 2}) + way(11, {2, 99}) + way(13, {5, 6, 7});
+  test::expect_error<MapError>(
+      [&] { load_lanelet2(osm(kSplitNodes + ways + split_lanelet(100, {10, 11}, {13})), "hole.osm", {}); },
+      {"hole.osm", "lanelet 100: way 11 references missing node 99"});
+}
+
+TEST(LoadLanelet2, MultipolygonMemberWithoutARoleIsOuter) {
+  // TC_BGR_Intersection_VA: the closing way of a freespace area has role ''.
+  const std::string text = osm(node(1, 0, 0) + node(2, 0, 4e-4) + node(3, 4e-4, 4e-4) + way(20, {1, 2, 3}) +
+                               way(21, {3, 1}) +
+                               "<relation id='300'><member type='way' ref='20' role='outer'/>"
+                               "<member type='way' ref='21' role=''/>" + tags("multipolygon", "freespace") +
+                               "</relation>\n");
+  const DrivableMap map = load_lanelet2(text, "va.osm", {});
+  ASSERT_EQ(map.polygons.size(), 1u);
+  EXPECT_EQ(map.polygons[0].outer.size(), 3u);
+  EXPECT_TRUE(map.report.warnings.empty());
+}
+
 TEST(LoadLanelet2, HolesGoToTheOuterRingThatContainsThem) {
   // Two separate squares (type=area, subtype parking); the hole lies in the second.
   const std::string text =

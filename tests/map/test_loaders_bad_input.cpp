@@ -253,21 +253,25 @@ TEST(LoadBadInput, NodeWithoutCoordinates) {
   expect_load_error(load_lanelet2, osm, "words.osm", {"lanelet 100", "node 1 has no numeric lat/lon"});
 }
 
-TEST(LoadBadInput, MultipolygonThatCannotBeClosed) {
+TEST(LoadBadInput, MultipolygonWhoseWaysDoNotCloseIsClosedByAnEdgeWithAWarning) {
+  // Ways 10 (1-2) and 12 (2-5) chain from node 1 to node 5 and stop: the ring 1 2 5 is closed by
+  // the edge 5-1, as a polygon's last vertex joins its first (DR_USA_Intersection_GL has such a
+  // parking area).
   const std::string area = "<relation id='200'><member type='way' ref='10' role='outer'/>"
                            "<member type='way' ref='12' role='outer'/>"
                            "<tag k='subtype' v='freespace'/><tag k='type' v='multipolygon'/></relation>\n</osm>";
   const std::string osm = replace(kOsm, "</osm>", area);
-  expect_load_error(load_lanelet2, osm, "open.osm", {"multipolygon 200", "outer ways do not close into a ring"});
-  const DrivableMap map = load_lanelet2(osm, "open.osm", lenient());
-  EXPECT_EQ(map.polygons.size(), 2u);
-  EXPECT_TRUE(has_line(map.report.skipped, "multipolygon 200"));
-  EXPECT_TRUE(has_line(map.report.warnings, "multipolygon 200"));
+  const DrivableMap map = load_lanelet2(osm, "open.osm", {});
+  ASSERT_EQ(map.polygons.size(), 3u);
+  EXPECT_EQ(map.polygons[2].id, "multipolygon 200");
+  EXPECT_EQ(map.polygons[2].outer.size(), 3u);
+  EXPECT_TRUE(has_line(map.report.warnings, "multipolygon 200: the outer ring's ways (from way 10) end at nodes 5 and 1"));
+  EXPECT_TRUE(has_line(map.report.warnings, "closed by a straight edge"));
 }
 
 TEST(LoadBadInput, MultipolygonHoleOutsideEveryOuterRing) {
-  // Outer rings: the two lanelet quads (closed from ways 10 11 and 12 13 via extra ways); the
-  // inner ring lies beside both.
+  // Outer rings: the two lanelet quads (way 40 closed, way 41 closed by an edge); the inner ring
+  // lies beside both.
   const std::string extra = R"(
   <node id='7' lat='0.001' lon='0.001'/><node id='8' lat='0.001' lon='0.0011'/><node id='9' lat='0.0011' lon='0.001'/>
   <way id='40'><nd ref='1'/><nd ref='2'/><nd ref='4'/><nd ref='3'/><nd ref='1'/></way>
@@ -277,10 +281,7 @@ TEST(LoadBadInput, MultipolygonHoleOutsideEveryOuterRing) {
     <member type='way' ref='42' role='inner'/><tag k='subtype' v='parking'/><tag k='type' v='multipolygon'/></relation>
 </osm>)";
   const std::string osm = replace(kOsm, "</osm>", extra);
-  // Way 41 alone is open (2 ... 4): first the chain error.
-  expect_load_error(load_lanelet2, osm, "island.osm", {"multipolygon 201", "outer ways do not close"});
-  const std::string closed = replace(osm, "<nd ref='6'/><nd ref='4'/></way>", "<nd ref='6'/><nd ref='4'/><nd ref='2'/></way>");
-  expect_load_error(load_lanelet2, closed, "island.osm", {"multipolygon 201: inner ring at node 7 lies in no outer ring"});
+  expect_load_error(load_lanelet2, osm, "island.osm", {"multipolygon 201: inner ring at node 7 lies in no outer ring"});
 }
 
 TEST(LoadBadInput, IllTypedArgoverse2Fields) {

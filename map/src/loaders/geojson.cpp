@@ -2,6 +2,7 @@
 // geometry. Positions are local x, y metres, or [lon, lat] projected with UtmProjector when
 // options.origin_set.
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "catf/map/load.h"
@@ -98,6 +99,22 @@ void add_feature(Context& ctx, const json& feature, std::size_t index) {
   if (geometry) add_geometry(ctx, *geometry, index);
 }
 
+// GeoJSON (RFC 7946) is longitude/latitude by definition; catf reads it as metres unless an
+// origin is given. Coordinates all within +-180 / +-90 and spanning under 2 units both ways look
+// like degrees (no metric road map is 2 m across): say so, since the map would be near-empty.
+void warn_if_lon_lat(DrivableMap& map) {
+  Box box;
+  for (const Polygon& p : map.polygons)
+    for (const Point& v : p.outer) box.expand(v);
+  if (box.empty() || box.min_x < -180.0 || box.max_x > 180.0 || box.min_y < -90.0 || box.max_y > 90.0) return;
+  if (box.width() >= 2.0 || box.height() >= 2.0) return;
+  char extent[96];
+  std::snprintf(extent, sizeof extent, "%.6g x %.6g", box.width(), box.height());
+  map.report.warnings.push_back(map.report.file + ": the coordinates look like longitude/latitude (all within " +
+                                "+-180/+-90, the map spans " + extent + " units) but no --origin was given, so " +
+                                "they are read as metres; give --origin LAT,LON to project them");
+}
+
 }  // namespace
 
 DrivableMap load_geojson(const std::string& text, const std::string& name, const LoadOptions& options) {
@@ -122,6 +139,7 @@ DrivableMap load_geojson(const std::string& text, const std::string& name, const
   } else {
     add_geometry(ctx, doc, 0);  // a bare geometry
   }
+  if (!options.origin_set) warn_if_lon_lat(map);
   return map;
 }
 

@@ -2,6 +2,7 @@
 // multipolygons (ways chained into rings), projected from lat/lon with UtmProjector.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <unordered_map>
 
@@ -92,42 +93,92 @@ class Osm {
   std::unordered_map<std::string, Point> projected_;
 };
 
-// The single way member with this role.
-std::string member_way(pugi::xml_node relation, const char* role, const std::string& element) {
-  std::optional<std::string> found;
+// The way members with this role, in file order; a member of another type is an error.
+std::vector<std::string> member_ways(pugi::xml_node relation, const char* role, const std::string& element) {
+  std::vector<std::string> ways;
   for (pugi::xml_node m : relation.children("member")) {
     if (std::string(m.attribute("role").value()) != role) continue;
     if (std::string(m.attribute("type").value()) != "way")
       throw ElementError(element + ": " + role + " member is not a way");
-    if (found) throw ElementError(element + ": has more than one " + role + " bound");
-    found = m.attribute("ref").value();
+    ways.emplace_back(m.attribute("ref").value());
   }
-  if (!found) throw ElementError(element + ": has no " + role + " bound");
-  return *found;
+  if (ways.empty()) throw ElementError(element + ": has no " + role + " bound");
+  return ways;
+}
+
+std::string id_list(const std::vector<std::string>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size(); ++i) out += (i ? ", " : "") + ids[i];
+  return out;
+}
+
+// A bound given as several ways is their chain: joined end to end, in any member order, each way
+// reversed as needed. Ways meet at a shared node (or two nodes at the same position).
+std::vector<Point> bound_chain(Osm& osm, const std::vector<std::string>& ways, const char* role,
+                               const std::string& element) {
+  std::vector<std::vector<Point>> parts;
+  for (const std::string& way : ways) {
+    parts.push_back(osm.points(osm.way_nodes(way, element), way, element));  // missing nodes first
+    if (parts.back().size() < 2)
+      throw ElementError(element + ": " + role + " bound (way " + way + ") has " +
+                         detail::count_of(parts.back().size(), "point") + ", at least 2 are needed");
+  }
+  std::vector<Point> chain = parts[0];
+  std::vector<bool> used(parts.size(), false);
+  used[0] = true;
+  for (std::size_t joined = 1; joined < parts.size(); ++joined) {
+    bool extended = false;
+    for (std::size_t j = 1; j < parts.size() && !extended; ++j) {
+      if (used[j]) continue;
+      std::vector<Point> w = parts[j];
+      if (w.back() == chain.back() || w.front() == chain.front()) std::reverse(w.begin(), w.end());
+      if (w.front() == chain.back()) {
+        chain.insert(chain.end(), w.begin() + 1, w.end());
+      } else if (w.back() == chain.front()) {
+        chain.insert(chain.begin(), w.begin(), w.end() - 1);
+      } else {
+        continue;
+      }
+      used[j] = extended = true;
+    }
+    if (!extended) {
+      std::vector<std::string> loose;
+      for (std::size_t j = 0; j < parts.size(); ++j)
+        if (!used[j]) loose.push_back(ways[j]);
+      throw ElementError(element + ": the " + role + " bound's ways " + id_list(ways) +
+                         " do not form one chain end to end (way" + (loose.size() > 1 ? "s " : " ") +
+                         id_list(loose) + " meet" + (loose.size() > 1 ? "" : "s") + " no end of the others)");
+    }
+  }
+  return chain;
 }
 
 void add_lanelet(DrivableMap& map, Osm& osm, pugi::xml_node relation, const std::string& element) {
   std::vector<Point> bounds[2];
   const char* roles[2] = {"left", "right"};
-  for (int side = 0; side < 2; ++side) {
-    const std::string way = member_way(relation, roles[side], element);
-    bounds[side] = osm.points(osm.way_nodes(way, element), way, element);
-    if (bounds[side].size() < 2)
-      throw ElementError(element + ": " + roles[side] + " bound (way " + way + ") has " +
-                         detail::count_of(bounds[side].size(), "point") + ", at least 2 are needed");
-  }
+  for (int side = 0; side < 2; ++side)
+    bounds[side] = bound_chain(osm, member_ways(relation, roles[side], element), roles[side], element);
   detail::add_element_polygon(map, {detail::lanelet_ring(bounds[0], bounds[1]), {}, element});
 }
 
-// Chains ways end to end (reversing where needed) into closed rings of node ids. A closed way is
-// a ring by itself.
-std::vector<std::vector<std::string>> join_rings(std::vector<std::pair<std::string, std::vector<std::string>>> ways,
-                                                 const std::string& role, const std::string& element) {
+// A ring of node ids (stored open). `open_from`/`open_to`: set when the ways formed a chain whose
+// ends do not meet; the ring is then closed by a straight edge between them, as a polygon's
+// last vertex joins its first.
+struct JoinedRing {
+  std::vector<std::string> nodes;
+  bool closed_by_edge = false;
+  std::string first_way;
+};
+
+// Chains ways end to end (reversing where needed) into rings of node ids. A closed way is a ring
+// by itself; a chain that meets no further way is closed by an edge between its ends.
+std::vector<JoinedRing> join_rings(std::vector<std::pair<std::string, std::vector<std::string>>> ways,
+                                   const std::string& role, const std::string& element) {
   for (const auto& [id, nodes] : ways)
     if (nodes.size() < 2)
       throw ElementError(element + ": " + role + " way " + id + " has " + detail::count_of(nodes.size(), "node") +
                          ", at least 2 are needed");
-  std::vector<std::vector<std::string>> rings;
+  std::vector<JoinedRing> rings;
   std::vector<bool> used(ways.size(), false);
   for (std::size_t start = 0; start < ways.size(); ++start) {
     if (used[start]) continue;
@@ -148,12 +199,14 @@ std::vector<std::vector<std::string>> join_rings(std::vector<std::pair<std::stri
         }
         used[j] = extended = true;
       }
-      if (!extended)
-        throw ElementError(element + ": " + role + " ways do not close into a ring (way " + ways[start].first +
-                           " chains from node " + chain.front() + " to node " + chain.back() + " and stops)");
+      if (!extended) break;
     }
-    chain.pop_back();  // the ring is stored open
-    rings.push_back(std::move(chain));
+    JoinedRing ring;
+    ring.first_way = ways[start].first;
+    ring.closed_by_edge = chain.front() != chain.back();
+    if (!ring.closed_by_edge) chain.pop_back();  // the ring is stored open
+    ring.nodes = std::move(chain);
+    rings.push_back(std::move(ring));
   }
   return rings;
 }
@@ -168,7 +221,8 @@ bool ring_contains(const Ring& outer, const Ring& hole) {
 void add_multipolygon(DrivableMap& map, Osm& osm, pugi::xml_node relation, const std::string& element) {
   std::vector<std::pair<std::string, std::vector<std::string>>> ways[2];  // outer, inner
   for (pugi::xml_node m : relation.children("member")) {
-    const std::string role = m.attribute("role").value();
+    std::string role = m.attribute("role").value();
+    if (role.empty()) role = "outer";  // the usual OSM reading of a member without a role
     if (role != "outer" && role != "inner") continue;
     if (std::string(m.attribute("type").value()) != "way")
       throw ElementError(element + ": " + role + " member is not a way");
@@ -179,21 +233,34 @@ void add_multipolygon(DrivableMap& map, Osm& osm, pugi::xml_node relation, const
   }
   if (ways[0].empty()) throw ElementError(element + ": has no outer way");
 
+  // A ring whose ways do not meet end to end is closed by a straight edge, with a warning.
+  const auto ring_points = [&](const JoinedRing& ring, const char* which) {
+    Ring points = osm.points(ring.nodes, std::string("of the ") + which + " ring", element);
+    if (ring.closed_by_edge) {
+      const double gap = std::hypot(points.front().x - points.back().x, points.front().y - points.back().y);
+      char text[64];
+      std::snprintf(text, sizeof text, "%.3f", gap);
+      map.report.warnings.push_back(map.report.file + ": " + element + ": the " + which + " ring's ways (from way " +
+                                    ring.first_way + ") end at nodes " + ring.nodes.back() + " and " +
+                                    ring.nodes.front() + ", " + text + " m apart; closed by a straight edge");
+    }
+    return points;
+  };
   std::vector<Polygon> polygons;
-  for (const auto& ids : join_rings(ways[0], "outer", element))
-    polygons.push_back({osm.points(ids, "of the outer ring", element), {}, element});
+  for (const JoinedRing& ring : join_rings(ways[0], "outer", element))
+    polygons.push_back({ring_points(ring, "outer"), {}, element});
   if (polygons.size() > 1)
     for (std::size_t k = 0; k < polygons.size(); ++k) polygons[k].id += " outer " + std::to_string(k);
 
-  for (const auto& ids : join_rings(ways[1], "inner", element)) {
-    Ring hole = osm.points(ids, "of an inner ring", element);
+  for (const JoinedRing& ring : join_rings(ways[1], "inner", element)) {
+    Ring hole = ring_points(ring, "inner");
     // The hole goes to the smallest outer ring that contains it.
     Polygon* owner = polygons.size() == 1 ? &polygons[0] : nullptr;
     if (polygons.size() > 1)
       for (Polygon& p : polygons)
         if (ring_contains(p.outer, hole) && (!owner || detail::ring_area(p.outer) < detail::ring_area(owner->outer)))
           owner = &p;
-    if (!owner) throw ElementError(element + ": inner ring at node " + ids.front() + " lies in no outer ring");
+    if (!owner) throw ElementError(element + ": inner ring at node " + ring.nodes.front() + " lies in no outer ring");
     owner->holes.push_back(std::move(hole));
   }
   for (Polygon& p : polygons) detail::clean_polygon(p, map.report.file);

@@ -2,14 +2,15 @@
 // element, row, field), like catf::map::MapError.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "catf/common/error.h"
 
 namespace catf::dataset {
 
-class DataError : public std::runtime_error {
+class DataError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 }  // namespace catf::dataset

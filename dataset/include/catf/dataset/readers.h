@@ -1,5 +1,6 @@
 // Reading tracks: INTERACTION CSV, CommonRoad XML (2018b and 2020a dynamic obstacles), l5kit zarr.
-// Every reader validates what it reads and throws DataError naming the file, line or row and field.
+// Every reader validates what it reads and throws catf::Error (DataError, or the common CSV
+// reader's error) naming the file, line or row and field.
 #pragma once
 
 #include <string>
@@ -16,7 +17,8 @@ enum class TrackFormat { Auto, Interaction, CommonRoad, L5kit };
 TrackFormat parse_track_format(const std::string& name);
 const char* track_format_name(TrackFormat format);
 // A directory holding .zgroup/.zarray or an "agents" array is zarr; .xml is CommonRoad; .csv
-// (or anything else whose first line has track_id and frame_id) is INTERACTION.
+// (or anything else whose first line has track_id and frame_id) is INTERACTION. A ".gz" suffix is
+// looked through: every file reader takes gzip-compressed files (detected by content).
 TrackFormat detect_track_format(const std::string& path);
 
 struct TrackReadOptions {

@@ -47,6 +47,9 @@ struct Recording {
   std::int64_t frame_count = 0;
   std::vector<std::string> type_names;
   std::vector<Track> tracks;
+  // States read from uncertain values (CommonRoad: a position shape's centre, an interval's
+  // midpoint); 0 for formats that have none.
+  std::size_t approximate_states = 0;
 
   double duration_s() const { return frame_count > 1 ? static_cast<double>(frame_count - 1) * dt : 0.0; }
   std::uint16_t intern_type(const std::string& name);

@@ -1,14 +1,15 @@
 // The one exception type of catf::feasibility: its message names the file, the line and the field.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "catf/common/error.h"
 
 namespace catf::feasibility {
 
-class FeasibilityError : public std::runtime_error {
+class FeasibilityError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 }  // namespace catf::feasibility

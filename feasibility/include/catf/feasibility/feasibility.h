@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "catf/feasibility/obstacles.h"
@@ -14,17 +15,26 @@ namespace catf::feasibility {
 
 // Bits of the per-waypoint flags.
 enum WaypointFlag : std::uint8_t {
-  kOffRoad = 1,   // not drivable
-  kObstacle = 2,  // the footprint overlaps an obstacle
+  kOffRoad = 1,    // not drivable
+  kObstacle = 2,   // the footprint overlaps an obstacle
+  kOutsideMap = 4, // outside the map's extent (the bounding box of its drivable polygons); with kOffRoad
 };
+
+// How r_o counts waypoints outside the map's extent. Count: eq. 12 as written (outside = not
+// drivable). Exclude: they are left out of the numerator and the denominator, so that a small
+// map does not inflate the rate of predictions that simply leave it.
+enum class Unmapped : std::uint8_t { Count, Exclude };
+Unmapped parse_unmapped(const std::string& name);  // "count" | "exclude"; FeasibilityError otherwise
 
 struct CheckOptions {
   const ObstacleLayer* obstacles = nullptr;  // optional
   Footprint footprint;                       // used against obstacles only; the map test is per point
   unsigned threads = 1;                      // for the map queries (0: hardware concurrency)
+  Unmapped unmapped = Unmapped::Count;       // for the rates (offroad_rate, evaluate)
 };
 
-// flags[i] for predictions.waypoints[i]: 0 when feasible, else kOffRoad and/or kObstacle.
+// flags[i] for predictions.waypoints[i]: 0 when feasible, else kOffRoad (with kOutsideMap when
+// the waypoint lies outside the map's extent) and/or kObstacle.
 // One batch query over all waypoints; no allocation per point.
 std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const Predictions& predictions,
                                           const CheckOptions& options = {});

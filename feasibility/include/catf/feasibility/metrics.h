@@ -20,8 +20,9 @@ void most_confident(const AgentPrediction& agent, std::size_t k, std::vector<std
 
 struct AgentOffroad {
   std::size_t hypotheses = 0;  // counted: min(K, given)
-  std::size_t waypoints = 0;   // hypotheses x H
+  std::size_t waypoints = 0;   // hypotheses x H (less those outside the map under Unmapped::Exclude)
   std::size_t offroad = 0;     // of those, infeasible
+  std::size_t outside = 0;     // of the hypotheses' waypoints, outside the map's extent
 };
 
 struct OffroadRate {
@@ -32,6 +33,12 @@ struct OffroadRate {
   std::size_t offroad_waypoints = 0;   // of those, infeasible (not drivable, or hitting an obstacle)
   std::size_t obstacle_waypoints = 0;  // of those, the ones hitting an obstacle
   double rate = 0.0;                   // offroad_waypoints / waypoints; 0 when there are none
+  Unmapped unmapped = Unmapped::Count;
+  // Waypoints of the counted hypotheses outside the map's extent (counted in `waypoints` and
+  // `offroad_waypoints` under Unmapped::Count, left out of both under Exclude), and their
+  // fraction of all the counted hypotheses' waypoints.
+  std::size_t outside_waypoints = 0;
+  double outside_map_rate = 0.0;
   std::vector<AgentOffroad> per_agent;  // in Predictions::agents order
   // Per step (index t is step t+1) over the counted hypotheses of the agents that reach it.
   std::vector<std::size_t> step_waypoints, step_offroad;
@@ -39,7 +46,8 @@ struct OffroadRate {
 
 // r_o,K from per-waypoint flags (check_waypoints): eq. 12, the fraction of the K·H waypoints of
 // every agent's K most confident hypotheses that are infeasible, over all agents together.
-OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k);
+OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
+                         Unmapped unmapped = Unmapped::Count);
 // The same, checking the waypoints first. Without obstacles it queries only the counted
 // hypotheses, straight from Predictions::waypoints (no buffer the size of all waypoints), with
 // the agents split over options.threads threads; with obstacles it checks every waypoint.

@@ -6,7 +6,8 @@
 //    coord_x{k}{t},coord_y{k}{t},...` whose coordinates are offsets from each agent's current
 //    position (given separately) unless read as absolute;
 //  - ground truth `scene_id,agent_id,step,x,y[,avail]`.
-// Readers validate everything and throw FeasibilityError naming the file, the line and the field.
+// Readers validate everything and throw catf::Error (FeasibilityError, or the common CSV reader's
+// error) naming the file, the line and the field. Every reader takes gzip-compressed files.
 // Writers write atomically (a temporary file beside the target, then rename).
 #pragma once
 
@@ -118,8 +119,5 @@ struct GroundTruth {
 // columns are ignored. Each agent's steps run 1..H, once each.
 GroundTruth read_ground_truth(const std::string& path);
 GroundTruth parse_ground_truth(const std::string& text, const std::string& name);
-
-// Writes `text` to `path` atomically: a temporary file in the same directory, then rename.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace catf::feasibility

@@ -1,14 +1,15 @@
 // The one exception type of the map core: its message names the file and the place.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "catf/common/error.h"
 
 namespace catf::map {
 
-class MapError : public std::runtime_error {
+class MapError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 }  // namespace catf::map

@@ -42,6 +42,7 @@ struct Box {
     if (p.y < min_y) min_y = p.y;
     if (p.y > max_y) max_y = p.y;
   }
+  bool contains(double x, double y) const { return x >= min_x && x <= max_x && y >= min_y && y <= max_y; }
 };
 
 }  // namespace catf::map

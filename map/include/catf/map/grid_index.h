@@ -31,7 +31,8 @@ struct GridOptions {
 struct GridStats {
   std::size_t nx = 0, ny = 0;
   double cell_size = 0.0;
-  Box extent;  // the grid's extent (the map's, padded by one cell)
+  Box extent;      // the grid's extent (the map's, padded by one cell)
+  Box map_extent;  // the map's extent: the bounding box of its drivable polygons
   std::size_t inside_cells = 0, outside_cells = 0, boundary_cells = 0;
   std::size_t boundary_edge_refs = 0;  // edges stored over all boundary cells
   std::size_t polygons = 0, edges = 0;

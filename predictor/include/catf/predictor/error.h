@@ -2,14 +2,15 @@
 // files, inputs that do not fit a model. The message names the file or the field.
 #pragma once
 
-#include <stdexcept>
 #include <string>
+
+#include "catf/common/error.h"
 
 namespace catf::predictor {
 
-class PredictorError : public std::runtime_error {
+class PredictorError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 }  // namespace catf::predictor

@@ -1,5 +1,6 @@
-// A small CSV reader over text in memory (RFC 4180 quotes, no embedded newlines), number parsing
-// and the error messages of the readers: "FILE: line N: field F: what".
+// The one CSV reader of catf, over text in memory (RFC 4180 quotes, no embedded newlines; a UTF-8
+// byte order mark skipped), strict number parsing and the readers' error messages
+// ("FILE: line N: field F: what", thrown as catf::Error).
 #pragma once
 
 #include <cstddef>
@@ -7,9 +8,9 @@
 #include <string_view>
 #include <vector>
 
-#include "catf/feasibility/error.h"
+#include "catf/common/error.h"
 
-namespace catf::feasibility::internal {
+namespace catf::csv {
 
 [[noreturn]] void fail(const std::string& file, std::size_t line, const std::string& field, const std::string& what);
 [[noreturn]] void fail(const std::string& file, std::size_t line, const std::string& what);
@@ -32,12 +33,15 @@ class CsvReader {
   std::size_t line_ = 0;
 };
 
-// Header column lookup: the index of `name` among `header`, or npos.
+// Header column lookup: the index of `name` among `header`, or npos. Names match without regard
+// to ASCII case ("X" is column x), as spreadsheet exports differ in case.
 std::size_t column(const std::vector<std::string_view>& header, std::string_view name);
 
 // Parsers: the whole field must be the number. Return false on anything else.
 bool parse_double(std::string_view text, double& out);
 bool parse_int(std::string_view text, long long& out);
+// An integer, or a number with an integral value ("12.0": pandas writes int columns with gaps so).
+bool parse_integral(std::string_view text, long long& out);
 
 // Readers' field parsers: on failure, throw naming file, line and field.
 double finite_field(const CsvReader& reader, std::string_view text, const std::string& field);
@@ -49,6 +53,4 @@ void append_number(std::string& out, double v);
 // A CSV field, quoted if it holds a comma, a quote, a newline or leading/trailing spaces.
 void append_field(std::string& out, const std::string& s);
 
-std::string read_file(const std::string& path, const std::string& what);
-
-}  // namespace catf::feasibility::internal
+}  // namespace catf::csv

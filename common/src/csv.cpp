@@ -1,18 +1,17 @@
-#include "csv.h"
+#include "catf/common/csv.h"
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <cctype>
 
-namespace catf::feasibility::internal {
+namespace catf::csv {
 
 void fail(const std::string& file, std::size_t line, const std::string& field, const std::string& what) {
-  throw FeasibilityError(file + ": line " + std::to_string(line) + ": field " + field + ": " + what);
+  throw Error(file + ": line " + std::to_string(line) + ": field " + field + ": " + what);
 }
 
 void fail(const std::string& file, std::size_t line, const std::string& what) {
-  throw FeasibilityError(file + ": line " + std::to_string(line) + ": " + what);
+  throw Error(file + ": line " + std::to_string(line) + ": " + what);
 }
 
 CsvReader::CsvReader(std::string text, std::string name) : text_(std::move(text)), name_(std::move(name)) {
@@ -90,8 +89,14 @@ bool CsvReader::next(std::vector<std::string_view>& fields) {
 }
 
 std::size_t column(const std::vector<std::string_view>& header, std::string_view name) {
+  const auto same = [](std::string_view a, std::string_view b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+    return true;
+  };
   for (std::size_t k = 0; k < header.size(); ++k)
-    if (header[k] == name) return k;
+    if (same(header[k], name)) return k;
   return std::string::npos;
 }
 
@@ -115,6 +120,14 @@ bool parse_int(std::string_view text, long long& out) {
   return ec == std::errc() && ptr == last;
 }
 
+bool parse_integral(std::string_view text, long long& out) {
+  if (parse_int(text, out)) return true;
+  double d = 0.0;
+  if (!parse_double(text, d) || !std::isfinite(d) || d != std::floor(d) || std::fabs(d) > 9e15) return false;
+  out = static_cast<long long>(d);
+  return true;
+}
+
 double finite_field(const CsvReader& reader, std::string_view text, const std::string& field) {
   double v = 0.0;
   if (!parse_double(text, v)) fail(reader.name(), reader.line(), field, "'" + std::string(text) + "' is not a number");
@@ -125,13 +138,7 @@ double finite_field(const CsvReader& reader, std::string_view text, const std::s
 long long integer_field(const CsvReader& reader, std::string_view text, const std::string& field, long long min,
                         long long max) {
   long long v = 0;
-  if (!parse_int(text, v)) {
-    // Accept integral values written as floats (pandas writes 3.0 for an int column with NaNs).
-    double d = 0.0;
-    if (!parse_double(text, d) || !std::isfinite(d) || d != std::floor(d) || std::fabs(d) > 9e15)
-      fail(reader.name(), reader.line(), field, "'" + std::string(text) + "' is not an integer");
-    v = static_cast<long long>(d);
-  }
+  if (!parse_integral(text, v)) fail(reader.name(), reader.line(), field, "'" + std::string(text) + "' is not an integer");
   if (v < min || v > max)
     fail(reader.name(), reader.line(), field,
          std::to_string(v) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
@@ -159,24 +166,4 @@ void append_field(std::string& out, const std::string& s) {
   out += '"';
 }
 
-std::string read_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FeasibilityError(path + ": cannot open the " + what);
-  std::string text;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  if (size > 0) {
-    text.resize(static_cast<std::size_t>(size));
-    in.read(text.data(), size);
-  } else {  // not seekable (a pipe): read it all
-    in.clear();
-    std::ostringstream all;
-    all << in.rdbuf();
-    text = all.str();
-  }
-  if (in.bad()) throw FeasibilityError(path + ": cannot read the " + what);
-  return text;
-}
-
-}  // namespace catf::feasibility::internal
+}  // namespace catf::csv

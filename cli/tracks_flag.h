@@ -1,0 +1,22 @@
+// Reading what --tracks names (with --tracks-format), checked against the map it is used with.
+#pragma once
+
+#ifdef CATF_HAVE_DATASET
+
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "catf/dataset/tracks.h"
+#include "catf/map/grid_index.h"
+
+namespace catf::cli {
+
+// Reads --tracks. With an index, warns on stderr (the command goes on) when more than 10 % of the
+// observed positions lie outside the map's extent: the tracks are probably from another map or
+// in another frame.
+std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index);
+
+}  // namespace catf::cli
+
+#endif  // CATF_HAVE_DATASET

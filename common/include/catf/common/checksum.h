@@ -1,0 +1,21 @@
+// FNV-1a 64: the checksum of catf's binary files (index files, model files). Not cryptographic:
+// it catches truncation and corruption, not tampering.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace catf {
+
+constexpr std::uint64_t kFnv1aSeed = 1469598103934665603ull;
+
+inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kFnv1aSeed) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace catf

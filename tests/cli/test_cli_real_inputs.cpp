@@ -1,0 +1,154 @@
+// Inputs as people have them: gzip files, spreadsheet CSVs (byte order mark, upper-case
+// headers), directories given for files, maps in degrees, tracks from another map, predictions
+// that leave a small map. Every --json answer is parsed as JSON.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "gzip_support.h"
+#include "test_support.h"
+
+namespace {
+
+using catf::test::CliRun;
+using catf::test::run_catf;
+using nlohmann::json;
+
+const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+json parse_json(const CliRun& run) {
+  try {
+    return json::parse(run.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not JSON: " << run.out << " (" << e.what() << ")";
+    return json::object();
+  }
+}
+
+TEST(CliRealInputs, QueryPointsKeepsEveryColumnAndReadsBomUpperCaseAndGzip) {
+  const auto dir = catf::test::temp_dir("cli_points_real");
+  const std::string text = "\xEF\xBB\xBFtrack_id,frame_id,X,Y\n1,5,0,0\n\"2,b\",6,100,100\n";
+  catf::test::write_text(dir / "points.csv", text);
+  catf::test::write_text(dir / "points.csv.gz", catf::test::gzip(text));
+  for (const char* name : {"points.csv", "points.csv.gz"}) {
+    const CliRun run = run_catf("query --map " + kDemoMap + " --points " + (dir / name).string());
+    EXPECT_EQ(run.status, 0) << run.err;
+    EXPECT_EQ(run.out, "track_id,frame_id,X,Y,drivable\n1,5,0,0,1\n\"2,b\",6,100,100,0\n") << name;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliRealInputs, DirectoryWhereAFileIsExpectedIsAClearError) {
+  const auto dir = catf::test::temp_dir("cli_dir_arg");
+  CliRun run = run_catf("query --map " + dir.string() + " --xy 0 0");
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.err.find(dir.string() + ": is a directory, not a map"), std::string::npos) << run.err;
+  run = run_catf("query --map " + kDemoMap + " --points " + dir.string());
+  EXPECT_EQ(run.status, 1);
+  EXPECT_NE(run.err.find("is a directory, not a points file"), std::string::npos) << run.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliRealInputs, GzipTracksGiveTheSameStatsAsThePlainFile) {
+  CATF_SHARED_OR_SKIP(plain, "interaction/vehicle_tracks_000.csv");
+  const auto dir = catf::test::temp_dir("cli_gz_stats");
+  const std::string packed = (dir / "vehicle_tracks_000.csv.gz").string();
+  catf::test::write_text(packed, catf::test::gzip(slurp(plain)));
+  json a = parse_json(run_catf("dataset stats --tracks " + plain + " --json"));
+  json b = parse_json(run_catf("dataset stats --tracks " + packed + " --json"));
+  EXPECT_EQ(a["tracks"], 74);
+  a.erase("source");
+  b.erase("source");
+  EXPECT_EQ(a, b);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliRealInputs, MapInDegreesWithoutAnOriginWarns) {
+  const auto dir = catf::test::temp_dir("cli_degrees");
+  const std::string path = (dir / "lonlat.geojson").string();
+  catf::test::write_text(path, R"({"type": "Polygon", "coordinates": [[[8.4, 49.0], [8.401, 49.0], [8.401, 49.0002], [8.4, 49.0]]]})");
+  CliRun run = run_catf("map-info --map " + path);
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("look like longitude/latitude"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("--origin"), std::string::npos) << run.err;
+  run = run_catf("map-info --map " + path + " --origin 49.0,8.4");
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(run.err.find("longitude/latitude"), std::string::npos) << run.err;
+  run = run_catf("map-info --map " + kDemoMap);  // metres: no warning
+  EXPECT_EQ(run.err.find("longitude/latitude"), std::string::npos) << run.err;
+  std::filesystem::remove_all(dir);
+}
+
+// One car driving east along the demo town's main road (y = 0) for 8 s, shifted by `dx`.
+std::string straight_tracks(double dx) {
+  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  for (int f = 1; f <= 80; ++f) {
+    char row[160];
+    std::snprintf(row, sizeof row, "1,%d,%d,car,%.2f,0.5,5,0,0,4.5,1.8\n", f, f * 100, dx - 100.0 + 0.5 * f);
+    out += row;
+  }
+  return out;
+}
+
+TEST(CliRealInputs, TracksFromAnotherMapWarnAndLeaveTheMapCounted) {
+  const auto dir = catf::test::temp_dir("cli_far_tracks");
+  const std::string far = (dir / "far.csv").string(), near = (dir / "near.csv").string();
+  catf::test::write_text(far, straight_tracks(5000.0));
+  catf::test::write_text(near, straight_tracks(0.0));
+  const std::string eval = "eval --model cv --split all --json --map " + kDemoMap + " --tracks ";
+  CliRun run = run_catf(eval + far);
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("100.0 % of the track positions (80 of 80) lie outside the map's extent"), std::string::npos)
+      << run.err;
+  json j = parse_json(run);
+  EXPECT_EQ(j["offroad_rate_1"], 1.0);
+  EXPECT_EQ(j["outside_map_rate"], 1.0);
+  // Left out of r_o: nothing is counted, so the rate is 0 of 0.
+  j = parse_json(run_catf(eval + far + " --unmapped exclude"));
+  EXPECT_EQ(j["offroad_rate_1"], 0.0);
+  EXPECT_EQ(j["outside_map_rate"], 1.0);
+  run = run_catf(eval + near);
+  EXPECT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(run.err.find("outside the map's extent"), std::string::npos) << run.err;
+  EXPECT_EQ(parse_json(run)["outside_map_rate"], 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliRealInputs, OffroadRateCountsWaypointsOutsideTheMapApart) {
+  const auto dir = catf::test::temp_dir("cli_outside_rate");
+  // Agent a: one hypothesis on the road, one off-road inside the map (50, 30), one far outside
+  // the map's extent (1000, 1000); two steps each.
+  const std::string pred = (dir / "pred.csv").string();
+  catf::test::write_text(pred,
+                         "scene_id,agent_id,mode,confidence,step,x,y\n"
+                         "s,a,0,0.5,1,20,1\ns,a,0,0.5,2,21,1\n"
+                         "s,a,1,0.3,1,50,30\ns,a,1,0.3,2,51,30\n"
+                         "s,a,2,0.2,1,1000,1000\ns,a,2,0.2,2,1001,1000\n");
+  json count = parse_json(run_catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --json"));
+  EXPECT_DOUBLE_EQ(count["offroad_rate"].get<double>(), 4.0 / 6.0);
+  EXPECT_DOUBLE_EQ(count["outside_map_rate"].get<double>(), 2.0 / 6.0);
+  EXPECT_EQ(count["outside_waypoints"], 2);
+  EXPECT_EQ(count["unmapped"], "count");
+  json exclude = parse_json(run_catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --unmapped exclude --json"));
+  EXPECT_DOUBLE_EQ(exclude["offroad_rate"].get<double>(), 2.0 / 4.0);
+  EXPECT_EQ(exclude["waypoints"], 4);
+  EXPECT_DOUBLE_EQ(exclude["outside_map_rate"].get<double>(), 2.0 / 6.0);
+  const CliRun bad = run_catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --unmapped maybe");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--unmapped must be count or exclude"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

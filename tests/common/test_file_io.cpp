@@ -1,0 +1,114 @@
+// Whole-file reads (plain and gzip, by content), their limits and errors, and atomic writes.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "catf/common/csv.h"
+#include "catf/common/file_io.h"
+#include "gzip_support.h"
+#include "test_support.h"
+
+namespace catf {
+namespace {
+
+using test::gzip;
+
+TEST(ReadFile, PlainAndGzipByContentWhateverTheName) {
+  const auto dir = test::temp_dir("read_file");
+  const std::string text = "track_id,frame_id,x,y\n1,1,0.5,2\n";
+  test::write_text(dir / "plain.csv", text);
+  test::write_text(dir / "packed.csv.gz", gzip(text));
+  test::write_text(dir / "packed_without_suffix.csv", gzip(text));
+  EXPECT_EQ(read_file((dir / "plain.csv").string()), text);
+  EXPECT_EQ(read_file((dir / "packed.csv.gz").string()), text);
+  EXPECT_EQ(read_file((dir / "packed_without_suffix.csv").string()), text);
+  // Concatenated members read as one stream, as gzip -d does.
+  test::write_text(dir / "two.gz", gzip("a,b\n") + gzip("1,2\n"));
+  EXPECT_EQ(read_file((dir / "two.gz").string()), "a,b\n1,2\n");
+  // Binary formats of catf's own are read as they are.
+  EXPECT_EQ(read_file((dir / "packed.csv.gz").string(), {std::size_t{1} << 20, "index file", false}), gzip(text));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, TruncatedOrCorruptGzipIsAnErrorNamingTheFile) {
+  const auto dir = test::temp_dir("read_gz_bad");
+  std::string packed = gzip(std::string(10000, 'x') + "end\n");
+  test::write_text(dir / "cut.gz", packed.substr(0, packed.size() / 2));
+  test::expect_error<Error>([&] { read_file((dir / "cut.gz").string()); }, {"cut.gz", "truncated gzip stream"});
+  packed[packed.size() / 2] ^= 0x5a;
+  packed[packed.size() / 2 + 1] ^= 0x33;
+  test::write_text(dir / "bad.gz", packed);
+  test::expect_error<Error>([&] { read_file((dir / "bad.gz").string()); }, {"bad.gz", "gzip"});
+  test::write_text(dir / "tail.gz", gzip("ok\n") + "garbage");
+  test::expect_error<Error>([&] { read_file((dir / "tail.gz").string()); }, {"tail.gz", "after the gzip stream"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, TheLimitAppliesToDecompressedBytesAndStopsEarly) {
+  const auto dir = test::temp_dir("read_gz_bomb");
+  // 64 MiB of zeros compress to about 64 KiB; a 1 MiB limit refuses it after about 2 MiB of output.
+  test::write_text(dir / "bomb.csv.gz", gzip(std::string(std::size_t{64} << 20, '0')));
+  EXPECT_LT(std::filesystem::file_size(dir / "bomb.csv.gz"), std::size_t{1} << 20);
+  test::expect_error<Error>([&] { read_file((dir / "bomb.csv.gz").string(), {std::size_t{1} << 20, "tracks file"}); },
+                            {"bomb.csv.gz", "tracks file is larger than the 1 MiB limit once decompressed"});
+  test::write_text(dir / "big.csv", std::string(2000, 'x'));
+  test::expect_error<Error>([&] { read_file((dir / "big.csv").string(), {1000, "points file"}); },
+                            {"big.csv", "points file is larger than the 1000 bytes limit"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, DirectoryAndMissingFileAreClearErrors) {
+  const auto dir = test::temp_dir("read_dir");
+  test::expect_error<Error>([&] { read_file(dir.string(), {std::size_t{1} << 20, "map"}); },
+                            {dir.string(), "is a directory, not a map"});
+  test::expect_error<Error>([&] { read_file((dir / "nothing.osm").string(), {std::size_t{1} << 20, "map"}); },
+                            {"nothing.osm", "cannot open the map", "No such file"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WriteFileAtomically, ReplacesTheFileAndLeavesNoTemporary) {
+  const auto dir = test::temp_dir("atomic");
+  const std::string path = (dir / "out.csv").string();
+  write_file_atomically(path, "old\n");
+  write_file_atomically(path, "new\n");
+  EXPECT_EQ(read_file(path), "new\n");
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+  test::expect_error<Error>([&] { write_file_atomically((dir / "no" / "such" / "dir.csv").string(), "x"); },
+                            {"dir.csv", "cannot write"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FileStem, DropsTheExtensionAndACompressionSuffix) {
+  EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv.gz"), "vehicle_tracks_000");
+  EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv"), "vehicle_tracks_000");
+  EXPECT_EQ(file_stem("scene.zarr/"), "scene");
+}
+
+TEST(Csv, ByteOrderMarkIsSkippedAndColumnNamesIgnoreCase) {
+  csv::CsvReader reader("\xEF\xBB\xBFX,Y,Track_ID\n1,2,a\n", "points.csv");
+  std::vector<std::string_view> header;
+  ASSERT_TRUE(reader.next(header));
+  EXPECT_EQ(header[0], "X");  // no invisible character left in front
+  EXPECT_EQ(csv::column(header, "x"), 0u);
+  EXPECT_EQ(csv::column(header, "y"), 1u);
+  EXPECT_EQ(csv::column(header, "track_id"), 2u);
+  EXPECT_EQ(csv::column(header, "z"), std::string::npos);
+}
+
+TEST(Csv, StrictNumbers) {
+  long long i = 0;
+  double d = 0;
+  EXPECT_TRUE(csv::parse_int("+12", i));
+  EXPECT_EQ(i, 12);
+  EXPECT_FALSE(csv::parse_int("12.0", i));
+  EXPECT_TRUE(csv::parse_integral("12.0", i));  // pandas writes int columns with gaps so
+  EXPECT_FALSE(csv::parse_integral("12.5", i));
+  EXPECT_FALSE(csv::parse_double("1.5x", d));
+  EXPECT_FALSE(csv::parse_double("", d));
+}
+
+}  // namespace
+}  // namespace catf
