@@ -33,3 +33,10 @@ if(TARGET catf_predictor AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/predictor_bench.
   target_link_libraries(predictor_bench PRIVATE catf::predictor)
   target_compile_options(predictor_bench PRIVATE -Wall -Wextra)
 endif()
+
+# train_bench: training samples/s of a configuration against a reference configuration, same run.
+if(TARGET catf_predictor AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/train_bench.cpp)
+  add_executable(train_bench train_bench.cpp)
+  target_link_libraries(train_bench PRIVATE catf::predictor)
+  target_compile_options(train_bench PRIVATE -Wall -Wextra)
+endif()

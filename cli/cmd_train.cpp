@@ -49,7 +49,8 @@ int cmd_train(const std::vector<std::string>& argv) {
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--kind", "--preset", "--epochs", "--batch", "--lr", "--warmup-epochs", "--seed", "--threads",
                         "--history", "--stride", "--types", "--max-samples", "--val-limit", "--max-minutes", "--out",
-                        "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init"})
+                        "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init",
+                        "--replicas", "--decoder", "--backbone", "--dropout"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--resume", "--json", "--quiet", "--offroad-loss", "--no-offroad-loss"}) switches.insert(f);
@@ -78,20 +79,24 @@ int cmd_train(const std::vector<std::string>& argv) {
   if (val_limit < 0) throw UsageError("--val-limit must be >= 0");
   options.val_limit = static_cast<std::size_t>(val_limit);
   options.curves_png = args.get("--curves", options.out + ".png");
+  options.replicas = static_cast<int>(args.integer("--replicas", 0));
+  if (options.replicas < 0 || options.replicas > 64) throw UsageError("--replicas must be 0..64 (0: one per thread)");
 
   // The configuration: a preset of a kind and overrides, or the interrupted run's.
   predictor::ModelConfig config;
   if (options.resume) {
     config = predictor::read_model_info(options.out + ".resume").config;
     for (const char* f : {"--kind", "--preset", "--history", "--decoder-passes", "--decoder-chunk", "--activation",
-                          "--offroad-margin", "--offroad-loss", "--no-offroad-loss"})
+                          "--offroad-margin", "--offroad-loss", "--no-offroad-loss", "--decoder", "--backbone", "--dropout"})
       if (args.has(f)) throw UsageError(std::string(f) + " cannot change a resumed run (its model file decides)");
   } else if (args.has("--init")) {
     // Fine-tuning a pretrained model: its architecture decides; the loss settings may change.
     options.init = args.get("--init", "");
     config = predictor::read_model_info(options.init).config;
-    for (const char* f : {"--kind", "--preset", "--history", "--decoder-passes", "--decoder-chunk", "--activation"})
+    for (const char* f : {"--kind", "--preset", "--history", "--decoder-passes", "--decoder-chunk", "--activation",
+                          "--decoder", "--backbone"})
       if (args.has(f)) throw UsageError(std::string(f) + " cannot change an --init model's architecture");
+    config.dropout = args.number("--dropout", config.dropout);
     config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
     if (args.has("--offroad-loss")) config.offroad_loss = true;
     if (args.has("--no-offroad-loss")) config.offroad_loss = false;
@@ -106,6 +111,9 @@ int cmd_train(const std::vector<std::string>& argv) {
     config.decoder_passes = static_cast<int>(args.integer("--decoder-passes", config.decoder_passes));
     config.decoder_chunk = static_cast<int>(args.integer("--decoder-chunk", config.decoder_chunk));
     config.activation = args.get("--activation", config.activation);
+    config.decoder = args.get("--decoder", config.decoder);
+    config.backbone = args.get("--backbone", config.backbone);
+    config.dropout = args.number("--dropout", config.dropout);
     config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
     if (args.has("--offroad-loss")) config.offroad_loss = true;
     if (args.has("--no-offroad-loss")) config.offroad_loss = false;

@@ -54,7 +54,8 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
     // decoder emits 5 steps per token, so 10 sequential steps decode 5 s.
     c.raster_size = 64;
     c.raster_resolution = 1.0;
-    c.backbone = kind == ModelKind::RasterCnn ? "resnet_tiny" : "mnv3_tiny";
+    c.backbone = kind == ModelKind::RasterCnn ? "resnet_tiny" : "conv_tiny";
+    c.decoder = "queries";
     c.d_model = 64;
     c.layers = 2;
     c.heads = 4;
@@ -72,6 +73,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
     c.raster_size = 224;
     c.raster_resolution = 0.25;
     c.backbone = kind == ModelKind::RasterCnn ? "resnet18" : "mnv3_small";
+    c.decoder = "autoregressive";
     c.d_model = 512;
     c.layers = 6;
     c.heads = 8;
@@ -118,7 +120,8 @@ void validate(const ModelConfig& c) {
     require(c.backbone == "resnet_tiny" || c.backbone == "resnet18", "backbone of raster_cnn: resnet_tiny or resnet18");
     require(c.modes == 1, "raster_cnn predicts one trajectory (modes 1)");
   } else if (c.kind == ModelKind::Catf || c.kind == ModelKind::CatfLinear || c.kind == ModelKind::Mtp) {
-    require(c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small", "backbone: mnv3_tiny or mnv3_small");
+    require(c.backbone == "conv_tiny" || c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small",
+            "backbone: conv_tiny, mnv3_tiny or mnv3_small");
   }
   if (is_transformer(c.kind)) {
     require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
@@ -129,6 +132,7 @@ void validate(const ModelConfig& c) {
             "activation must be sigmoid, relu or gelu");
     require(c.decoder_chunk >= 1 && c.decoder_chunk <= c.future, "decoder_chunk must be 1..future");
     require(c.decoder_passes >= 1 && c.decoder_passes <= 8, "decoder_passes must be 1..8");
+    require(c.decoder == "autoregressive" || c.decoder == "queries", "decoder must be autoregressive or queries");
   }
   if (c.kind == ModelKind::CatfLinear) require(c.linear_p >= 1 && c.linear_p <= 4096, "linear_p must be 1..4096");
   require(c.dropout >= 0.0 && c.dropout < 1.0, "dropout must be in [0, 1)");
@@ -199,6 +203,7 @@ const std::vector<Field>& fields() {
       CATF_STRING_FIELD(activation),
       CATF_DOUBLE_FIELD(dropout),
       CATF_INT_FIELD(linear_p),
+      CATF_STRING_FIELD(decoder),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
@@ -243,6 +248,10 @@ ModelConfig config_from_text(const std::string& text, const std::string& name) {
   try {
     const ModelKind kind = values.count("kind") ? parse_kind(values["kind"]) : ModelKind::Catf;
     ModelConfig c = make_config(kind, values.count("preset") ? values["preset"] : "cpu");
+    // Files written before these keys existed: the autoregressive decoder and the MobileNetV3
+    // backbone were the only ones then.
+    if (!values.count("decoder")) c.decoder = "autoregressive";
+    if (!values.count("backbone") && c.backbone == "conv_tiny") c.backbone = "mnv3_tiny";
     for (const Field& f : fields())
       if (auto it = values.find(f.key); it != values.end()) f.set(c, it->second);
     validate(c);

@@ -57,6 +57,54 @@ Batch BatchBuilder::build(const Features& f, const std::size_t* rows, std::size_
   return b;
 }
 
+// ---------------------------------------------------------------- dropout
+
+namespace {
+
+// Each thread's dropout stream: xoshiro-style state advanced by every mask drawn.
+thread_local std::uint64_t t_dropout_state = 0x853c49e6748fea9bull;
+
+std::uint64_t splitmix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// Inverted dropout whose mask comes from the calling thread's stream: deterministic per thread
+// (so data-parallel copies on their own threads repeat exactly) and about 10x cheaper than
+// drawing each element from libtorch's shared Mersenne Twister.
+struct Dropout : public torch::autograd::Function<Dropout> {
+  static Tensor forward(torch::autograd::AutogradContext* ctx, const Tensor& x, double p) {
+    Tensor mask = torch::empty(x.sizes(), x.options());
+    float* m = mask.data_ptr<float>();
+    const std::int64_t n = mask.numel();
+    const std::uint64_t threshold = static_cast<std::uint64_t>(p * 4294967296.0);
+    const float keep = static_cast<float>(1.0 / (1.0 - p));
+    std::uint64_t state = splitmix64(t_dropout_state);
+    for (std::int64_t i = 0; i < n; i += 2) {
+      const std::uint64_t r = splitmix64(state);
+      m[i] = (r & 0xffffffffull) < threshold ? 0.0f : keep;
+      if (i + 1 < n) m[i + 1] = (r >> 32) < threshold ? 0.0f : keep;
+    }
+    ctx->save_for_backward({mask});
+    return x * mask;
+  }
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grad) {
+    return {grad[0] * ctx->get_saved_variables()[0], Tensor()};
+  }
+};
+
+}  // namespace
+
+void seed_dropout(std::uint64_t seed) { t_dropout_state = seed; }
+
+Tensor apply_dropout(const Tensor& x, double p, bool training) {
+  if (!(p > 0.0) || !training) return x;
+  return Dropout::apply(x.contiguous(), p);
+}
+
 // ---------------------------------------------------------------- base
 
 NetImpl::NetImpl(const ModelConfig& config) : config_(config) {
@@ -105,7 +153,7 @@ Tensor AttentionImpl::attend(const Tensor& query, const Tensor& k, const Tensor&
   Tensor scores = torch::matmul(q, k.transpose(-2, -1)).mul_(1.0 / std::sqrt(static_cast<double>(dk_)));
   if (mask.defined()) scores = scores + mask;
   Tensor attn = torch::softmax(scores, -1);
-  if (dropout_ > 0.0 && is_training()) attn = torch::dropout(attn, dropout_, true);
+  attn = apply_dropout(attn, dropout_, is_training());
   const Tensor out = torch::matmul(attn, v).transpose(1, 2).reshape({B, Lq, d_});
   return o_->forward(out);
 }
@@ -124,13 +172,12 @@ FeedForwardImpl::FeedForwardImpl(int d, int hidden, const std::string& activatio
 Tensor FeedForwardImpl::forward(const Tensor& x) {
   Tensor h = a_->forward(x);
   h = activation_ == 1 ? torch::relu(h) : activation_ == 2 ? torch::gelu(h) : torch::sigmoid(h);
-  if (dropout_ > 0.0 && is_training()) h = torch::dropout(h, dropout_, true);
+  h = apply_dropout(h, dropout_, is_training());
   return b_->forward(h);
 }
 
 namespace {
 
-Tensor drop(const Tensor& x, double p, bool training) { return p > 0.0 && training ? torch::dropout(x, p, true) : x; }
 
 nn::LayerNorm layer_norm(int d) { return nn::LayerNorm(nn::LayerNormOptions({d})); }
 
@@ -144,8 +191,8 @@ EncoderLayerImpl::EncoderLayerImpl(const ModelConfig& c) : dropout_(c.dropout) {
 }
 
 Tensor EncoderLayerImpl::forward(const Tensor& x0, const Tensor& E) {
-  Tensor x = n1_->forward(x0 + drop(self_->forward(x0, x0, {}, E), dropout_, is_training()));
-  return n2_->forward(x + drop(ffn_->forward(x), dropout_, is_training()));
+  Tensor x = n1_->forward(x0 + apply_dropout(self_->forward(x0, x0, {}, E), dropout_, is_training()));
+  return n2_->forward(x + apply_dropout(ffn_->forward(x), dropout_, is_training()));
 }
 
 DecoderLayerImpl::DecoderLayerImpl(const ModelConfig& c) : dropout_(c.dropout) {
@@ -166,9 +213,9 @@ Tensor DecoderLayerImpl::cross_attend(const Tensor& x, const Tensor& mk, const T
 
 Tensor DecoderLayerImpl::forward(const Tensor& x0, const Tensor& causal, const Tensor& mk, const Tensor& mv) {
   const bool t = is_training();
-  Tensor x = n1_->forward(x0 + drop(self_->forward(x0, x0, causal), dropout_, t));
-  x = n2_->forward(x + drop(cross_attend(x, mk, mv), dropout_, t));
-  return n3_->forward(x + drop(ffn_->forward(x), dropout_, t));
+  Tensor x = n1_->forward(x0 + apply_dropout(self_->forward(x0, x0, causal), dropout_, t));
+  x = n2_->forward(x + apply_dropout(cross_attend(x, mk, mv), dropout_, t));
+  return n3_->forward(x + apply_dropout(ffn_->forward(x), dropout_, t));
 }
 
 Tensor DecoderLayerImpl::step(const Tensor& x0, Tensor& cache_k, Tensor& cache_v, std::int64_t j, const Tensor& mk,
@@ -178,9 +225,9 @@ Tensor DecoderLayerImpl::step(const Tensor& x0, Tensor& cache_k, Tensor& cache_v
   cache_k.narrow(2, j, 1).copy_(k);
   cache_v.narrow(2, j, 1).copy_(v);
   Tensor a = self_->attend(x0, cache_k.narrow(2, 0, j + 1), cache_v.narrow(2, 0, j + 1), {});
-  Tensor x = n1_->forward(x0 + drop(a, dropout_, t));
-  x = n2_->forward(x + drop(cross_attend(x, mk, mv), dropout_, t));
-  return n3_->forward(x + drop(ffn_->forward(x), dropout_, t));
+  Tensor x = n1_->forward(x0 + apply_dropout(a, dropout_, t));
+  x = n2_->forward(x + apply_dropout(cross_attend(x, mk, mv), dropout_, t));
+  return n3_->forward(x + apply_dropout(ffn_->forward(x), dropout_, t));
 }
 
 // ---------------------------------------------------------------- backbones
@@ -286,7 +333,20 @@ struct Bneck {
 
 BackboneImpl::BackboneImpl(const std::string& layout) {
   body_ = register_module("body", nn::Sequential());
-  if (layout == "mnv3_tiny" || layout == "mnv3_small") {
+  if (layout == "conv_tiny") {
+    // Four strided convolutions with ReLU, no normalisation: 64 x 64 -> 4 x 4 x 96. Plain dense
+    // convolutions run well in oneDNN on a CPU, where depthwise ones and batch normalisation
+    // (forward and backward) cost more than their arithmetic suggests.
+    const std::int64_t widths[] = {24, 48, 64, 96};
+    std::int64_t c = 3;
+    for (int s = 0; s < 4; ++s) {
+      const std::int64_t k = s == 0 ? 5 : 3;
+      body_->push_back(nn::Conv2d(nn::Conv2dOptions(c, widths[s], k).stride(2).padding(k / 2)));
+      body_->push_back(nn::ReLU());
+      c = widths[s];
+    }
+    features_ = c;
+  } else if (layout == "mnv3_tiny" || layout == "mnv3_small") {
     const bool small = layout == "mnv3_small";
     // MobileNetV3-Small (Howard et al. 2019, table 2) and a shorter variant for 64 x 64 rasters.
     const std::vector<Bneck> blocks =
@@ -345,10 +405,24 @@ TransformerNetImpl::TransformerNetImpl(const ModelConfig& c) : NetImpl(c) {
   in_proj_ = register_module("in_proj", nn::Linear(in, D));
   for (int l = 0; l < c.layers; ++l) enc_.push_back(register_module("enc" + std::to_string(l), EncoderLayer(c)));
   for (int l = 0; l < c.layers; ++l) dec_.push_back(register_module("dec" + std::to_string(l), DecoderLayer(c)));
-  tok_proj_ = register_module("tok_proj", nn::Linear(4, D));
-  head_ = register_module("head", nn::Linear(D, 2 * C));
-  conf1_ = register_module("conf1", nn::Linear(D, D));
-  conf2_ = register_module("conf2", nn::Linear(D, K));
+  if (queries()) {
+    // Each mode query's decoded state gives its trajectory (H x 2 offsets from the constant
+    // velocity extrapolation, zero at the start: the untrained model is constant velocity) and
+    // its logit.
+    head_ = register_module("head", nn::Linear(D, 2 * c.future));
+    {
+      torch::NoGradGuard no_grad;
+      head_->weight.mul_(0.1);
+      head_->bias.zero_();
+    }
+    conf1_ = register_module("conf1", nn::Linear(D, D));
+    conf2_ = register_module("conf2", nn::Linear(D, 1));
+  } else {
+    tok_proj_ = register_module("tok_proj", nn::Linear(4, D));
+    head_ = register_module("head", nn::Linear(D, 2 * C));
+    conf1_ = register_module("conf1", nn::Linear(D, D));
+    conf2_ = register_module("conf2", nn::Linear(D, K));
+  }
   mode_emb_ = register_parameter("mode_emb", torch::randn({K, D}) * 0.5);
   if (c.kind == ModelKind::CatfLinear) {
     // One projection E (p x T), shared by every layer, head, key and value (Linformer's
@@ -370,7 +444,7 @@ Tensor TransformerNetImpl::encode(const Batch& b) {
     x = torch::cat({x, f.unsqueeze(1).expand({B, T, f.size(1)})}, 2);
   }
   x = in_proj_->forward(x) + pe_.narrow(0, 0, T);
-  x = drop(x, config_.dropout, is_training());
+  x = apply_dropout(x, config_.dropout, is_training());
   for (EncoderLayer& layer : enc_) x = layer->forward(x, E_);
   return x;
 }
@@ -404,7 +478,7 @@ Tensor TransformerNetImpl::teacher_tokens(const Batch& b) {
 Tensor TransformerNetImpl::embed(const Tensor& tokens, std::int64_t offset, std::int64_t batch) {
   const std::int64_t L = tokens.size(1);
   Tensor x = tok_proj_->forward(tokens) + mode_emb_.repeat({batch, 1}).unsqueeze(1) + pe_.narrow(0, offset, L);
-  return drop(x, config_.dropout, is_training());
+  return apply_dropout(x, config_.dropout, is_training());
 }
 
 Tensor TransformerNetImpl::decode_parallel(const Tensor& memory, const Tensor& tokens) {
@@ -457,7 +531,31 @@ Tensor TransformerNetImpl::logits_from(const Tensor& memory) {
   return conf2_->forward(torch::relu(conf1_->forward(memory.mean(1))));
 }
 
+Tensor TransformerNetImpl::constant_velocity(const Batch& b) {
+  // The velocity at t (agent frame, m/s) carried on: (B, 1, H, 2).
+  const std::int64_t B = b.size(), T = b.history.size(1), H = config_.future;
+  const Tensor v = b.history.select(1, T - 1).narrow(1, 2, 2);                           // (B, 2)
+  const Tensor t = torch::arange(1, H + 1, torch::kFloat32).mul_(config_.dt).view({1, H, 1});  // (1, H, 1)
+  return (v.view({B, 1, 2}) * t).view({B, 1, H, 2});
+}
+
+NetOutput TransformerNetImpl::forward_queries(const Batch& b) {
+  const std::int64_t B = b.size(), K = config_.modes, T = config_.tokens(), H = config_.future;
+  const Tensor memory = encode(b);
+  // Queries: the mode embeddings plus the encoding of the present state, decoded together.
+  Tensor x = mode_emb_.unsqueeze(0) + memory.select(1, T - 1).unsqueeze(1);  // (B, K, D)
+  x = apply_dropout(x, config_.dropout, is_training());
+  for (DecoderLayer& layer : dec_) {
+    auto [mk, mv] = layer->cross()->keys_values(memory, E_);
+    x = layer->forward(x, {}, mk, mv);
+  }
+  const Tensor offsets = head_->forward(x).view({B, K, H, 2});
+  const Tensor logits = conf2_->forward(torch::relu(conf1_->forward(x))).view({B, K});
+  return NetOutput{constant_velocity(b) + offsets, logits};
+}
+
 NetOutput TransformerNetImpl::forward_train(const Batch& b) {
+  if (queries()) return forward_queries(b);
   const std::int64_t B = b.size(), K = config_.modes, H = config_.future;
   const Tensor memory = encode(b);
   Tensor tokens = teacher_tokens(b).repeat_interleave(K, 0);  // (B*K, J, 4): teacher forcing
@@ -475,6 +573,7 @@ NetOutput TransformerNetImpl::forward_train(const Batch& b) {
 }
 
 NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
+  if (queries()) return forward_queries(b);
   const std::int64_t B = b.size(), K = config_.modes, H = config_.future, BK = B * K;
   const std::int64_t J = config_.decoder_tokens(), C = config_.decoder_chunk;
   const Tensor memory = encode(b);
@@ -508,7 +607,7 @@ NetOutput MtpNetImpl::forward_infer(const Batch& b) {
   if (!b.raster.defined()) throw PredictorError("this model needs rasters");
   const Tensor state = (b.history * state_scale_).flatten(1);
   Tensor h = torch::relu(fc1_->forward(torch::cat({backbone_->forward(b.raster), state}, 1)));
-  h = drop(h, config_.dropout, is_training());
+  h = apply_dropout(h, config_.dropout, is_training());
   const Tensor out = fc2_->forward(h);
   const Tensor traj = out.narrow(1, 0, K * H * 2).view({B, K, H, 2}).cumsum(2);
   return NetOutput{traj, out.narrow(1, K * H * 2, K)};

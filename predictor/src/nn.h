@@ -59,6 +59,11 @@ std::shared_ptr<NetImpl> make_net(const ModelConfig& config);
 
 // ---- pieces, exposed for the tests ----
 
+// Inverted dropout (training only) with masks from a per-thread stream; seed_dropout sets the
+// calling thread's stream, so a run that seeds it the same way repeats exactly.
+torch::Tensor apply_dropout(const torch::Tensor& x, double p, bool training);
+void seed_dropout(std::uint64_t seed);
+
 torch::Tensor sinusoid_encoding(std::int64_t length, std::int64_t d);  // eq. 1, (length, d)
 
 class AttentionImpl : public torch::nn::Module {
@@ -156,8 +161,11 @@ class TransformerNetImpl : public NetImpl {
   torch::Tensor decode_incremental(const torch::Tensor& memory, const torch::Tensor& tokens);
   torch::Tensor teacher_tokens(const Batch& batch);  // (B, J, 4) from the ground truth
   const torch::Tensor& projection() const { return E_; }  // CATF_l's (p, T), else undefined
+  bool queries() const { return config_.decoder == "queries"; }
+  torch::Tensor constant_velocity(const Batch& batch);  // (B, 1, H, 2), agent frame
 
  private:
+  NetOutput forward_queries(const Batch& batch);  // the "queries" decoder, training and inference
   torch::Tensor first_displacement(const Batch& batch);  // (B, 2)
   torch::Tensor embed(const torch::Tensor& tokens, std::int64_t offset, std::int64_t batch);
   torch::Tensor tokens_from(const torch::Tensor& positions, const torch::Tensor& first_disp);  // (N, H, 2) -> (N, J, 4)

@@ -14,6 +14,7 @@
 #include "forecast.h"
 #include "losses.h"
 #include "nn.h"
+#include "replicas.h"
 
 namespace catf::predictor {
 
@@ -375,7 +376,13 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
   }
   const Features& val = val_n < data.val.count ? val_subset : data.val;
 
-  internal::BatchBuilder builder, val_builder;
+  // Data parallelism: R copies on one intra-op thread each while training; validation gets the
+  // threads back.
+  const int threads = torch::get_num_threads();
+  const int copies = options.replicas > 0 ? options.replicas : threads;
+  internal::Replicas replicas(net, copies);
+  const auto training_threads = [&](bool on) { torch::set_num_threads(on && copies > 1 ? 1 : threads); };
+  internal::BatchBuilder val_builder;
   const double run_start = state.elapsed;
   std::size_t run_samples = 0;
   const int first_epoch = state.epochs_done;
@@ -384,7 +391,8 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
   for (int epoch = first_epoch; epoch < options.epochs; ++epoch) {
     torch::manual_seed(seed * 1000003ull + static_cast<std::uint64_t>(epoch));
     const std::vector<std::size_t> order = epoch_order(n, seed, epoch);
-    net->train();
+    replicas.train(true);
+    training_threads(true);
     const double epoch_start = now_s();
     double sum_loss = 0.0, sum_nll = 0.0, sum_off = 0.0, lr = base_lr;
     std::size_t done = 0;
@@ -398,17 +406,17 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
       const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(batch), n - begin);
       lr = learning_rate(base_lr, state.step, warmup_steps);
       for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      const internal::Batch b = builder.build(data.train, order.data() + begin, m, true);
       optimizer.zero_grad();
-      const internal::LossTerms t = internal::compute_loss(*net, b, sdfs);
-      t.total.backward();
+      const internal::StepLoss t = replicas.forward_backward(data.train, order.data() + begin, m, sdfs,
+                                                             seed * 1000003ull + static_cast<std::uint64_t>(state.step));
       if (options.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net->parameters(), options.clip_norm);
       optimizer.step();
+      replicas.sync();
       ++state.step;
       const double w = static_cast<double>(m);
-      sum_loss += t.total.item<double>() * w;
-      sum_nll += t.nll.item<double>() * w;
-      if (t.offroad.defined()) sum_off += t.offroad.item<double>() * w;
+      sum_loss += t.total * w;
+      sum_nll += t.nll * w;
+      sum_off += t.offroad * w;
       done += m;
       run_samples += m;
       if (options.progress) {
@@ -428,6 +436,7 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
         options.progress(p);
       }
     }
+    training_threads(false);
     if (stop) {
       report.interrupted = true;
       break;

@@ -111,6 +111,7 @@ TEST(PredictorLosses, MtpPicksTheClosestModeAndEq9Weights) {
 
 TEST(PredictorNetworks, DecoderIsCausalAndIncrementalMatchesParallel) {
   cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  c.decoder = "autoregressive";
   c.future = 12;
   c.decoder_chunk = 2;  // J = 6 tokens
   torch::manual_seed(5);
@@ -137,6 +138,34 @@ TEST(PredictorNetworks, DecoderIsCausalAndIncrementalMatchesParallel) {
   }
   // Decoding one token at a time with cached keys and values gives the same outputs.
   EXPECT_LT(max_abs_diff(out, net->decode_incremental(memory, tokens)), 1e-5);
+}
+
+TEST(PredictorNetworks, QueryDecoderStartsFromConstantVelocityAndModesInteract) {
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  ASSERT_EQ(c.decoder, "queries");  // the cpu preset's
+  torch::manual_seed(4);
+  auto base = ci::make_net(c);
+  auto* net = dynamic_cast<ci::TransformerNetImpl*>(base.get());
+  ASSERT_NE(net, nullptr);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 3, 2);
+  ci::BatchBuilder builder;
+  const ci::Batch b = make_batch(f, builder, 3, false);
+  // Constant velocity: the velocity at t (agent frame) times (t + 1) dt.
+  const Tensor cv = net->constant_velocity(b);
+  const Tensor v = b.history.select(1, c.tokens() - 1).narrow(1, 2, 2);
+  EXPECT_LT(max_abs_diff(cv.select(1, 0).select(1, c.future - 1), v * (c.future * c.dt)), 1e-5);
+  // With the trajectory head zeroed every mode is exactly that extrapolation.
+  for (const auto& p : net->named_parameters())
+    if (p.key().rfind("head.", 0) == 0) p.value().zero_();
+  const ci::NetOutput out = net->forward_infer(b);
+  EXPECT_EQ(out.traj.sizes(), (std::vector<std::int64_t>{3, c.modes, c.future, 2}));
+  EXPECT_EQ(max_abs_diff(out.traj, cv.expand_as(out.traj)), 0.0);
+  // The modes' logits differ (each query has its own embedding and sees the others).
+  EXPECT_GT((out.logits.amax(1) - out.logits.amin(1)).min().item<double>(), 0.0);
+  // Training and inference are the same computation (no teacher forcing) in eval mode.
+  EXPECT_EQ(max_abs_diff(net->forward_train(make_batch(f, builder, 3)).traj, out.traj), 0.0);
 }
 
 TEST(PredictorNetworks, LinearAttentionProjectionShapes) {

@@ -9,6 +9,8 @@
 #include "catf/predictor/predictor.h"
 #include "checkpoint.h"
 #include "nn.h"
+#include "losses.h"
+#include "replicas.h"
 #include "catf/predictor/train.h"
 #include "predictor/predictor_test_support.h"
 #include "test_support.h"
@@ -157,6 +159,63 @@ TEST(PredictorTraining, SameSeedSameModelAndResumeContinuesExactly) {
   fs::remove_all(dir);
 }
 
+TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
+  // Two or three copies on their own threads, each on its share of a batch: the summed gradient is
+  // that of one network on the whole batch (float summation order aside); the loss likewise.
+  namespace ci = catf::predictor::internal;
+  const World w;
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);
+  c.dropout = 0.0;
+  c.offroad_loss = true;
+  const cp::TrainData data = make_data(c, w, 9);
+  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = {w.sdf.get()};
+  std::vector<std::size_t> rows(9);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = i;
+  torch::manual_seed(3);
+  auto net = ci::make_net(c);
+  net->train();
+  ci::BatchBuilder builder;
+  const ci::LossTerms whole = ci::compute_loss(*net, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  whole.total.backward();
+  std::vector<torch::Tensor> want;
+  for (const auto& p : net->parameters()) want.push_back(p.grad().clone());
+  for (int copies : {2, 3}) {
+    net->zero_grad();
+    ci::Replicas replicas(net, copies);
+    replicas.train(true);
+    const ci::StepLoss got = replicas.forward_backward(data.train, rows.data(), rows.size(), sdfs, 1);
+    EXPECT_NEAR(got.total, whole.total.item<double>(), 1e-4 * std::fabs(got.total));
+    EXPECT_NEAR(got.offroad, whole.offroad.item<double>(), 1e-5);
+    const auto params = net->parameters();
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      const double scale = want[i].abs().max().item<double>() + 1e-6;
+      EXPECT_LT((params[i].grad() - want[i]).abs().max().item<double>(), 1e-4 * scale + 1e-7) << "parameter " << i;
+    }
+  }
+}
+
+TEST(PredictorTraining, DataParallelTrainingWithDropoutRepeatsExactly) {
+  const World w;
+  const fs::path dir = catf::test::temp_dir("pred_replicas");
+  cp::TrainOptions o;
+  o.model = catf::test::tiny_config(cp::ModelKind::Tf);
+  o.model.dropout = 0.2;
+  o.epochs = 2;
+  o.seed = 9;
+  o.replicas = 2;
+  const cp::TrainData data = make_data(o.model, w);
+  o.out = (dir / "a.catf").string();
+  cp::train(data, o);
+  o.out = (dir / "b.catf").string();
+  cp::train(data, o);
+  EXPECT_TRUE(same_weights(dir / "a.catf.resume", dir / "b.catf.resume"));
+  o.seed = 10;
+  o.out = (dir / "c.catf").string();
+  cp::train(data, o);
+  EXPECT_FALSE(same_weights(dir / "a.catf.resume", dir / "c.catf.resume"));
+  fs::remove_all(dir);
+}
+
 TEST(PredictorTraining, InitStartsFromAnotherModelsWeights) {
   const World w;
   const fs::path dir = catf::test::temp_dir("pred_init");
@@ -252,7 +311,8 @@ TEST(PredictorTraining, OffroadLossPullsHypothesesOntoTheRoad) {
     o.model = c;
     o.model.offroad_loss = with == 1;
     o.model.offroad_margin = 0.5;
-    o.epochs = 12;
+    o.epochs = 30;
+    o.learning_rate = 3e-3;
     o.out = (dir / ("m" + std::to_string(with) + ".catf")).string();
     const cp::TrainReport r = cp::train(d, o);
     rate[with] = r.history.back().val.offroad(3);

@@ -39,9 +39,10 @@ struct ModelConfig {
   double raster_resolution = 1.0;
   double dt = 0.1;  // seconds per step of the data the model was trained on (for documentation)
 
-  // The CNN backbone: "mnv3_tiny" or "mnv3_small" (MobileNetV3-style, trained from scratch),
-  // and for RasterCnn "resnet_tiny" or "resnet18".
-  std::string backbone = "mnv3_tiny";
+  // The CNN backbone: "conv_tiny" (four strided convolutions, the cpu preset: about 5x cheaper
+  // to train than mnv3_tiny here), "mnv3_tiny" or "mnv3_small" (MobileNetV3-style, trained from
+  // scratch), and for RasterCnn "resnet_tiny" or "resnet18".
+  std::string backbone = "conv_tiny";
 
   // Transformer: d_model = heads x d_k, feed-forward width ffn, `layers` encoder and decoder layers.
   int d_model = 64;
@@ -51,6 +52,13 @@ struct ModelConfig {
   std::string activation = "sigmoid";  // the feed-forward's activation: sigmoid (the paper), relu, gelu
   double dropout = 0.1;
   int linear_p = 8;        // CATF_l: keys and values projected along the sequence to this length
+  // The decoder. "autoregressive" (the paper's): tokens of decoder_chunk steps decoded one after
+  // the other, each reading the previous ones' positions (teacher forcing in training).
+  // "queries": K learned mode queries decoded in parallel (self-attention across the modes,
+  // cross-attention to the encoder), each giving its whole trajectory as offsets from the
+  // constant-velocity extrapolation and its confidence from its own decoded state; training and
+  // inference run the same computation.
+  std::string decoder = "autoregressive";
   // Future steps per decoder token: 1 decodes the H steps one by one, as the paper; 5 decodes
   // H/5 tokens of 5 steps each (the cpu preset: 5x less decoder work, 5x fewer sequential steps).
   int decoder_chunk = 5;

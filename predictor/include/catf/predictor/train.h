@@ -59,6 +59,13 @@ struct TrainOptions {
   double learning_rate = 0.0;  // 0: model.learning_rate
   int warmup_epochs = -1;      // -1: model.warmup_epochs
   double clip_norm = 5.0;
+  // Data-parallel copies of the network inside this process, each run by its own thread on its
+  // share of every batch, their gradients summed before each optimiser step (1: none; 0: one per
+  // libtorch thread set by set_threads, which then runs each copy on one thread). The updates
+  // equal one network's on the whole batch up to float summation order, except that batch
+  // normalisation (MobileNetV3 and ResNet backbones) sees each copy's share, and dropout draws
+  // from one generator shared by the threads, so runs with dropout are not bitwise repeatable.
+  int replicas = 0;
   std::uint64_t seed = 1;
   std::string out = "model.catf";
   bool resume = false;         // continue from out.resume (its configuration wins)
