@@ -26,18 +26,15 @@ dataset::Split parse_split(const std::string& name) {
 int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
-  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--stride", "--max-samples", "--threads", "--unmapped"})
+  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--max-samples", "--threads", "--unmapped"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
+  switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
-  const Args args(argv, valued, switches);
+  const Args args(argv, valued, switches, kRecordingFlags);
   const dataset::Split split = parse_split(args.get("--split", "test"));
-  predictor::DataOptions data_options;
-  data_options.stride = static_cast<int>(args.integer("--stride", 10));
-  if (data_options.stride < 1) throw UsageError("--stride must be at least 1");
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
-  data_options.max_samples = static_cast<std::size_t>(max_samples);
   feasibility::FilterOptions filter;
   filter.lambda = args.number("--lambda", filter.lambda);
   if (!(filter.lambda >= 0.0)) throw UsageError("--lambda must be >= 0");
@@ -49,12 +46,16 @@ int cmd_eval(const std::vector<std::string>& argv) {
   predictor::tune_allocator();
   predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
   const predictor::Predictor model = load_model_flag(args);
-  const LoadedData data = load_data(args);
-  if (data.sources.size() != 1) throw UsageError("eval reads one map: give --towns 1 (the default)");
+  LoadedData data = load_data(args, predictor::FeatureSpec::of(model.config(), true));
+  const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
+  if (features.count == 0)
+    throw predictor::PredictorError("the " + args.get("--split", "test") + " split has no samples (is the data long enough for " +
+                                    std::to_string(model.config().history + model.config().future + 1) +
+                                    " consecutive frames per agent? --split all takes every sample)");
   feasibility::CheckOptions checks;
   checks.unmapped = unmapped_flag(args);
   const Evaluated e =
-      evaluate_split(model, data.sources.front(), split, data_options, args.has("--filter") ? &filter : nullptr, checks);
+      evaluate_features(model, features, data.indexes(), args.has("--filter") ? &filter : nullptr, checks);
 
   const std::string model_name = args.get("--model", "default");
   if (args.has("--json")) {

@@ -32,29 +32,20 @@ std::string duration(double s) {
   return buf;
 }
 
-std::set<std::string> split_names(const std::string& text) {
-  std::set<std::string> out;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.insert(item);
-  return out;
-}
-
-
 }  // namespace
 
 int cmd_train(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--kind", "--preset", "--epochs", "--batch", "--lr", "--warmup-epochs", "--seed", "--threads",
-                        "--history", "--stride", "--types", "--max-samples", "--val-limit", "--max-minutes", "--out",
+                        "--history", "--max-samples", "--val-limit", "--max-minutes", "--out",
                         "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init",
                         "--replicas", "--decoder", "--backbone", "--dropout"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
+  switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   for (const char* f : {"--resume", "--json", "--quiet", "--offroad-loss", "--no-offroad-loss"}) switches.insert(f);
-  const Args args(argv, valued, switches);
+  const Args args(argv, valued, switches, kRecordingFlags);
   if (args.has("--offroad-loss") && args.has("--no-offroad-loss"))
     throw UsageError("give at most one of --offroad-loss and --no-offroad-loss");
 
@@ -125,29 +116,17 @@ int cmd_train(const std::vector<std::string>& argv) {
 
   // The data.
   const auto t0 = std::chrono::steady_clock::now();
-  LoadedData loaded = load_data(args);
-  std::vector<LoadedSource>& sources = loaded.sources;
-  const std::string& description = loaded.description;
-  predictor::DataOptions data_options;
-  data_options.stride = static_cast<int>(args.integer("--stride", 10));
-  if (data_options.stride < 1) throw UsageError("--stride must be at least 1");
-  data_options.types = split_names(args.get("--types", ""));
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
-  data_options.max_samples = static_cast<std::size_t>(max_samples);
-  data_options.threads = 0;  // rasters: plain threads on every core
-  const std::vector<predictor::DataSource> refs = loaded.refs();
+  LoadedData loaded = load_data(args, predictor::FeatureSpec::of(config, true));
   predictor::TrainData data;
-  data.description = description;
-  const predictor::FeatureSpec spec = predictor::FeatureSpec::of(config, true);
-  data.train = predictor::split_features(refs, spec, dataset::Split::Train, data_options);
-  predictor::DataOptions val_options = data_options;
-  val_options.max_samples = 0;
-  data.val = predictor::split_features(refs, spec, dataset::Split::Val, val_options);
-  for (LoadedSource& s : sources) {
-    if (config.offroad_loss) s.sdf = std::make_unique<feasibility::SignedDistanceField>(predictor::build_sdf(*s.index, 0.0, 0));
-    data.maps.push_back({s.index.get(), s.sdf.get()});
-  }
+  data.description = loaded.description;
+  data.train = loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples));
+  data.val = loaded.features(dataset::Split::Val);
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs;
+  if (config.offroad_loss) sdfs = loaded.sdfs();
+  const std::vector<const map::GridIndex*> indexes = loaded.indexes();
+  for (std::size_t m = 0; m < indexes.size(); ++m) data.maps.push_back({indexes[m], sdfs.empty() ? nullptr : sdfs[m].get()});
   const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const bool quiet = args.has("--quiet");
   if (!quiet)

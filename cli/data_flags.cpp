@@ -3,37 +3,28 @@
 #include "data_flags.h"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
 
+#include "catf/dataset/town.h"
 #include "catf/feasibility/feasibility.h"
 #include "cmd_feasibility_common.h"
-#include "catf/dataset/readers.h"
-#include "catf/dataset/town.h"
-#include "catf/map/error.h"
 #include "map_source.h"
-#include "tracks_flag.h"
 
 namespace catf::cli {
 
-std::vector<predictor::DataSource> LoadedData::refs() const {
-  std::vector<predictor::DataSource> out;
-  for (const LoadedSource& s : sources) out.push_back({s.name, s.map ? &*s.map : nullptr, s.index.get(), &s.recordings});
+namespace {
+
+std::set<std::string> split_names(const std::string& text) {
+  std::set<std::string> out;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.insert(item);
   return out;
 }
 
-LoadedData load_data(const Args& args) {
-  if (args.has("--map") != args.has("--tracks")) throw UsageError("give both --map and --tracks, or neither (synthetic town)");
-  LoadedData data;
-  if (args.has("--map")) {
-    OpenedMap opened = open_map(args);
-    LoadedSource s;
-    s.name = args.get("--map");
-    s.map = std::move(opened.map);
-    s.index = std::make_unique<map::GridIndex>(std::move(opened.index));
-    s.recordings = read_tracks_flag(args, s.index.get());
-    data.description = "map " + args.get("--map") + ", tracks " + args.get("--tracks");
-    data.sources.push_back(std::move(s));
-    return data;
-  }
+std::vector<TownSource> make_towns(const Args& args, std::string& description) {
   const long towns = args.integer("--towns", 1);
   if (towns < 1 || towns > 64) throw UsageError("--towns must be 1..64");
   dataset::TownOptions town;
@@ -48,21 +39,112 @@ LoadedData load_data(const Args& args) {
   const long vehicles = args.integer("--town-vehicles", town.vehicles);
   if (vehicles < 1 || vehicles > 100000) throw UsageError("--town-vehicles must be 1..100000");
   town.vehicles = static_cast<int>(vehicles);
-  data.description = "synthetic towns seed " + std::to_string(town.seed) + ".." + std::to_string(town.seed + towns - 1) +
-                     ", " + std::to_string(size) + "x" + std::to_string(size) + ", " + std::to_string(town.duration_s) +
-                     " s, " + std::to_string(town.vehicles) + " vehicles";
+  description = "synthetic towns seed " + std::to_string(town.seed) + ".." + std::to_string(town.seed + towns - 1) +
+                ", " + std::to_string(size) + "x" + std::to_string(size) + ", " + std::to_string(town.duration_s) +
+                " s, " + std::to_string(town.vehicles) + " vehicles";
+  std::vector<TownSource> out;
   for (long k = 0; k < towns; ++k) {
     dataset::TownOptions o = town;
     o.seed = town.seed + static_cast<std::uint64_t>(k);
     dataset::Town t = dataset::generate_town(o);
-    LoadedSource s;
+    TownSource s;
     s.name = "town_seed" + std::to_string(o.seed);
     s.index = std::make_unique<map::GridIndex>(map::GridIndex::build(t.map));
     s.map = std::move(t.map);
     s.recordings.push_back(std::move(t.tracks));
-    data.sources.push_back(std::move(s));
+    out.push_back(std::move(s));
   }
+  return out;
+}
+
+std::vector<predictor::RecordingFile> recording_files(const Args& args) {
+  std::vector<predictor::RecordingFile> files;
+  for (const std::string& manifest : args.all("--data")) {
+    std::vector<predictor::RecordingFile> listed = predictor::read_manifest(manifest);
+    files.insert(files.end(), listed.begin(), listed.end());
+  }
+  const std::vector<std::string>& maps = args.all("--map");
+  const std::vector<std::string>& tracks = args.all("--tracks");
+  if (maps.size() != tracks.size())
+    throw UsageError("give --map and --tracks in pairs (" + std::to_string(maps.size()) + " --map, " +
+                     std::to_string(tracks.size()) + " --tracks)");
+  for (std::size_t i = 0; i < maps.size(); ++i) files.push_back({maps[i], tracks[i], tracks[i]});
+  return files;
+}
+
+}  // namespace
+
+std::string cache_dir(const Args& args) {
+  if (args.has("--no-cache")) {
+    if (args.has("--cache")) throw UsageError("give at most one of --cache and --no-cache");
+    return "";
+  }
+  if (args.has("--cache")) return args.get("--cache");
+  if (const char* d = std::getenv("CATF_CACHE_DIR"); d && *d) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return std::string(d) + "/catf";
+  if (const char* d = std::getenv("HOME"); d && *d) return std::string(d) + "/.cache/catf";
+  return "";
+}
+
+LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
+  LoadedData data;
+  data.spec = spec;
+  const long stride = args.integer("--stride", 10);
+  if (stride < 1) throw UsageError("--stride must be at least 1");
+  const long split_seed = args.integer("--split-seed", 0);
+  if (split_seed < 0) throw UsageError("--split-seed must be >= 0");
+  std::vector<predictor::RecordingFile> files = recording_files(args);
+  if (files.empty()) {
+    for (const char* f : {"--tracks-format", "--cache", "--no-cache"})
+      if (args.has(f)) throw UsageError(std::string(f) + " applies to recordings (--data or --map/--tracks)");
+    data.towns = make_towns(args, data.description);
+    data.town_options.stride = static_cast<int>(stride);
+    data.town_options.types = split_names(args.get("--types", ""));
+    data.town_options.split.seed = static_cast<std::uint64_t>(split_seed);
+    return data;
+  }
+  for (const char* f : {"--towns", "--town-seed", "--town-duration", "--town-size", "--town-vehicles"})
+    if (args.has(f)) throw UsageError(std::string(f) + " is for synthetic towns, not with --data or --map/--tracks");
+  predictor::CorpusOptions o;
+  o.map_options = load_options(args);
+  if (args.has("--tracks-format")) o.track_format = dataset::parse_track_format(args.get("--tracks-format"));
+  o.stride = static_cast<int>(stride);
+  o.types = split_names(args.get("--types", ""));
+  o.split.seed = static_cast<std::uint64_t>(split_seed);
+  o.cache_dir = cache_dir(args);
+  o.warn = [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); };
+  if (args.has("--progress")) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  for (const std::string& m : args.all("--data"))
+    data.description += (data.description.empty() ? "" : "; ") + std::string("manifest ") + m;
+  for (const std::string& m : args.all("--map"))
+    data.description += (data.description.empty() ? "" : "; ") + std::string("map ") + m;
+  data.description += ", " + std::to_string(files.size()) + " recording file" + (files.size() == 1 ? "" : "s");
+  data.corpus = std::make_unique<predictor::Corpus>(std::move(files), spec, std::move(o));
   return data;
+}
+
+predictor::Features LoadedData::features(dataset::Split split, std::size_t max_samples) {
+  if (corpus) return corpus->features(split, max_samples);
+  std::vector<predictor::DataSource> refs;
+  for (const TownSource& t : towns) refs.push_back({t.name, &t.map, t.index.get(), &t.recordings});
+  predictor::DataOptions o = town_options;
+  o.max_samples = max_samples;
+  return predictor::split_features(refs, spec, split, o);
+}
+
+std::vector<const map::GridIndex*> LoadedData::indexes() const {
+  std::vector<const map::GridIndex*> out;
+  if (corpus)
+    for (const predictor::CorpusMap& m : corpus->maps()) out.push_back(m.index.get());
+  for (const TownSource& t : towns) out.push_back(t.index.get());
+  return out;
+}
+
+std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs() const {
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> out;
+  for (const map::GridIndex* index : indexes())
+    out.push_back(std::make_unique<feasibility::SignedDistanceField>(predictor::build_sdf(*index, 0.0, 0)));
+  return out;
 }
 
 predictor::Predictor load_model_flag(const Args& args) {
@@ -70,15 +152,10 @@ predictor::Predictor load_model_flag(const Args& args) {
   return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(name);
 }
 
-Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& source, dataset::Split split,
-                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter,
-                         const feasibility::CheckOptions& checks) {
+Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
+                            const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
+                            const feasibility::CheckOptions& checks) {
   Evaluated out;
-  const predictor::FeatureSpec spec = predictor::FeatureSpec::of(model.config(), true);
-  const std::vector<predictor::DataSource> refs = {
-      {source.name, source.map ? &*source.map : nullptr, source.index.get(), &source.recordings}};
-  const predictor::Features features = predictor::split_features(refs, spec, split, data_options);
-  if (features.count == 0) throw predictor::PredictorError("the split has no samples (is the data long enough?)");
   const auto start = std::chrono::steady_clock::now();
   out.predictions = predictor::to_predictions(model.predict(features));
   out.predict_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -90,12 +167,15 @@ Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& 
     out.predictions.agents[i].scene_id = key;
     out.truth.agents[i].scene_id = key;
   }
-  out.before = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6}, checks);
+  std::vector<std::uint16_t> agent_map = features.map_id;
+  agent_map.resize(features.count, 0);
+  const std::vector<std::uint8_t> flags = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
+  out.before = feasibility::evaluate(flags, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   out.after = out.before;
   if (filter) {
-    const std::vector<std::uint8_t> flags = feasibility::check_waypoints(*source.index, out.predictions);
     out.predictions = feasibility::filter_predictions(out.predictions, flags, *filter);
-    out.after = feasibility::evaluate(*source.index, out.predictions, out.truth, {1, 3, 6}, checks);
+    const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
+    out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
   return out;
 }

@@ -1,5 +1,6 @@
-// The data a predictor command reads: a map with its tracks (--map, --tracks), or a synthetic
-// town generated from a seed (the default). Shared by train, eval and demo.
+// The data a predictor command reads: recordings on maps (--data MANIFEST and/or repeated
+// --map M --tracks T pairs, read through predictor::Corpus with its feature cache), or synthetic
+// towns generated from a seed (the default). Shared by train and eval.
 #pragma once
 
 #ifdef CATF_HAVE_PREDICTOR
@@ -12,47 +13,64 @@
 
 #include "args.h"
 #include "catf/dataset/tracks.h"
+#include "catf/feasibility/filter.h"
 #include "catf/feasibility/losses.h"
+#include "catf/feasibility/metrics.h"
 #include "catf/map/drivable_map.h"
 #include "catf/map/grid_index.h"
-#include "catf/feasibility/filter.h"
-#include "catf/feasibility/metrics.h"
+#include "catf/predictor/corpus.h"
 #include "catf/predictor/data.h"
 #include "catf/predictor/predictor.h"
 
 namespace catf::cli {
 
-// --tracks, --tracks-format, --town-seed, --town-duration, --town-size, --towns, --town-vehicles.
-inline const std::set<std::string> kDataFlags = {"--tracks", "--tracks-format", "--town-seed", "--town-duration",
-                                                 "--town-size", "--towns", "--town-vehicles"};
+// --tracks-format, --cache, --town-seed, --town-duration, --town-size, --towns,
+// --town-vehicles, --stride, --types, --split-seed; switches --no-cache; --map and --tracks may
+// repeat (kRecordingFlags), and so may --data.
+inline const std::set<std::string> kDataFlags = {"--tracks-format", "--cache", "--town-seed",
+                                                 "--town-duration", "--town-size", "--towns", "--town-vehicles",
+                                                 "--stride", "--types", "--split-seed"};
+inline const std::set<std::string> kDataSwitches = {"--no-cache", "--progress"};
+inline const std::map<std::string, int> kRecordingFlags = {{"--data", 1}, {"--map", 1}, {"--tracks", 1}};
 
-// One map with its recordings, owned here.
-struct LoadedSource {
+// A synthetic town, owned here.
+struct TownSource {
   std::string name;
-  std::optional<map::DrivableMap> map;
+  map::DrivableMap map;
   std::unique_ptr<map::GridIndex> index;
   std::vector<dataset::Recording> recordings;
-  std::unique_ptr<feasibility::SignedDistanceField> sdf;  // filled by train when it needs one
 };
 
-struct LoadedData {
-  std::vector<LoadedSource> sources;
+class LoadedData {
+ public:
   std::string description;  // for logs and model files
-  // The sources as the predictor part reads them (pointers into `sources`).
-  std::vector<predictor::DataSource> refs() const;
+  std::unique_ptr<predictor::Corpus> corpus;  // recordings on maps, or
+  std::vector<TownSource> towns;              // synthetic towns
+
+  // The features of a split (Split::None: every sample); map ids index indexes().
+  predictor::Features features(dataset::Split split, std::size_t max_samples = 0);
+  std::vector<const map::GridIndex*> indexes() const;
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs() const;
+
+  predictor::FeatureSpec spec;
+  predictor::DataOptions town_options;  // sampling of the towns
 };
 
-// --map and --tracks together, or neither: then --towns synthetic towns (default 1) from
-// --town-seed (default 1) of the dataset part's default size, duration and traffic.
-LoadedData load_data(const Args& args);
+// --data and/or --map/--tracks pairs (same count of each), or neither: then --towns synthetic
+// towns (default 1) from --town-seed (default 1). Features are of `spec`.
+LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec);
+
+// The cache directory: --cache DIR, else $CATF_CACHE_DIR, else $XDG_CACHE_HOME/catf, else
+// ~/.cache/catf; empty with --no-cache.
+std::string cache_dir(const Args& args);
 
 // The default model: bundled under data/.
 inline const char* kDefaultModel = "models/catf_cpu.catf";
 // --model MODEL|cv, or the default model.
 predictor::Predictor load_model_flag(const Args& args);
 
-// One model's predictions over a split of one source, evaluated (K = 1, 3, 6) before and after
-// the filter (after == before without a filter).
+// One model's predictions over features, evaluated (K = 1, 3, 6) before and after the filter
+// (after == before without a filter), each agent on its own map.
 struct Evaluated {
   std::size_t samples = 0;
   feasibility::Predictions predictions;  // filtered when a filter was given
@@ -60,9 +78,9 @@ struct Evaluated {
   feasibility::Evaluation before, after;
   double predict_s = 0.0;
 };
-Evaluated evaluate_split(const predictor::Predictor& model, const LoadedSource& source, dataset::Split split,
-                         const predictor::DataOptions& data_options, const feasibility::FilterOptions* filter,
-                         const feasibility::CheckOptions& checks = {});
+Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
+                            const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
+                            const feasibility::CheckOptions& checks = {});
 // "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"outside_map_rate":..,"nll":.. (no braces).
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples);
 

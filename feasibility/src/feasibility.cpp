@@ -1,5 +1,6 @@
 #include "catf/feasibility/feasibility.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace catf::feasibility {
@@ -39,6 +40,41 @@ void check_waypoints(const map::GridIndex& index, const Predictions& predictions
     for (std::size_t i = 0; i < n; ++i)
       if (hit[i]) flags[i] |= kObstacle;
   }
+}
+
+std::vector<std::uint8_t> check_waypoints(const std::vector<const map::GridIndex*>& maps,
+                                          const std::vector<std::uint16_t>& agent_map, const Predictions& predictions,
+                                          const CheckOptions& options) {
+  if (agent_map.size() != predictions.agents.size())
+    throw FeasibilityError("check_waypoints: " + std::to_string(agent_map.size()) + " map ids for " +
+                           std::to_string(predictions.agents.size()) + " agents");
+  if (maps.size() == 1) return check_waypoints(*maps[0], predictions, options);
+  std::vector<std::uint8_t> flags(predictions.waypoints.size());
+  // Each map's agents as one set of predictions sharing the waypoint buffer's layout.
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    Predictions part;
+    for (std::size_t a = 0; a < predictions.agents.size(); ++a)
+      if (agent_map[a] == m) part.agents.push_back(predictions.agents[a]);
+    if (part.agents.empty()) continue;
+    if (!maps[m]) throw FeasibilityError("check_waypoints: no index for map " + std::to_string(m));
+    for (AgentPrediction& a : part.agents) {
+      const std::size_t n = a.hypotheses() * a.steps, from = a.offset;
+      a.offset = part.waypoints.size();
+      part.waypoints.insert(part.waypoints.end(), predictions.waypoints.begin() + static_cast<std::ptrdiff_t>(from),
+                            predictions.waypoints.begin() + static_cast<std::ptrdiff_t>(from + n));
+    }
+    const std::vector<std::uint8_t> f = check_waypoints(*maps[m], part, options);
+    std::size_t k = 0;
+    for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
+      if (agent_map[a] != m) continue;
+      const AgentPrediction& agent = predictions.agents[a];
+      const std::size_t n = agent.hypotheses() * agent.steps;
+      std::copy_n(f.begin() + static_cast<std::ptrdiff_t>(part.agents[k].offset), n,
+                  flags.begin() + static_cast<std::ptrdiff_t>(agent.offset));
+      ++k;
+    }
+  }
+  return flags;
 }
 
 std::vector<double> motion_headings(const Predictions& predictions) {

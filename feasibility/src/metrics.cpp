@@ -278,14 +278,18 @@ double mean_neg_multi_log_likelihood(const Predictions& predictions, const Groun
 
 Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
                     const std::vector<std::size_t>& ks, const CheckOptions& options) {
+  return evaluate(check_waypoints(index, predictions, options), predictions, truth, ks, options.unmapped);
+}
+
+Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,
+                    const std::vector<std::size_t>& ks, Unmapped unmapped) {
   const std::vector<std::size_t> match = match_truth(predictions, truth);
-  const std::vector<std::uint8_t> flags = check_waypoints(index, predictions, options);
   Evaluation e;
   e.agents = predictions.agents.size();
   e.hypotheses = predictions.hypothesis_count();
   for (std::size_t k : ks)
     e.at_k.push_back(
-        {offroad_rate(predictions, flags, k, options.unmapped), displacement_metrics(predictions, truth, match, k)});
+        {offroad_rate(predictions, flags, k, unmapped), displacement_metrics(predictions, truth, match, k)});
   e.neg_multi_log_likelihood = mean_neg_multi_log_likelihood(predictions, truth, match);
   return e;
 }

@@ -68,6 +68,33 @@ void Features::append(const Features& o, std::uint16_t map_offset) {
   frame_id.insert(frame_id.end(), o.frame_id.begin(), o.frame_id.end());
 }
 
+Features Features::subset(const std::vector<std::size_t>& rows) const {
+  Features out{spec};
+  out.reserve(rows.size());
+  const std::size_t T = static_cast<std::size_t>(spec.tokens()) * kStateSize, H = static_cast<std::size_t>(spec.future);
+  const std::size_t R = raster_bytes();
+  const auto copy = [](auto& to, const auto& from, std::size_t row, std::size_t width) {
+    to.insert(to.end(), from.begin() + static_cast<std::ptrdiff_t>(row * width),
+              from.begin() + static_cast<std::ptrdiff_t>((row + 1) * width));
+  };
+  for (std::size_t r : rows) {
+    if (r >= count) throw PredictorError("features: subset row out of range");
+    copy(out.history, history, r, T);
+    if (R && !raster.empty()) copy(out.raster, raster, r, R);
+    if (H && !future.empty()) {
+      copy(out.future, future, r, 2 * H);
+      copy(out.future_avail, future_avail, r, H);
+    }
+    copy(out.pose, pose, r, 3);
+    out.map_id.push_back(map_id.empty() ? 0 : map_id[r]);
+    out.scene_id.push_back(scene_id[r]);
+    out.agent_id.push_back(agent_id[r]);
+    out.frame_id.push_back(frame_id[r]);
+  }
+  out.count = rows.size();
+  return out;
+}
+
 MapContext::MapContext(const map::DrivableMap* map, const map::GridIndex& index, const FeatureSpec& spec)
     : map_(map), index_(&index) {
   if (spec.raster_size > 0) {

@@ -352,28 +352,8 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
   std::vector<std::size_t> val_rows;
   const std::size_t val_n = options.val_limit ? std::min(options.val_limit, data.val.count) : data.val.count;
   for (std::size_t i = 0; i < val_n; ++i) val_rows.push_back(i * data.val.count / val_n);
-  Features val_subset{data.val.spec};
-  if (val_n < data.val.count) {
-    // A strided subset, fixed for the run.
-    val_subset.reserve(val_n);
-    for (std::size_t r : val_rows) {
-      Features one{data.val.spec};
-      one.count = 1;
-      const std::size_t T = static_cast<std::size_t>(data.val.spec.tokens()) * kStateSize;
-      one.history.assign(data.val.history_of(r), data.val.history_of(r) + T);
-      if (data.val.raster_bytes())
-        one.raster.assign(data.val.raster_of(r), data.val.raster_of(r) + data.val.raster_bytes());
-      const std::size_t H = static_cast<std::size_t>(data.val.spec.future);
-      one.future.assign(data.val.future_of(r), data.val.future_of(r) + 2 * H);
-      one.future_avail.assign(data.val.future_avail_of(r), data.val.future_avail_of(r) + H);
-      one.pose.assign(data.val.pose.begin() + 3 * r, data.val.pose.begin() + 3 * r + 3);
-      one.map_id.push_back(data.val.map_id[r]);
-      one.scene_id.push_back(data.val.scene_id[r]);
-      one.agent_id.push_back(data.val.agent_id[r]);
-      one.frame_id.push_back(data.val.frame_id[r]);
-      val_subset.append(one);
-    }
-  }
+  // A strided subset, fixed for the run.
+  const Features val_subset = val_n < data.val.count ? data.val.subset(val_rows) : Features{data.val.spec};
   const Features& val = val_n < data.val.count ? val_subset : data.val;
 
   // Data parallelism: R copies on one intra-op thread each while training; validation gets the

@@ -43,6 +43,12 @@ std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const Pre
 void check_waypoints(const map::GridIndex& index, const Predictions& predictions, const CheckOptions& options,
                      std::uint8_t* flags);
 
+// The same over several maps: agent a's waypoints are checked on maps[agent_map[a]] (an
+// evaluation over recordings of several locations).
+std::vector<std::uint8_t> check_waypoints(const std::vector<const map::GridIndex*>& maps,
+                                          const std::vector<std::uint16_t>& agent_map, const Predictions& predictions,
+                                          const CheckOptions& options = {});
+
 // The heading of every waypoint (radians from +x) for footprints: the direction of travel from
 // the previous waypoint (the agent's origin for step 1 when known, else toward step 2). Where the
 // vehicle does not move (under 1 mm), the last heading holds; a hypothesis that never moves gets

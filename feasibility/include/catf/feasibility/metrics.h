@@ -94,5 +94,8 @@ struct Evaluation {
 };
 Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, const CheckOptions& options = {});
+// The same from the waypoints' flags (check_waypoints, on one map or several).
+Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,
+                    const std::vector<std::size_t>& ks = {1, 3, 6}, Unmapped unmapped = Unmapped::Count);
 
 }  // namespace catf::feasibility

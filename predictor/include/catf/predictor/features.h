@@ -61,6 +61,8 @@ struct Features {
   void reserve(std::size_t n);
   // Appends other (same spec) with its map ids shifted by map_offset.
   void append(const Features& other, std::uint16_t map_offset = 0);
+  // The agents at `rows`, in that order.
+  Features subset(const std::vector<std::size_t>& rows) const;
 };
 
 // One map ready for feature extraction: the index, and the raster's static layer when the spec

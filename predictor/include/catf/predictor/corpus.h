@@ -1,0 +1,95 @@
+// Many recordings on their maps, as training and evaluation read them: a list of (map, tracks)
+// files (a manifest, or pairs given on the command line), each map loaded once, each
+// recording's features built once and cached on disk, splits by whole recording.
+//
+// Splits: with at least SplitOptions::min_scenes files, whole files are dealt out to train, val
+// and test (a seeded shuffle of their names: no file has samples in two splits); with fewer,
+// each file is split on its own as dataset::plan_splits does (by scene, or by time blocks).
+//
+// The cache: one file per recording file and feature spec, named after the tracks file and a
+// hash of everything its features depend on (the map's and the tracks' bytes, the spec, the
+// sampling), written atomically and checksummed; a stale or corrupt entry is rebuilt.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "catf/dataset/readers.h"
+#include "catf/dataset/split.h"
+#include "catf/feasibility/losses.h"
+#include "catf/map/grid_index.h"
+#include "catf/map/load.h"
+#include "catf/predictor/features.h"
+
+namespace catf::predictor {
+
+struct RecordingFile {
+  std::string map, tracks;  // paths as opened
+  std::string key;          // the name splits and the cache use: the tracks path as written
+};
+
+// MANIFEST: one recording per line, "MAP TRACKS", whitespace-separated, paths relative to the
+// manifest's directory unless absolute; '#' starts a comment, blank lines are skipped. Errors
+// name the manifest and the line (a missing field, a file that does not exist).
+std::vector<RecordingFile> read_manifest(const std::string& path);
+
+struct CorpusOptions {
+  map::LoadOptions map_options;
+  dataset::TrackFormat track_format = dataset::TrackFormat::Auto;
+  int stride = 10;                 // frames between a track's candidate samples
+  std::set<std::string> types;     // only agents of these types (empty: all)
+  dataset::SplitOptions split;
+  std::string cache_dir;           // empty: no cache
+  unsigned threads = 0;            // for rendering rasters (0: hardware concurrency)
+  // A line now and then: which recording, how many samples, cached or built, samples/s.
+  std::function<void(const std::string&)> progress;
+  std::function<void(const std::string&)> warn;  // map warnings, tracks off their map
+};
+
+struct CorpusMap {
+  std::string path;
+  map::DrivableMap map;
+  std::unique_ptr<map::GridIndex> index;
+};
+
+class Corpus {
+ public:
+  // Loads every distinct map (throws catf::Error naming the file on a bad one); the recordings
+  // are read when their features are first needed.
+  Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, CorpusOptions options);
+
+  // The features of a split (Split::None: every sample), map ids indexing maps(). At most
+  // max_samples (0: all), evenly strided through the split, the same on every run.
+  Features features(dataset::Split split, std::size_t max_samples = 0);
+
+  const std::vector<CorpusMap>& maps() const { return maps_; }
+  const std::vector<RecordingFile>& files() const { return files_; }
+  bool split_by_file() const { return by_file_; }
+  dataset::Split file_split(std::size_t file) const { return file_split_[file]; }
+  // Cache use so far.
+  std::size_t cache_hits() const { return hits_; }
+  std::size_t cache_misses() const { return misses_; }
+
+ private:
+  struct Part;  // one file's features, with each sample's recording and local frame
+  Part load(std::size_t file);
+
+  std::vector<RecordingFile> files_;
+  FeatureSpec spec_;
+  CorpusOptions options_;
+  std::vector<CorpusMap> maps_;
+  std::vector<std::uint16_t> file_map_;
+  std::vector<std::string> map_hash_;
+  bool by_file_ = false;
+  std::vector<dataset::Split> file_split_;
+  std::size_t hits_ = 0, misses_ = 0;
+};
+
+// A signed distance field for every map of the corpus (the off-road loss's), in map order.
+std::vector<std::unique_ptr<feasibility::SignedDistanceField>> build_sdfs(const std::vector<CorpusMap>& maps);
+
+}  // namespace catf::predictor

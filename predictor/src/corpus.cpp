@@ -1,0 +1,245 @@
+#include "catf/predictor/corpus.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include "catf/common/checksum.h"
+#include "catf/common/file_io.h"
+#include "catf/dataset/samples.h"
+#include "catf/dataset/stats.h"
+#include "catf/predictor/data.h"
+#include "feature_cache.h"
+
+namespace catf::predictor {
+
+namespace fs = std::filesystem;
+using internal::FilePart;
+
+// Bump when what a cache holds, or how it is computed, changes: older entries are then rebuilt.
+constexpr const char* kCacheVersion = "catf-features-1";
+
+std::vector<RecordingFile> read_manifest(const std::string& path) {
+  std::istringstream in(read_file(path, {std::size_t{64} << 20, "manifest"}));
+  const fs::path dir = fs::path(path).parent_path();
+  std::vector<RecordingFile> files;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string w; fields >> w;) f.push_back(w);
+    if (f.empty()) continue;
+    if (f.size() != 2)
+      throw Error(path + ": line " + std::to_string(number) + ": expected MAP TRACKS, got " + std::to_string(f.size()) +
+                  " field" + (f.size() == 1 ? "" : "s"));
+    RecordingFile r;
+    const auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (dir / p).string(); };
+    r.map = resolve(f[0]);
+    r.tracks = resolve(f[1]);
+    r.key = f[1];
+    for (const std::string* p : {&r.map, &r.tracks}) {
+      std::error_code ec;
+      if (!fs::exists(*p, ec)) throw Error(path + ": line " + std::to_string(number) + ": " + *p + " does not exist");
+    }
+    files.push_back(std::move(r));
+  }
+  if (files.empty()) throw Error(path + ": the manifest lists no recording (lines MAP TRACKS)");
+  return files;
+}
+
+namespace {
+
+std::string hex(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string file_hash(const std::string& path, const char* what) {
+  const std::string bytes = read_file(path, {std::size_t{4} << 30, what, false});
+  return hex(fnv1a(bytes.data(), bytes.size()));
+}
+
+// Whole files dealt out by a seeded shuffle of their keys (their order in the list does not matter).
+std::vector<dataset::Split> deal_files(const std::vector<RecordingFile>& files, const dataset::SplitOptions& o) {
+  std::vector<dataset::Recording> named(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    named[i].source = files[i].key;
+    named[i].scene_id = files[i].key;
+  }
+  dataset::SplitOptions by_scene = o;
+  by_scene.min_scenes = 0;
+  return dataset::plan_splits(named, {}, by_scene).scene;
+}
+
+}  // namespace
+
+struct Corpus::Part {
+  FilePart data;
+  std::vector<dataset::Split> split;  // per sample
+};
+
+Corpus::Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, CorpusOptions options)
+    : files_(std::move(files)), spec_(spec), options_(std::move(options)) {
+  if (files_.empty()) throw Error("no recordings given");
+  std::map<std::string, std::uint16_t> by_path;
+  for (const RecordingFile& f : files_) {
+    const std::string key = fs::path(f.map).lexically_normal().string();
+    auto [it, fresh] = by_path.emplace(key, static_cast<std::uint16_t>(maps_.size()));
+    if (fresh) {
+      if (maps_.size() >= 65535) throw Error("more than 65535 maps");
+      CorpusMap m;
+      m.path = f.map;
+      m.map = map::load_map(f.map, options_.map_options);
+      for (const std::string& w : m.map.report.warnings)
+        if (options_.warn) options_.warn(w);
+      m.index = std::make_unique<map::GridIndex>(map::GridIndex::build(m.map));
+      maps_.push_back(std::move(m));
+      map_hash_.push_back(file_hash(f.map, "map"));
+    }
+    file_map_.push_back(it->second);
+  }
+  by_file_ = files_.size() >= std::max<std::size_t>(options_.split.min_scenes, 3);
+  file_split_.assign(files_.size(), dataset::Split::None);
+  if (by_file_) file_split_ = deal_files(files_, options_.split);
+}
+
+Corpus::Part Corpus::load(std::size_t i) {
+  const RecordingFile& file = files_[i];
+  const auto start = std::chrono::steady_clock::now();
+  std::ostringstream key;
+  key << kCacheVersion << '\n'
+      << map_hash_[file_map_[i]] << '\n'
+      << file_hash(file.tracks, "tracks file") << '\n'
+      << static_cast<int>(options_.track_format) << " stride " << options_.stride << " history " << spec_.history
+      << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
+      << " partial " << spec_.partial_history;
+  for (const std::string& t : options_.types) key << " type " << t;
+  const std::string k = key.str();
+  const std::string cache =
+      options_.cache_dir.empty()
+          ? std::string()
+          : (fs::path(options_.cache_dir) / (file_stem(file.tracks) + "-" + hex(fnv1a(k.data(), k.size())) + ".catffeat"))
+                .string();
+  Part part;
+  bool cached = false;
+  std::error_code ec;
+  if (!cache.empty() && fs::exists(cache, ec)) {
+    try {
+      part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, cache);
+      cached = true;
+    } catch (const Error& e) {
+      if (options_.warn) options_.warn(std::string(e.what()) + "; rebuilding it");
+    }
+  }
+  if (!cached) {
+    dataset::TrackReadOptions read;
+    read.format = options_.track_format;
+    const std::vector<dataset::Recording> recordings = dataset::read_tracks(file.tracks, read);
+    const map::GridIndex& index = *maps_[file_map_[i]].index;
+    const dataset::OutsideCount out = dataset::positions_outside(recordings, index.stats().map_extent);
+    part.data.positions = out.total;
+    part.data.outside = out.outside;
+    dataset::SampleOptions sampling;
+    sampling.history = spec_.history;
+    sampling.future = spec_.future;
+    sampling.stride = options_.stride;
+    sampling.types = options_.types;
+    sampling.partial_history = spec_.partial_history;
+    const std::vector<dataset::SampleRef> refs = dataset::enumerate_samples(recordings, sampling);
+    part.data.features = Features(spec_);
+    const MapContext context(&maps_[file_map_[i]].map, index, spec_);
+    append_features(part.data.features, recordings, refs, context, 0, options_.threads);
+    for (const dataset::SampleRef& r : refs) {
+      part.data.recording.push_back(r.recording);
+      part.data.frame.push_back(r.frame);
+    }
+    for (const dataset::Recording& r : recordings) part.data.recordings.push_back({r.scene_id, r.frame_count});
+    if (!cache.empty()) {
+      fs::create_directories(options_.cache_dir, ec);
+      write_file_atomically(cache, internal::encode_part(part.data));
+    }
+  }
+  (cached ? hits_ : misses_) += 1;
+  if (part.data.outside * 10 > part.data.positions && options_.warn) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.1f %% of the track positions (%zu of %zu)",
+                  100.0 * static_cast<double>(part.data.outside) / static_cast<double>(part.data.positions),
+                  part.data.outside, part.data.positions);
+    options_.warn(file.tracks + ": " + text + " lie outside the map's extent (" + file.map +
+                  "): are the tracks from this map and in its frame?");
+  }
+  // Each sample's split: the file's when whole files are dealt out, else the file's own plan.
+  const std::size_t n = part.data.features.count;
+  if (by_file_) {
+    part.split.assign(n, file_split_[i]);
+  } else {
+    std::vector<dataset::Recording> named(part.data.recordings.size());
+    for (std::size_t r = 0; r < named.size(); ++r) {
+      named[r].source = file.key;
+      named[r].scene_id = part.data.recordings[r].scene_id;
+      named[r].frame_count = part.data.recordings[r].frame_count;
+    }
+    dataset::SampleOptions sampling;
+    sampling.history = spec_.history;
+    sampling.future = spec_.future;
+    const dataset::SplitPlan plan = dataset::plan_splits(named, sampling, options_.split);
+    for (std::size_t s = 0; s < n; ++s)
+      part.split.push_back(dataset::split_of(plan, {part.data.recording[s], 0, part.data.frame[s]}));
+  }
+  part.data.features.map_id.assign(n, file_map_[i]);
+  if (options_.progress) {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    char line[512];
+    std::snprintf(line, sizeof line, "features: %s: %zu samples, %s in %.1f s (%.0f samples/s)", file.key.c_str(), n,
+                  cached ? "from the cache" : "built", secs, static_cast<double>(n) / std::max(secs, 1e-9));
+    options_.progress(line);
+  }
+  return part;
+}
+
+Features Corpus::features(dataset::Split split, std::size_t max_samples) {
+  std::vector<std::size_t> chosen;
+  for (std::size_t i = 0; i < files_.size(); ++i)
+    if (!by_file_ || split == dataset::Split::None || file_split_[i] == split) chosen.push_back(i);
+  // With a cap, count first so the stride through the split is even and the same on every run.
+  std::size_t total = 0;
+  if (max_samples)
+    for (std::size_t i : chosen) {
+      const Part p = load(i);
+      for (std::size_t s = 0; s < p.split.size(); ++s) total += split == dataset::Split::None || p.split[s] == split;
+    }
+  Features out{spec_};
+  std::size_t seen = 0, kept = 0;
+  for (std::size_t i : chosen) {
+    const Part p = load(i);
+    const Features& f = p.data.features;
+    std::vector<std::size_t> rows;
+    for (std::size_t s = 0; s < f.count; ++s) {
+      if (!(split == dataset::Split::None || p.split[s] == split)) continue;
+      if (max_samples && total > max_samples) {
+        const bool keep = kept < max_samples && seen * max_samples / total == kept;
+        ++seen;
+        if (!keep) continue;
+        ++kept;
+      }
+      rows.push_back(s);
+    }
+    out.append(rows.size() == f.count ? f : f.subset(rows));
+  }
+  return out;
+}
+
+std::vector<std::unique_ptr<feasibility::SignedDistanceField>> build_sdfs(const std::vector<CorpusMap>& maps) {
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> out;
+  for (const CorpusMap& m : maps)
+    out.push_back(std::make_unique<feasibility::SignedDistanceField>(build_sdf(*m.index, 0.0, 0)));
+  return out;
+}
+
+}  // namespace catf::predictor

@@ -1,0 +1,31 @@
+// A recording file's features on disk (internal): the checksummed container (catf/common) with
+// the spec, the arrays of Features, each sample's recording and local frame, and the
+// recordings' names and lengths (what a split needs without the tracks).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "catf/predictor/features.h"
+
+namespace catf::predictor::internal {
+
+struct FilePart {
+  Features features;
+  std::vector<std::uint32_t> recording;  // per sample: the recording of the file it comes from
+  std::vector<std::int64_t> frame;       // per sample: its local frame t
+  struct Recording {
+    std::string scene_id;
+    std::int64_t frame_count = 0;
+  };
+  std::vector<Recording> recordings;
+  // Observed positions of the file's tracks, and how many lie outside the map's extent.
+  std::size_t positions = 0, outside = 0;
+};
+
+std::string encode_part(const FilePart& part);
+// Throws catf::Error naming `name` when the bytes are not a well-formed cache of `spec`.
+FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& name);
+
+}  // namespace catf::predictor::internal
