@@ -26,7 +26,8 @@ dataset::Split parse_split(const std::string& name) {
 int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
-  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--max-samples", "--threads", "--unmapped"})
+  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--max-samples", "--threads", "--unmapped",
+                        "--pred-out", "--truth-out"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
@@ -57,10 +58,13 @@ int cmd_eval(const std::vector<std::string>& argv) {
   const Evaluated e =
       evaluate_features(model, features, data.indexes(), args.has("--filter") ? &filter : nullptr, checks);
 
+  // The samples' predictions and truth, for other tools (catf metrics reads them back).
+  if (args.has("--pred-out")) feasibility::write_predictions(e.predictions, args.get("--pred-out"));
+  if (args.has("--truth-out")) feasibility::write_ground_truth(e.truth, args.get("--truth-out"));
   const std::string model_name = args.get("--model", "default");
   if (args.has("--json")) {
     std::printf("{%s,\"model\":%s,\"split\":\"%s\",\"filter\":%s,\"predict_s\":%.3f}\n",
-                metrics_json(e.after, e.samples).c_str(), json_string(model_name).c_str(),
+                metrics_json(e).c_str(), json_string(model_name).c_str(),
                 args.get("--split", "test").c_str(), args.has("--filter") ? "true" : "false", e.predict_s);
     return 0;
   }

@@ -13,6 +13,7 @@
 #include "catf/predictor/predictor.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
+#include "data_flags.h"
 #include "tracks_flag.h"
 #include "map_source.h"
 
@@ -46,7 +47,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
   const Args args(argv, valued, switches);
-  const std::string model_path = args.require("--model");
+  const std::string model_path = args.get("--model", kDefaultModel);
   args.require("--map");
   const std::string tracks_path = args.require("--tracks");
   const std::string out_path = args.require("--out");
@@ -65,7 +66,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   predictor::tune_allocator();
   predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
   const auto t0 = std::chrono::steady_clock::now();
-  const predictor::Predictor model = predictor::Predictor::load(model_path);
+  const predictor::Predictor model = load_model_flag(args);
   const OpenedMap opened = open_map(args);
   const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index);
   const predictor::FeatureSpec spec = model.feature_spec();

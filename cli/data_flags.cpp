@@ -3,8 +3,10 @@
 #include "data_flags.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include "catf/dataset/town.h"
@@ -147,10 +149,39 @@ std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs(
   return out;
 }
 
-predictor::Predictor load_model_flag(const Args& args) {
-  const std::string name = args.has("--model") ? args.get("--model") : bundled(kDefaultModel);
-  return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(name);
+std::string model_path(const std::string& name) {
+  std::error_code ec;
+  if (name.find('/') != std::string::npos || std::filesystem::exists(name, ec)) return name;
+  // A bare name: a bundled model ("catf_cpu", "catf_town_cpu").
+  const std::string file = name.size() > 5 && name.compare(name.size() - 5, 5, ".catf") == 0 ? name : name + ".catf";
+  return bundled("models/" + file);
 }
+
+predictor::Predictor load_model_flag(const Args& args) {
+  const std::string name = args.get("--model", kDefaultModel);
+  return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(model_path(name));
+}
+
+namespace {
+
+void parked_cars(const predictor::Features& f, Evaluated& e) {
+  const std::size_t T = static_cast<std::size_t>(f.spec.tokens()), H = static_cast<std::size_t>(f.spec.future);
+  std::size_t stay = 0;
+  std::vector<std::size_t> top;
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const float* now = f.history_of(i) + (T - 1) * predictor::kStateSize;
+    const float* end = f.future_of(i) + (H - 1) * 2;
+    if (std::hypot(now[2], now[3]) >= 0.5 || !f.future_avail_of(i)[H - 1] || std::hypot(end[0], end[1]) >= 1.0) continue;
+    ++e.parked;
+    const feasibility::AgentPrediction& a = e.predictions.agents[i];
+    feasibility::most_confident(a, 1, top);
+    const map::Point last = e.predictions.waypoints[a.offset + top[0] * a.steps + a.steps - 1];
+    stay += std::hypot(last.x - f.pose[3 * i], last.y - f.pose[3 * i + 1]) < 2.0;
+  }
+  e.parked_stay_rate = e.parked ? static_cast<double>(stay) / static_cast<double>(e.parked) : 0.0;
+}
+
+}  // namespace
 
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
@@ -177,7 +208,13 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
+  parked_cars(features, out);
   return out;
+}
+
+std::string metrics_json(const Evaluated& e) {
+  return metrics_json(e.after, e.samples) + ",\"parked_samples\":" + std::to_string(e.parked) +
+         ",\"parked_stay_rate\":" + json_number(e.parked_stay_rate);
 }
 
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {

@@ -64,9 +64,12 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec);
 // ~/.cache/catf; empty with --no-cache.
 std::string cache_dir(const Args& args);
 
-// The default model: bundled under data/.
-inline const char* kDefaultModel = "models/catf_cpu.catf";
-// --model MODEL|cv, or the default model.
+// The default model: bundled under data/models/.
+inline const char* kDefaultModel = "catf_cpu";
+// A model file's path: NAME as a path when it names a file (or has a '/'), else the bundled
+// model NAME (data/models/NAME.catf).
+std::string model_path(const std::string& name);
+// --model MODEL|NAME|cv, or the default model.
 predictor::Predictor load_model_flag(const Args& args);
 
 // One model's predictions over features, evaluated (K = 1, 3, 6) before and after the filter
@@ -77,12 +80,19 @@ struct Evaluated {
   feasibility::GroundTruth truth;
   feasibility::Evaluation before, after;
   double predict_s = 0.0;
+  // Parked cars: samples whose speed at t is under 0.5 m/s and whose true displacement over the
+  // horizon is under 1 m, and the fraction of them whose most confident hypothesis ends within
+  // 2 m of where the car is at t (after the filter).
+  std::size_t parked = 0;
+  double parked_stay_rate = 0.0;
 };
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
                             const feasibility::CheckOptions& checks = {});
 // "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"outside_map_rate":..,"nll":.. (no braces).
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples);
+// The same with "parked_samples" and "parked_stay_rate" appended.
+std::string metrics_json(const Evaluated& e);
 
 }  // namespace catf::cli
 

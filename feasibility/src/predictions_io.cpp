@@ -587,6 +587,33 @@ std::string format_predictions(const Predictions& p) {
   return out;
 }
 
+std::string format_ground_truth(const GroundTruth& g) {
+  std::string out = "scene_id,agent_id,step,x,y,avail\n";
+  std::string prefix;
+  for (const AgentTruth& a : g.agents) {
+    prefix.clear();
+    append_field(prefix, a.scene_id);
+    prefix += ',';
+    append_field(prefix, a.agent_id);
+    prefix += ',';
+    for (std::size_t t = 0; t < a.steps; ++t) {
+      const Point& w = g.waypoints[a.offset + t];
+      out += prefix;
+      out += std::to_string(t + 1);
+      out += ',';
+      append_number(out, w.x);
+      out += ',';
+      append_number(out, w.y);
+      out += g.avail.empty() || g.avail[a.offset + t] ? ",1\n" : ",0\n";
+    }
+  }
+  return out;
+}
+
+void write_ground_truth(const GroundTruth& truth, const std::string& path) {
+  catf::write_file_atomically(path, format_ground_truth(truth));
+}
+
 void write_predictions(const Predictions& predictions, const std::string& path) {
   catf::write_file_atomically(path, format_predictions(predictions));
 }

@@ -56,6 +56,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
     c.raster_resolution = 1.0;
     c.backbone = kind == ModelKind::RasterCnn ? "resnet_tiny" : "conv_tiny";
     c.decoder = "queries";
+    c.partial_history = is_transformer(kind) ? 0.15 : 0.0;
     c.d_model = 64;
     c.layers = 2;
     c.heads = 4;
@@ -133,9 +134,13 @@ void validate(const ModelConfig& c) {
     require(c.decoder_chunk >= 1 && c.decoder_chunk <= c.future, "decoder_chunk must be 1..future");
     require(c.decoder_passes >= 1 && c.decoder_passes <= 8, "decoder_passes must be 1..8");
     require(c.decoder == "autoregressive" || c.decoder == "queries", "decoder must be autoregressive or queries");
+    require(c.decoder_modes == 0 || (c.decoder == "queries" && c.decoder_modes >= c.modes && c.decoder_modes <= 256),
+            "decoder_modes must be 0, or modes..256 with the queries decoder");
+    require(c.merge_radius >= 0.0 && c.merge_radius <= 100.0, "merge_radius must be 0..100 m");
   }
   if (c.kind == ModelKind::CatfLinear) require(c.linear_p >= 1 && c.linear_p <= 4096, "linear_p must be 1..4096");
   require(c.dropout >= 0.0 && c.dropout < 1.0, "dropout must be in [0, 1)");
+  require(c.partial_history >= 0.0 && c.partial_history <= 1.0, "partial_history must be in [0, 1]");
   require(!c.offroad_loss || is_transformer(c.kind), "offroad_loss is for the transformer kinds (catf, catf_l, tf)");
   require(c.offroad_margin >= -10.0 && c.offroad_margin <= 10.0, "offroad_margin must be within 10 m");
   require(c.mtp_hidden >= 1, "mtp_hidden must be positive");
@@ -204,9 +209,12 @@ const std::vector<Field>& fields() {
       CATF_DOUBLE_FIELD(dropout),
       CATF_INT_FIELD(linear_p),
       CATF_STRING_FIELD(decoder),
+      CATF_INT_FIELD(decoder_modes),
+      CATF_DOUBLE_FIELD(merge_radius),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
+      CATF_DOUBLE_FIELD(partial_history),
       Field{"offroad_loss", [](const ModelConfig& c) { return std::string(c.offroad_loss ? "1" : "0"); },
             [](ModelConfig& c, const std::string& v) {
               if (v != "0" && v != "1") throw PredictorError("model configuration: offroad_loss must be 0 or 1");
@@ -251,6 +259,7 @@ ModelConfig config_from_text(const std::string& text, const std::string& name) {
     // Files written before these keys existed: the autoregressive decoder and the MobileNetV3
     // backbone were the only ones then.
     if (!values.count("decoder")) c.decoder = "autoregressive";
+    if (!values.count("partial_history")) c.partial_history = 0.0;
     if (!values.count("backbone") && c.backbone == "conv_tiny") c.backbone = "mnv3_tiny";
     for (const Field& f : fields())
       if (auto it = values.find(f.key); it != values.end()) f.set(c, it->second);

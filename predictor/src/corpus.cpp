@@ -104,6 +104,14 @@ Corpus::Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, Corpus
     }
     file_map_.push_back(it->second);
   }
+  std::map<std::string, int> names;
+  for (const RecordingFile& f : files_) {
+    const fs::path p(f.tracks);
+    file_name_.push_back(p.parent_path().filename().string() + "/" + file_stem(f.tracks));
+    ++names[file_name_.back()];
+  }
+  for (std::size_t i = 0; i < files_.size(); ++i)
+    if (names[file_name_[i]] > 1) file_name_[i] = files_[i].key;
   by_file_ = files_.size() >= std::max<std::size_t>(options_.split.min_scenes, 3);
   file_split_.assign(files_.size(), dataset::Split::None);
   if (by_file_) file_split_ = deal_files(files_, options_.split);
@@ -193,6 +201,10 @@ Corpus::Part Corpus::load(std::size_t i) {
       part.split.push_back(dataset::split_of(plan, {part.data.recording[s], 0, part.data.frame[s]}));
   }
   part.data.features.map_id.assign(n, file_map_[i]);
+  const bool several = part.data.recordings.size() > 1;
+  for (std::size_t s = 0; s < n; ++s)
+    part.data.features.scene_id[s] =
+        several ? file_name_[i] + "/" + part.data.recordings[part.data.recording[s]].scene_id : file_name_[i];
   if (options_.progress) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char line[512];

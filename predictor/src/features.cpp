@@ -14,6 +14,9 @@ FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   s.future = with_future ? config.future : 0;
   s.raster_size = uses_raster(config.kind) ? config.raster_size : 0;
   s.raster_resolution = config.raster_resolution;
+  // A model trained on cut histories predicts agents seen for less than its history (not for
+  // evaluation, whose samples have the whole history and future).
+  s.partial_history = !with_future && config.partial_history > 0.0;
   return s;
 }
 

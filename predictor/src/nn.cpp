@@ -1,6 +1,8 @@
 #include "nn.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <limits>
 #include <sstream>
 
@@ -103,6 +105,19 @@ void seed_dropout(std::uint64_t seed) { t_dropout_state = seed; }
 Tensor apply_dropout(const Tensor& x, double p, bool training) {
   if (!(p > 0.0) || !training) return x;
   return Dropout::apply(x.contiguous(), p);
+}
+
+void BatchBuilder::cut_histories(double fraction, std::uint64_t seed, std::int64_t rows) {
+  if (!(fraction > 0.0) || history_.empty()) return;
+  const std::size_t hs = history_.size() / static_cast<std::size_t>(rows), T = hs / kStateSize;
+  if (T < 2) return;
+  for (std::int64_t i = 0; i < rows; ++i) {
+    std::uint64_t state = seed ^ (static_cast<std::uint64_t>(i) * 0xD1B54A32D192ED03ull);
+    const std::uint64_t r = splitmix64(state);
+    if (static_cast<double>(r >> 11) * 0x1.0p-53 >= fraction) continue;
+    const std::size_t cut = 1 + static_cast<std::size_t>(splitmix64(state) % (T - 1));  // 1..T-1 oldest states
+    std::fill_n(history_.data() + static_cast<std::size_t>(i) * hs, cut * kStateSize, 0.0f);
+  }
 }
 
 // ---------------------------------------------------------------- base
@@ -423,7 +438,8 @@ TransformerNetImpl::TransformerNetImpl(const ModelConfig& c) : NetImpl(c) {
     conf1_ = register_module("conf1", nn::Linear(D, D));
     conf2_ = register_module("conf2", nn::Linear(D, K));
   }
-  mode_emb_ = register_parameter("mode_emb", torch::randn({K, D}) * 0.5);
+  const std::int64_t queries_n = queries() && c.decoder_modes > 0 ? c.decoder_modes : K;
+  mode_emb_ = register_parameter("mode_emb", torch::randn({queries_n, D}) * 0.5);
   if (c.kind == ModelKind::CatfLinear) {
     // One projection E (p x T), shared by every layer, head, key and value (Linformer's
     // "layerwise sharing"); Xavier-normal initialised.
@@ -539,8 +555,69 @@ Tensor TransformerNetImpl::constant_velocity(const Batch& b) {
   return (v.view({B, 1, 2}) * t).view({B, 1, H, 2});
 }
 
+NetOutput select_modes(const NetOutput& all, std::int64_t k, double radius) {
+  const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).contiguous();
+  const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
+  Tensor out = torch::empty({B, k, H, 2});
+  Tensor conf = torch::empty({B, k});
+  const float* t = traj.data_ptr<float>();
+  const float* p = prob.data_ptr<float>();
+  float* o = out.data_ptr<float>();
+  float* c = conf.data_ptr<float>();
+  const double r2 = radius * radius;
+  std::vector<std::int64_t> order(static_cast<std::size_t>(M)), owner(static_cast<std::size_t>(M));
+  std::vector<std::int64_t> chosen;
+  std::vector<double> mass;
+  for (std::int64_t b = 0; b < B; ++b) {
+    const float* tb = t + b * M * H * 2;
+    const float* pb = p + b * M;
+    const auto end_of = [&](std::int64_t m) { return tb + (m * H + H - 1) * 2; };
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::int64_t x, std::int64_t y) { return pb[x] > pb[y]; });
+    chosen.clear();
+    mass.clear();
+    // Greedy: the most confident unclaimed hypothesis is chosen; a later one whose end lies within
+    // the radius of a chosen one's end gives it its confidence.
+    for (std::int64_t m : order) {
+      std::int64_t near = -1;
+      double best = r2;
+      for (std::size_t s = 0; s < chosen.size(); ++s) {
+        const float* a = end_of(chosen[s]);
+        const float* e = end_of(m);
+        const double d = (a[0] - e[0]) * (a[0] - e[0]) + (a[1] - e[1]) * (a[1] - e[1]);
+        if (d <= best) best = d, near = static_cast<std::int64_t>(s);
+      }
+      if (near < 0 && static_cast<std::int64_t>(chosen.size()) < k) {
+        owner[static_cast<std::size_t>(m)] = static_cast<std::int64_t>(chosen.size());
+        chosen.push_back(m);
+        mass.push_back(pb[m]);
+      } else if (near >= 0) {
+        owner[static_cast<std::size_t>(m)] = near;
+        mass[static_cast<std::size_t>(near)] += pb[m];
+      } else {
+        owner[static_cast<std::size_t>(m)] = -1;  // beyond the K chosen and near none: dropped
+      }
+    }
+    // Fewer than K apart: the most confident absorbed ones fill the rest, taking their own back.
+    for (std::int64_t m : order) {
+      if (static_cast<std::int64_t>(chosen.size()) >= k) break;
+      if (std::find(chosen.begin(), chosen.end(), m) != chosen.end() || owner[static_cast<std::size_t>(m)] < 0) continue;
+      mass[static_cast<std::size_t>(owner[static_cast<std::size_t>(m)])] -= pb[m];
+      chosen.push_back(m);
+      mass.push_back(pb[m]);
+    }
+    double total = 0.0;
+    for (double v : mass) total += std::max(v, 0.0);
+    for (std::int64_t s = 0; s < k; ++s) {
+      std::copy_n(tb + chosen[static_cast<std::size_t>(s)] * H * 2, H * 2, o + (b * k + s) * H * 2);
+      c[b * k + s] = static_cast<float>(std::max(mass[static_cast<std::size_t>(s)], 0.0) / std::max(total, 1e-12));
+    }
+  }
+  return NetOutput{out, torch::log(conf.clamp_min(1e-12))};
+}
+
 NetOutput TransformerNetImpl::forward_queries(const Batch& b) {
-  const std::int64_t B = b.size(), K = config_.modes, T = config_.tokens(), H = config_.future;
+  const std::int64_t B = b.size(), K = mode_emb_.size(0), T = config_.tokens(), H = config_.future;
   const Tensor memory = encode(b);
   // Queries: the mode embeddings plus the encoding of the present state, decoded together.
   Tensor x = mode_emb_.unsqueeze(0) + memory.select(1, T - 1).unsqueeze(1);  // (B, K, D)
@@ -573,7 +650,11 @@ NetOutput TransformerNetImpl::forward_train(const Batch& b) {
 }
 
 NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
-  if (queries()) return forward_queries(b);
+  if (queries()) {
+    const NetOutput all = forward_queries(b);
+    if (mode_emb_.size(0) == config_.modes) return all;
+    return select_modes(all, config_.modes, config_.merge_radius);
+  }
   const std::int64_t B = b.size(), K = config_.modes, H = config_.future, BK = B * K;
   const std::int64_t J = config_.decoder_tokens(), C = config_.decoder_chunk;
   const Tensor memory = encode(b);

@@ -29,6 +29,9 @@ struct Batch {
 class BatchBuilder {
  public:
   Batch build(const Features& f, const std::size_t* rows, std::size_t n, bool with_future);
+  // Training augmentation: in about `fraction` of the rows, the oldest 1..history states are
+  // blanked (zeros, observed 0), as for an agent seen for a shorter time; drawn from `seed`.
+  void cut_histories(double fraction, std::uint64_t seed, std::int64_t rows);
 
  private:
   std::vector<float> history_, future_, avail_, pose_;
@@ -58,6 +61,12 @@ class NetImpl : public torch::nn::Module {
 std::shared_ptr<NetImpl> make_net(const ModelConfig& config);
 
 // ---- pieces, exposed for the tests ----
+
+// The K outputs of M > K hypotheses: by confidence, greedily, each chosen one absorbing the
+// confidence of the later ones whose end point lies within `radius` of its own; when fewer than
+// K lie apart, the most confident absorbed ones fill the rest with their own confidence.
+// Returns (B, K, H, 2) and log-confidences (B, K) that sum to 1 per agent.
+NetOutput select_modes(const NetOutput& all, std::int64_t k, double radius);
 
 // Inverted dropout (training only) with masks from a per-thread stream; seed_dropout sets the
 // calling thread's stream, so a run that seeds it the same way repeats exactly.

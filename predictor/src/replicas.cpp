@@ -43,6 +43,8 @@ StepLoss Replicas::forward_backward(const Features& features, const std::size_t*
       seed_dropout(seed * 0x9E3779B97F4A7C15ull + r);
       if (r > 0) net.zero_grad();
       const Batch b = builders_[r].build(features, rows + begin, end - begin, true);
+      builders_[r].cut_histories(net.config().partial_history, seed * 0xBF58476D1CE4E5B9ull + r,
+                                 static_cast<std::int64_t>(end - begin));
       const LossTerms t = compute_loss(net, b, sdfs);
       const double w = static_cast<double>(end - begin) / static_cast<double>(n);
       (t.total * w).backward();

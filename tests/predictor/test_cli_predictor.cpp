@@ -69,9 +69,10 @@ TEST_F(PredictorCli, TrainOneEpochThenPredictEveryAgentAtAFrame) {
   r = run("predict --model " + model + " --map " + map + " --tracks " + tracks + " --frame 100 --out " + pred + " --json",
           dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  // Agents with 10 frames of history at frame 100: started at 0..90 and still there: 4 k <= 90, 4 k + 89 >= 100.
+  // The cpu preset trains on cut histories, so it predicts every agent present at frame 100, its
+  // history as long as it is: started at 0..100 and still there: 4 k <= 100, 4 k + 89 >= 100.
   int expected = 0;
-  for (int k = 0; k < 60; ++k) expected += (4 * k <= 90 && 4 * k + 89 >= 100);
+  for (int k = 0; k < 60; ++k) expected += (4 * k <= 100 && 4 * k + 89 >= 100);
   EXPECT_EQ(json_value(r.out, "agents"), expected) << r.out;
   EXPECT_EQ(json_value(r.out, "hypotheses"), 6);
   const catf::feasibility::Predictions p = catf::feasibility::read_predictions(pred);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/metrics.h"
@@ -166,6 +167,77 @@ TEST(PredictorNetworks, QueryDecoderStartsFromConstantVelocityAndModesInteract) 
   EXPECT_GT((out.logits.amax(1) - out.logits.amin(1)).min().item<double>(), 0.0);
   // Training and inference are the same computation (no teacher forcing) in eval mode.
   EXPECT_EQ(max_abs_diff(net->forward_train(make_batch(f, builder, 3)).traj, out.traj), 0.0);
+}
+
+TEST(PredictorNetworks, MoreModesInsidePoolTheConfidenceOfNearIdenticalHypotheses) {
+  // One agent, five hypotheses of 2 steps; ends (0,0) p .3, (0.5,0) p .25, (10,0) p .35,
+  // (10.1,0) p .05, (30,0) p .05. Three outputs with a 1 m radius: (10,0) takes .35 + .05,
+  // (0,0) takes .3 + .25, (30,0) keeps .05.
+  const std::vector<float> ends = {0.0f, 0.5f, 10.0f, 10.1f, 30.0f};
+  const std::vector<double> p = {0.3, 0.25, 0.35, 0.05, 0.05};
+  Tensor traj = torch::zeros({1, 5, 2, 2});
+  for (int m = 0; m < 5; ++m) traj[0][m][1][0] = ends[m];
+  Tensor logits = torch::zeros({1, 5});
+  for (int m = 0; m < 5; ++m) logits[0][m] = std::log(p[m]);
+  const ci::NetOutput out = ci::select_modes({traj, logits}, 3, 1.0);
+  ASSERT_EQ(out.traj.sizes(), (std::vector<std::int64_t>{1, 3, 2, 2}));
+  const Tensor conf = out.logits.exp();
+  EXPECT_NEAR(out.traj[0][0][1][0].item<double>(), 10.0, 1e-6);
+  EXPECT_NEAR(conf[0][0].item<double>(), 0.40, 1e-6);
+  EXPECT_NEAR(out.traj[0][1][1][0].item<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(conf[0][1].item<double>(), 0.55, 1e-6);
+  EXPECT_NEAR(out.traj[0][2][1][0].item<double>(), 30.0, 1e-6);
+  EXPECT_NEAR(conf[0][2].item<double>(), 0.05, 1e-6);
+  // All within the radius (a parked car): one pooled hypothesis, the others fill in with their own.
+  Tensor still = torch::zeros({1, 5, 2, 2});
+  const ci::NetOutput parked = ci::select_modes({still, logits}, 3, 1.0);
+  const Tensor pc = parked.logits.exp();
+  EXPECT_NEAR(pc[0][0].item<double>(), 0.35 + 0.3 + 0.05 + 0.05 + 0.25 - 0.3 - 0.25, 1e-6);
+  EXPECT_NEAR(pc.sum().item<double>(), 1.0, 1e-6);
+  // A model decoding 12 internally gives 6 in inference and 12 in training.
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  c.modes = 3;
+  c.decoder_modes = 6;
+  torch::manual_seed(2);
+  auto net = ci::make_net(c);
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 4, 2);
+  ci::BatchBuilder builder;
+  net->train();
+  EXPECT_EQ(net->forward_train(make_batch(f, builder, 4)).traj.size(1), 6);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  EXPECT_EQ(net->forward_infer(make_batch(f, builder, 4, false)).traj.size(1), 3);
+}
+
+TEST(PredictorNetworks, CutHistoriesBlankTheOldestStatesOnly) {
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);  // history 4: 5 states
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 64, 2);
+  ci::BatchBuilder builder;
+  std::vector<std::size_t> rows(64);
+  std::iota(rows.begin(), rows.end(), std::size_t{0});
+  const ci::Batch b = builder.build(f, rows.data(), 64, true);
+  const Tensor before = b.history.clone();
+  builder.cut_histories(0.5, 7, 64);
+  int cut = 0;
+  for (std::int64_t i = 0; i < 64; ++i) {
+    const Tensor observed = b.history[i].select(1, 6);  // the observed flags, oldest first
+    const std::int64_t blank = (observed == 0).sum().item<std::int64_t>();
+    EXPECT_LT(blank, 5) << "row " << i << ": the present state is never cut";
+    if (blank == 0) {
+      EXPECT_EQ(max_abs_diff(b.history[i], before[i]), 0.0);
+      continue;
+    }
+    ++cut;
+    EXPECT_EQ(b.history[i].narrow(0, 0, blank).abs().sum().item<double>(), 0.0);     // the oldest ones, zeros
+    EXPECT_EQ(max_abs_diff(b.history[i].narrow(0, blank, 5 - blank), before[i].narrow(0, blank, 5 - blank)), 0.0);
+  }
+  EXPECT_GT(cut, 16);  // about half of 64
+  EXPECT_LT(cut, 48);
+  // The same seed cuts the same rows.
+  const Tensor once = b.history.clone();
+  builder.build(f, rows.data(), 64, true);
+  builder.cut_histories(0.5, 7, 64);
+  EXPECT_EQ(max_abs_diff(b.history, once), 0.0);
 }
 
 TEST(PredictorNetworks, LinearAttentionProjectionShapes) {

@@ -166,6 +166,7 @@ TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
   const World w;
   cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);
   c.dropout = 0.0;
+  c.partial_history = 0.0;  // each copy cuts its own share's histories
   c.offroad_loss = true;
   const cp::TrainData data = make_data(c, w, 9);
   const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = {w.sdf.get()};

@@ -119,5 +119,8 @@ struct GroundTruth {
 // columns are ignored. Each agent's steps run 1..H, once each.
 GroundTruth read_ground_truth(const std::string& path);
 GroundTruth parse_ground_truth(const std::string& text, const std::string& name);
+// Writes scene_id,agent_id,step,x,y,avail atomically (what read_ground_truth reads back).
+void write_ground_truth(const GroundTruth& truth, const std::string& path);
+std::string format_ground_truth(const GroundTruth& truth);
 
 }  // namespace catf::feasibility

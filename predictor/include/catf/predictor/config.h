@@ -59,6 +59,12 @@ struct ModelConfig {
   // constant-velocity extrapolation and its confidence from its own decoded state; training and
   // inference run the same computation.
   std::string decoder = "autoregressive";
+  // The queries decoder's hypotheses (0: modes). With more than `modes`, the model decodes this
+  // many and chooses its K outputs at the end: by confidence, each chosen hypothesis absorbing
+  // the confidence of the others whose end point lies within merge_radius metres of its own (so
+  // confidence spread over near-identical hypotheses is pooled); training sees all of them.
+  int decoder_modes = 0;
+  double merge_radius = 2.0;
   // Future steps per decoder token: 1 decodes the H steps one by one, as the paper; 5 decodes
   // H/5 tokens of 5 steps each (the cpu preset: 5x less decoder work, 5x fewer sequential steps).
   int decoder_chunk = 5;
@@ -72,6 +78,11 @@ struct ModelConfig {
   // Losses (transformers): the off-road surrogate L_o (eq. 9 weighting) and its margin.
   bool offroad_loss = true;
   double offroad_margin = 0.25;  // metres: hinge(d + margin), d the signed distance to the drivable area
+
+  // Training: the fraction of each batch's samples whose history is cut short (the oldest 1 to
+  // history states blanked, as for an agent that just appeared), so that the model predicts
+  // agents with less than the full history; prediction then takes such agents too.
+  double partial_history = 0.0;
 
   // Training defaults (the command line may override).
   int batch = 64;

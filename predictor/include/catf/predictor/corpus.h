@@ -2,6 +2,10 @@
 // files (a manifest, or pairs given on the command line), each map loaded once, each
 // recording's features built once and cached on disk, splits by whole recording.
 //
+// Samples' scene ids name their file uniquely ("DR_USA_Intersection_GL/vehicle_tracks_000", the
+// tracks file's folder and stem; the whole path where those collide), and the recording within
+// it when a file holds several.
+//
 // Splits: with at least SplitOptions::min_scenes files, whole files are dealt out to train, val
 // and test (a seeded shuffle of their names: no file has samples in two splits); with fewer,
 // each file is split on its own as dataset::plan_splits does (by scene, or by time blocks).
@@ -84,6 +88,7 @@ class Corpus {
   std::vector<CorpusMap> maps_;
   std::vector<std::uint16_t> file_map_;
   std::vector<std::string> map_hash_;
+  std::vector<std::string> file_name_;  // unique among the files: "LOCATION/vehicle_tracks_000"
   bool by_file_ = false;
   std::vector<dataset::Split> file_split_;
   std::size_t hits_ = 0, misses_ = 0;
