@@ -58,7 +58,7 @@ Measured measure(const cp::ModelConfig& config, const cp::TrainData& data, int b
 
 int main(int argc, char** argv) {
   try {
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);  // before libgomp starts (README "Threads")
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);  // before libgomp starts (docs/cli.md, "Threads")
     std::size_t samples = 3200;
     int batch = 64, threads = 2, replicas = 0;
     std::string kind = "catf", preset = "cpu";

@@ -133,7 +133,7 @@ int cmd_train(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s\n",
                  predictor::kind_name(config.kind), config.preset.c_str(), data.train.count, data.val.count,
                  (data.train.bytes() + data.val.bytes()) / 1e6, prep_s, threads,
-                 predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; README \"Threads\")");
+                 predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
   if (data.train.count < 2) throw predictor::PredictorError("fewer than 2 training samples (is the data long enough for " +
                                                             std::to_string(config.history + config.future + 1) + " frames?)");
 

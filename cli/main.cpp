@@ -34,7 +34,7 @@ const char* kUsage =
     "  eval      [--map FILE --tracks PATH] [--model MODEL|cv] [--split test|val|train|all] [--filter] [--json]\n"
 #endif
     "--map accepts Lanelet2 OSM, Argoverse 2 JSON, CommonRoad XML, GeoJSON or a saved index.\n"
-    "See README.md for every flag and format.\n";
+    "See docs/cli.md for every flag and format.\n";
 
 }  // namespace
 

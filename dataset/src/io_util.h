@@ -13,7 +13,7 @@
 
 namespace catf::dataset::detail {
 
-// Text inputs (track files) above this size, after decompression, are refused (README "Limits").
+// Text inputs (track files) above this size, after decompression, are refused (docs/reliability.md, "Limits").
 constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
 
 inline std::string_view trim(std::string_view s) {

@@ -15,7 +15,7 @@
 
 namespace catf::feasibility {
 
-// Text inputs above this size (decompressed) are refused (README "Limits").
+// Text inputs above this size (decompressed) are refused (docs/reliability.md, "Limits").
 constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
 
 using csv::append_field;

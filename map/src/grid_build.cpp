@@ -111,7 +111,7 @@ bool segment_meets_rect(const FlatEdge& e, double lx, double ly, double hx, doub
   return !((o1 > 0 && o2 > 0 && o3 > 0 && o4 > 0) || (o1 < 0 && o2 < 0 && o3 < 0 && o4 < 0));
 }
 
-// Chooses the cell size (README "Cell size") and lays out the grid.
+// Chooses the cell size (docs/design.md, "Cell size") and lays out the grid.
 void lay_out_grid(const Box& box, std::size_t edge_count, const GridOptions& options, GridIndex::Impl& g) {
   const double w = box.width(), h = box.height();
   const double target = std::clamp(options.cells_per_edge * static_cast<double>(edge_count),

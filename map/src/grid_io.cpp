@@ -1,4 +1,4 @@
-// Saving and loading a built index. Layout (little-endian, README "Index files"):
+// Saving and loading a built index. Layout (little-endian, docs/design.md "Index files"):
 //   "CATFGRID" | u32 version | u32 0x01020304 | f64 x0 y0 cell_size margin build_ms
 //   | f64 map extent min_x min_y max_x max_y
 //   | u32 nx ny | u64 record count, run count, source polygons, source edges | corner_x | corner_y
@@ -19,7 +19,7 @@ namespace {
 constexpr char kMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
 constexpr std::uint32_t kVersion = 2;  // 2: the map extent
 constexpr std::uint32_t kEndianMark = 0x01020304;
-// Refuse grids above this many cells when loading (README "Limits"), before allocating.
+// Refuse grids above this many cells when loading (docs/reliability.md, "Limits"), before allocating.
 constexpr std::uint64_t kMaxLoadCells = std::uint64_t{1} << 28;
 
 class Writer {

@@ -17,7 +17,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Files above this size (decompressed) are refused (README "Limits").
+// Files above this size (decompressed) are refused (docs/reliability.md, "Limits").
 constexpr std::size_t kMaxMapFileBytes = std::size_t{2} << 30;
 
 }  // namespace

@@ -35,7 +35,7 @@ inline bool on_segment(double ax, double ay, double bx, double by, double cx, do
 
 // Orientation of c + (d, d^2) for an infinitesimal d > 0 against a->b (a != b): never 0.
 // This symbolic perturbation makes winding numbers well defined at every double point, so
-// crossing counts along any path agree (README "How the index is exact").
+// crossing counts along any path agree (docs/design.md, "How the index is exact").
 inline int orientation_perturbed(double ax, double ay, double bx, double by, double cx, double cy) {
   const int o = orientation(ax, ay, bx, by, cx, cy);
   if (o != 0) return o;

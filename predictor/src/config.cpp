@@ -49,7 +49,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
   c.kind = kind;
   c.preset = preset;
   if (preset == "cpu") {
-    // Sized for this project's 2-core machine (README "The cpu preset"): a 64 x 64 raster at
+    // Sized for this project's 2-core machine (docs/design.md, "Presets"): a 64 x 64 raster at
     // 1 m/px sees 48 m ahead, 16 m behind and 32 m to each side; D 64, 2 layers, 4 heads; the
     // decoder emits 5 steps per token, so 10 sequential steps decode 5 s.
     c.raster_size = 64;
@@ -64,7 +64,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
     c.linear_p = 8;
     c.decoder_chunk = 5;
     // Teacher forcing alone let the autoregressive validation error drift up after 2 epochs here
-    // (exposure bias); one more pass on the model's own hypotheses kept it falling (README).
+    // (exposure bias); one more pass on the model's own hypotheses kept it falling (docs/design.md).
     c.decoder_passes = 2;
     c.mtp_hidden = 256;
     c.batch = 64;

@@ -1,6 +1,6 @@
 // Multi-modal trajectory predictions and ground truth, in memory and on disk.
 //
-// On disk (README "Prediction files"):
+// On disk (docs/cli.md, "Prediction files"):
 //  - the long CSV `scene_id,agent_id,mode,confidence,step,x,y`, one row per waypoint, steps 1..H;
 //  - l5kit's wide CSV as written by its write_pred_csv: `timestamp,track_id,conf_0..conf_{K-1},
 //    coord_x{k}{t},coord_y{k}{t},...` whose coordinates are offsets from each agent's current

@@ -18,7 +18,7 @@
 namespace catf::map {
 
 struct GridOptions {
-  // Cell edge in metres; 0 picks it by the rule in README ("Cell size"):
+  // Cell edge in metres; 0 picks it by the rule in docs/design.md ("Cell size"):
   // the cell count is about cells_per_edge x the number of edges, within [min_cells, max_cells].
   double cell_size = 0.0;
   double cells_per_edge = 256.0;

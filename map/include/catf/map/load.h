@@ -13,7 +13,7 @@ enum class MapFormat { Auto, Lanelet2, Argoverse2, CommonRoad, GeoJson };
 struct LoadOptions {
   MapFormat format = MapFormat::Auto;
   // Origin of the local frame for formats in latitude/longitude (Lanelet2 OSM; GeoJSON when
-  // origin_set, see README). Default 0,0: the INTERACTION dataset's convention.
+  // origin_set, see docs/design.md). Default 0,0: the INTERACTION dataset's convention.
   double origin_lat = 0.0;
   double origin_lon = 0.0;
   bool origin_set = false;

@@ -94,7 +94,7 @@ feasibility::GroundTruth to_ground_truth(const Features& features);
 void tune_allocator();
 // Threads for libtorch's intra-op parallelism. 0 (auto): every core when OMP_WAIT_POLICY=PASSIVE
 // is in the environment, else 1 (libgomp's default spinning makes 2 threads on a loaded 2-core
-// machine several times slower than 1; README "Threads"). Returns the number set.
+// machine several times slower than 1; docs/cli.md, "Threads"). Returns the number set.
 int set_threads(int threads);
 bool passive_wait_policy();  // OMP_WAIT_POLICY=passive in the environment
 
