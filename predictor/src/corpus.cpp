@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "catf/common/checksum.h"
+#include "catf/common/csv.h"
 #include "catf/common/file_io.h"
 #include "catf/dataset/samples.h"
 #include "catf/dataset/stats.h"
@@ -34,10 +35,18 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
     std::vector<std::string> f;
     for (std::string w; fields >> w;) f.push_back(w);
     if (f.empty()) continue;
-    if (f.size() != 2)
-      throw Error(path + ": line " + std::to_string(number) + ": expected MAP TRACKS, got " + std::to_string(f.size()) +
-                  " field" + (f.size() == 1 ? "" : "s"));
+    const std::string where = path + ": line " + std::to_string(number) + ": ";
+    if (f.size() < 2) throw Error(where + "expected MAP TRACKS [stride=S] [weight=W], got one field");
     RecordingFile r;
+    for (std::size_t k = 2; k < f.size(); ++k) {
+      const std::size_t eq = f[k].find('=');
+      long long v = 0;
+      const std::string name = f[k].substr(0, eq);
+      if (eq == std::string::npos || !csv::parse_int(f[k].substr(eq + 1), v) || v < 1 || v > 1000 ||
+          (name != "stride" && name != "weight"))
+        throw Error(where + "'" + f[k] + "' is not stride=S or weight=W (1..1000)");
+      (name == "stride" ? r.stride : r.weight) = static_cast<int>(v);
+    }
     const auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (dir / p).string(); };
     r.map = resolve(f[0]);
     r.tracks = resolve(f[1]);
@@ -124,7 +133,7 @@ Corpus::Part Corpus::load(std::size_t i) {
   key << kCacheVersion << '\n'
       << map_hash_[file_map_[i]] << '\n'
       << file_hash(file.tracks, "tracks file") << '\n'
-      << static_cast<int>(options_.track_format) << " stride " << options_.stride << " history " << spec_.history
+      << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
       << " partial " << spec_.partial_history;
   for (const std::string& t : options_.types) key << " type " << t;
@@ -156,7 +165,7 @@ Corpus::Part Corpus::load(std::size_t i) {
     dataset::SampleOptions sampling;
     sampling.history = spec_.history;
     sampling.future = spec_.future;
-    sampling.stride = options_.stride;
+    sampling.stride = stride_of(i);
     sampling.types = options_.types;
     sampling.partial_history = spec_.partial_history;
     const std::vector<dataset::SampleRef> refs = dataset::enumerate_samples(recordings, sampling);
@@ -242,7 +251,10 @@ Features Corpus::features(dataset::Split split, std::size_t max_samples) {
       }
       rows.push_back(s);
     }
-    out.append(rows.size() == f.count ? f : f.subset(rows));
+    const Features chosen_rows = rows.size() == f.count ? Features{} : f.subset(rows);
+    const Features& part = rows.size() == f.count ? f : chosen_rows;
+    const int copies = split == dataset::Split::Train ? files_[i].weight : 1;
+    for (int c = 0; c < copies; ++c) out.append(part);
   }
   return out;
 }

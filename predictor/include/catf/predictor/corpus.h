@@ -34,11 +34,15 @@ namespace catf::predictor {
 struct RecordingFile {
   std::string map, tracks;  // paths as opened
   std::string key;          // the name splits and the cache use: the tracks path as written
+  int stride = 0;           // frames between candidate samples (0: the corpus's)
+  int weight = 1;           // copies of each training sample (val and test take one)
 };
 
-// MANIFEST: one recording per line, "MAP TRACKS", whitespace-separated, paths relative to the
-// manifest's directory unless absolute; '#' starts a comment, blank lines are skipped. Errors
-// name the manifest and the line (a missing field, a file that does not exist).
+// MANIFEST: one recording per line, "MAP TRACKS [stride=S] [weight=W]", whitespace-separated,
+// paths relative to the manifest's directory unless absolute; '#' starts a comment, blank lines
+// are skipped. stride=S samples this file every S frames instead of the corpus's stride;
+// weight=W repeats its training samples W times (a small data set of another kind of traffic,
+// such as highways, weighs more). Errors name the manifest and the line.
 std::vector<RecordingFile> read_manifest(const std::string& path);
 
 struct CorpusOptions {
@@ -81,6 +85,7 @@ class Corpus {
  private:
   struct Part;  // one file's features, with each sample's recording and local frame
   Part load(std::size_t file);
+  int stride_of(std::size_t file) const { return files_[file].stride > 0 ? files_[file].stride : options_.stride; }
 
   std::vector<RecordingFile> files_;
   FeatureSpec spec_;

@@ -1,0 +1,166 @@
+// Corpora of recordings: manifests, splits by whole file, the feature cache, weights and strides.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "catf/predictor/corpus.h"
+#include "test_support.h"
+
+namespace cp = catf::predictor;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
+
+// A recording of `cars` cars driving east on the demo town's main road for 8 s (80 frames).
+std::string tracks_csv(int cars, double offset) {
+  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  for (int c = 0; c < cars; ++c)
+    for (int f = 1; f <= 80; ++f) {
+      char row[160];
+      std::snprintf(row, sizeof row, "%d,%d,%d,car,%.3f,%.1f,5,0,0,4.5,1.8\n", c + 1, f, f * 100,
+                    -120.0 + offset + 12.0 * c + 0.5 * f, c % 2 ? 2.0 : -2.0);
+      out += row;
+    }
+  return out;
+}
+
+cp::FeatureSpec spec() {
+  cp::FeatureSpec s;
+  s.history = 10;
+  s.future = 50;
+  s.raster_size = 16;
+  s.raster_resolution = 2.0;
+  return s;
+}
+
+struct Files {
+  fs::path dir;
+  std::string manifest;
+  explicit Files(int n) : dir(catf::test::temp_dir("corpus")) {
+    std::string text = "# a test corpus\n\n";
+    for (int k = 0; k < n; ++k) {
+      const std::string name = "rec_" + std::to_string(k) + ".csv";
+      catf::test::write_text(dir / name, tracks_csv(2 + k % 3, k));
+      text += "  " + fs::relative(kDemoMap, dir).string() + "   " + name + "   # recording " + std::to_string(k) + "\n";
+    }
+    manifest = (dir / "corpus.txt").string();
+    catf::test::write_text(manifest, text);
+  }
+  ~Files() { fs::remove_all(dir); }
+};
+
+}  // namespace
+
+TEST(Corpus, ManifestPathsAreRelativeToItAndBadLinesNameTheLine) {
+  const Files files(3);
+  const std::vector<cp::RecordingFile> r = cp::read_manifest(files.manifest);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(fs::canonical(r[0].map), fs::canonical(kDemoMap));
+  EXPECT_EQ(fs::path(r[2].tracks).filename(), "rec_2.csv");
+  EXPECT_EQ(r[1].key, "rec_1.csv");
+  EXPECT_EQ(r[1].stride, 0);
+  EXPECT_EQ(r[1].weight, 1);
+  const std::string bad = (files.dir / "bad.txt").string();
+  catf::test::write_text(bad, "# fine\n" + kDemoMap + " rec_0.csv stride=2 weight=3\n" + kDemoMap + "\n");
+  catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt: line 3", "MAP TRACKS"});
+  catf::test::write_text(bad, kDemoMap + " rec_0.csv speed=2\n");
+  catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt: line 1", "speed=2"});
+  catf::test::write_text(bad, kDemoMap + " nowhere.csv\n");
+  catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt: line 1", "nowhere.csv", "does not exist"});
+  catf::test::write_text(bad, "# nothing\n");
+  catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt", "lists no recording"});
+  catf::test::write_text(bad, kDemoMap + " rec_0.csv stride=2 weight=3\n");
+  EXPECT_EQ(cp::read_manifest(bad)[0].stride, 2);
+  EXPECT_EQ(cp::read_manifest(bad)[0].weight, 3);
+}
+
+TEST(Corpus, WholeFilesGoToOneSplitAndTheCacheGivesTheSameFeatures) {
+  const Files files(12);
+  cp::CorpusOptions o;
+  o.cache_dir = (files.dir / "cache").string();
+  cp::Corpus built(cp::read_manifest(files.manifest), spec(), o);
+  ASSERT_TRUE(built.split_by_file());
+  EXPECT_EQ(built.maps().size(), 1u);  // twelve files, one map loaded once
+  const cp::Features all = built.features(catf::dataset::Split::None);
+  std::size_t sum = 0;
+  std::map<catf::dataset::Split, std::set<std::string>> scenes;
+  for (catf::dataset::Split s : {catf::dataset::Split::Train, catf::dataset::Split::Val, catf::dataset::Split::Test}) {
+    const cp::Features f = built.features(s);
+    sum += f.count;
+    for (const std::string& id : f.scene_id) scenes[s].insert(id);
+    EXPECT_GT(f.count, 0u);
+  }
+  EXPECT_EQ(sum, all.count);
+  // No recording has samples in two splits.
+  for (const std::string& id : scenes[catf::dataset::Split::Train]) {
+    EXPECT_FALSE(scenes[catf::dataset::Split::Val].count(id)) << id;
+    EXPECT_FALSE(scenes[catf::dataset::Split::Test].count(id)) << id;
+  }
+  EXPECT_EQ(built.cache_misses(), 12u);
+  // A second corpus reads every file's features from the cache: the same bytes.
+  cp::Corpus cached(cp::read_manifest(files.manifest), spec(), o);
+  const cp::Features again = cached.features(catf::dataset::Split::None);
+  EXPECT_EQ(cached.cache_hits(), 12u);
+  EXPECT_EQ(cached.cache_misses(), 0u);
+  EXPECT_EQ(again.count, all.count);
+  EXPECT_EQ(again.history, all.history);
+  EXPECT_EQ(again.raster, all.raster);
+  EXPECT_EQ(again.future, all.future);
+  EXPECT_EQ(again.scene_id, all.scene_id);
+  EXPECT_EQ(again.agent_id, all.agent_id);
+  EXPECT_FALSE(all.raster.empty());
+  // A corrupted entry is rebuilt, with a warning, and gives the same features.
+  for (const auto& e : fs::directory_iterator(o.cache_dir)) {
+    const auto middle = static_cast<std::streamoff>(fs::file_size(e.path()) / 2);  // inside the rasters
+    std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(middle);
+    const char byte = static_cast<char>(f.get());
+    f.seekp(middle);
+    f.put(static_cast<char>(byte ^ 0x5a));
+  }
+  std::vector<std::string> warnings;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  cp::Corpus repaired(cp::read_manifest(files.manifest), spec(), o);
+  EXPECT_EQ(repaired.features(catf::dataset::Split::None).history, all.history);
+  EXPECT_EQ(repaired.cache_misses(), 12u);
+  ASSERT_EQ(warnings.size(), 12u);
+  EXPECT_NE(warnings[0].find("checksum mismatch"), std::string::npos) << warnings[0];
+  // Another spec is another cache entry, not a wrong one.
+  cp::FeatureSpec other = spec();
+  other.raster_size = 0;
+  cp::Corpus no_raster(cp::read_manifest(files.manifest), other, o);
+  EXPECT_EQ(no_raster.features(catf::dataset::Split::None).count, all.count);
+  EXPECT_EQ(no_raster.cache_misses(), 12u);
+}
+
+TEST(Corpus, FewFilesAreSplitInTimeAndWeightsRepeatTrainingSamples) {
+  const Files files(2);
+  cp::CorpusOptions o;
+  cp::Corpus corpus(cp::read_manifest(files.manifest), spec(), o);
+  EXPECT_FALSE(corpus.split_by_file());
+  std::vector<cp::RecordingFile> r = cp::read_manifest(files.manifest);
+  const std::size_t train = corpus.features(catf::dataset::Split::Train).count;
+  const std::size_t val = corpus.features(catf::dataset::Split::Val).count;
+  r[0].weight = 3;
+  r[1].weight = 3;
+  cp::Corpus weighted(r, spec(), o);
+  EXPECT_EQ(weighted.features(catf::dataset::Split::Train).count, 3 * train);
+  EXPECT_EQ(weighted.features(catf::dataset::Split::Val).count, val);  // evaluation takes each once
+  // stride=5 samples twice as often as the default 10.
+  r[0].weight = r[1].weight = 1;
+  r[0].stride = r[1].stride = 5;
+  cp::Corpus dense(r, spec(), o);
+  const std::size_t every10 = corpus.features(catf::dataset::Split::None).count;
+  const std::size_t every5 = dense.features(catf::dataset::Split::None).count;
+  EXPECT_GE(every5, 2 * every10 - 4);
+  // Scene ids name the file uniquely.
+  const cp::Features f = corpus.features(catf::dataset::Split::None);
+  std::set<std::string> ids(f.scene_id.begin(), f.scene_id.end());
+  EXPECT_EQ(ids.size(), 2u);
+  EXPECT_TRUE(ids.count(files.dir.filename().string() + "/rec_0")) << *ids.begin();
+}
