@@ -25,13 +25,9 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(map)
-# Parts added as they land; each guarded so a checkout without one still builds.
-set(CATF_PARTS "feasibility;dataset;predictor" CACHE STRING "Parts to build besides map (all by default)")
-foreach(part ${CATF_PARTS})
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${part}/CMakeLists.txt)
-    add_subdirectory(${part})
-  endif()
-endforeach()
+add_subdirectory(feasibility)
+add_subdirectory(dataset)
+add_subdirectory(predictor)
 add_subdirectory(cli)
 if(CATF_BUILD_BENCH)
   add_subdirectory(bench)
@@ -54,3 +50,5 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/catfConfigVersion.cmake
 install(FILES ${CMAKE_BINARY_DIR}/catfConfig.cmake ${CMAKE_BINARY_DIR}/catfConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/catf)
 install(DIRECTORY data/maps DESTINATION ${CMAKE_INSTALL_DATADIR}/catf/data)
+# The bundled models: an installed catf finds them in PREFIX/share/catf/models.
+install(DIRECTORY data/models DESTINATION ${CMAKE_INSTALL_DATADIR}/catf FILES_MATCHING PATTERN "*.catf" PATTERN "*.md")

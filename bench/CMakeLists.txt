@@ -1,42 +1,32 @@
 find_package(GEOS REQUIRED)
 find_package(CGAL REQUIRED)
 # Each benchmark prints JSON lines and compares against a reference measured in the same run.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/map_bench.cpp)
-  file(GLOB CATF_BENCH_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
-  add_executable(map_bench map_bench.cpp ${CATF_BENCH_SUPPORT})
-  target_link_libraries(map_bench PRIVATE catf::map GEOS::geos_c CGAL::CGAL Threads::Threads)
-  target_include_directories(map_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(map_bench PRIVATE -Wall -Wextra)
-endif()
+file(GLOB CATF_BENCH_SUPPORT CONFIGURE_DEPENDS support/*.cpp)
+add_executable(map_bench map_bench.cpp ${CATF_BENCH_SUPPORT})
+target_link_libraries(map_bench PRIVATE catf::map GEOS::geos_c CGAL::CGAL Threads::Threads)
+target_include_directories(map_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(map_bench PRIVATE -Wall -Wextra)
 
 # offroad_bench: r_o,K of 1 M hypotheses x 50 steps (catf::feasibility) against a per-point loop
 # and the brute-force definition, measured in the same run.
-if(TARGET catf_feasibility AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/offroad_bench.cpp)
-  add_executable(offroad_bench offroad_bench.cpp support/lane_network.cpp)
-  target_link_libraries(offroad_bench PRIVATE catf::feasibility catf::map Threads::Threads)
-  target_include_directories(offroad_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(offroad_bench PRIVATE -Wall -Wextra)
-endif()
+add_executable(offroad_bench offroad_bench.cpp support/lane_network.cpp)
+target_link_libraries(offroad_bench PRIVATE catf::feasibility catf::map Threads::Threads)
+target_include_directories(offroad_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(offroad_bench PRIVATE -Wall -Wextra)
 
 # raster_bench: BEV rasters per second (catf::dataset) with the cached map layer against the
 # uncached reference (the index queried at every pixel, lane lines drawn per sample), same run.
-if(TARGET catf_dataset AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/raster_bench.cpp)
-  add_executable(raster_bench raster_bench.cpp)
-  target_link_libraries(raster_bench PRIVATE catf::dataset catf::map Threads::Threads)
-  target_compile_definitions(raster_bench PRIVATE CATF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
-  target_compile_options(raster_bench PRIVATE -Wall -Wextra)
-endif()
+add_executable(raster_bench raster_bench.cpp)
+target_link_libraries(raster_bench PRIVATE catf::dataset catf::map Threads::Threads)
+target_compile_definitions(raster_bench PRIVATE CATF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+target_compile_options(raster_bench PRIVATE -Wall -Wextra)
 
 # The predictor benchmark (bench/predictor_bench.cpp): CATF vs CATF_l inference speed and memory.
-if(TARGET catf_predictor AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/predictor_bench.cpp)
-  add_executable(predictor_bench predictor_bench.cpp)
-  target_link_libraries(predictor_bench PRIVATE catf::predictor)
-  target_compile_options(predictor_bench PRIVATE -Wall -Wextra)
-endif()
+add_executable(predictor_bench predictor_bench.cpp)
+target_link_libraries(predictor_bench PRIVATE catf::predictor)
+target_compile_options(predictor_bench PRIVATE -Wall -Wextra)
 
 # train_bench: training samples/s of a configuration against a reference configuration, same run.
-if(TARGET catf_predictor AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/train_bench.cpp)
-  add_executable(train_bench train_bench.cpp)
-  target_link_libraries(train_bench PRIVATE catf::predictor)
-  target_compile_options(train_bench PRIVATE -Wall -Wextra)
-endif()
+add_executable(train_bench train_bench.cpp)
+target_link_libraries(train_bench PRIVATE catf::predictor)
+target_compile_options(train_bench PRIVATE -Wall -Wextra)

@@ -1,15 +1,23 @@
-file(GLOB CATF_CLI_SOURCES CONFIGURE_DEPENDS *.cpp)
-if(NOT CATF_CLI_SOURCES)
-  return()
-endif()
-add_executable(catf ${CATF_CLI_SOURCES})
-target_link_libraries(catf PRIVATE catf::map)
-foreach(part feasibility dataset predictor)
-  if(TARGET catf_${part})
-    target_link_libraries(catf PRIVATE catf::${part})
-    string(TOUPPER ${part} PART)
-    target_compile_definitions(catf PRIVATE CATF_HAVE_${PART}=1)
-  endif()
-endforeach()
+find_package(nlohmann_json REQUIRED)
+# The command line: catf (no libtorch: it starts fast) and catf-predict (the commands that run a
+# network: train, predict, eval, demo), which catf starts when one of them is asked for.
+add_library(catf_cli_support STATIC args.cpp help.cpp json_text.cpp map_source.cpp tracks_flag.cpp
+            cmd_feasibility_common.cpp cmd_demo.cpp run_main.cpp)
+target_include_directories(catf_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(catf_cli_support PUBLIC catf::map catf::feasibility catf::dataset
+                      PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(catf_cli_support PRIVATE CATF_VERSION="${PROJECT_VERSION}")
+target_compile_options(catf_cli_support PRIVATE -Wall -Wextra)
+
+add_executable(catf main.cpp cmd_query.cpp cmd_map_info.cpp cmd_offroad.cpp cmd_metrics.cpp cmd_filter.cpp
+               cmd_dataset.cpp cmd_generate.cpp cmd_render.cpp)
+target_link_libraries(catf PRIVATE catf_cli_support)
 target_compile_options(catf PRIVATE -Wall -Wextra)
-install(TARGETS catf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_executable(catf-predict predict_main.cpp cmd_train.cpp cmd_predict.cpp cmd_eval.cpp cmd_demo_predict.cpp
+               data_flags.cpp)
+target_link_libraries(catf-predict PRIVATE catf_cli_support catf::predictor)
+target_compile_options(catf-predict PRIVATE -Wall -Wextra)
+add_dependencies(catf catf-predict)  # building catf builds both: catf starts catf-predict
+
+install(TARGETS catf catf-predict RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

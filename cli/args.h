@@ -3,16 +3,17 @@
 
 #include <map>
 #include <set>
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "catf/common/error.h"
 
 namespace catf::cli {
 
 // Thrown for bad usage; main prints it as one line and exits with status 2.
-class UsageError : public std::runtime_error {
+class UsageError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 class Args {

@@ -1,5 +1,4 @@
 // catf dataset stats: what a track file (or the default synthetic town) holds.
-#ifdef CATF_HAVE_DATASET
 #include <cstdio>
 
 #include "args.h"
@@ -59,4 +58,3 @@ int cmd_dataset(const std::vector<std::string>& argv) {
 }
 
 }  // namespace catf::cli
-#endif  // CATF_HAVE_DATASET

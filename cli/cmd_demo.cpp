@@ -1,5 +1,5 @@
-// The map-only demo: load a map (the bundled town by default), index it, answer queries along a
-// drive, and draw the drivable area as text. `catf demo` runs it when the predictor is not built.
+// The map-only demo (`catf demo --map FILE`): load a map (the bundled town by default), index it,
+// answer queries along a drive, and draw the drivable area as text.
 #include <unistd.h>
 
 #include <cstdio>
@@ -47,8 +47,5 @@ int map_demo(const std::vector<std::string>& argv) {
   return 0;
 }
 
-#ifndef CATF_HAVE_PREDICTOR
-int cmd_demo(const std::vector<std::string>& argv) { return map_demo(argv); }
-#endif
 
 }  // namespace catf::cli

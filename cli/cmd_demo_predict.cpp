@@ -3,7 +3,6 @@
 // feasibility filter reweights the hypotheses; the metrics and the off-road rate are printed
 // before and after, beside the constant-velocity baseline; PNGs show a few agents' predictions
 // over the map.
-#ifdef CATF_HAVE_PREDICTOR
 
 #include <algorithm>
 #include <chrono>
@@ -146,4 +145,3 @@ int cmd_demo(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

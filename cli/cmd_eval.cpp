@@ -1,6 +1,5 @@
 // catf eval: the paper's metrics (Table 1) over every sample of a split, for a trained model or
 // the constant-velocity baseline, with or without the feasibility filter.
-#ifdef CATF_HAVE_PREDICTOR
 
 #include <cstdio>
 
@@ -85,4 +84,3 @@ int cmd_eval(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

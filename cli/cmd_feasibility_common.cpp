@@ -1,8 +1,6 @@
-#ifdef CATF_HAVE_FEASIBILITY
 
 #include "cmd_feasibility_common.h"
 
-#include <charconv>
 #include <cmath>
 
 namespace catf::cli {
@@ -68,13 +66,5 @@ std::size_t count_flag(const Args& args, const std::string& flag, std::size_t fa
   return static_cast<std::size_t>(v);
 }
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, ec == std::errc() ? ptr : buf);
-}
-
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_FEASIBILITY

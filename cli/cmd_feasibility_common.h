@@ -1,7 +1,6 @@
 // Flags shared by catf offroad-rate, metrics and filter: reading predictions, the obstacle layer.
 #pragma once
 
-#ifdef CATF_HAVE_FEASIBILITY
 
 #include <memory>
 #include <optional>
@@ -9,6 +8,7 @@
 #include <string>
 
 #include "args.h"
+#include "json_text.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/obstacles.h"
 #include "catf/feasibility/predictions.h"
@@ -38,9 +38,5 @@ Checks check_options(const Args& args);
 // Positive integer flag, or the fallback.
 std::size_t count_flag(const Args& args, const std::string& flag, std::size_t fallback, bool allow_zero = false);
 
-// Shortest round-trip text of a double, or null when not finite (JSON).
-std::string json_number(double v);
-
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_FEASIBILITY

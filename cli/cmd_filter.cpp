@@ -1,5 +1,4 @@
 // catf filter: reweights each agent's hypotheses by feasibility and writes the format it read.
-#ifdef CATF_HAVE_FEASIBILITY
 
 #include <cstdio>
 
@@ -59,4 +58,3 @@ int cmd_filter(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_FEASIBILITY

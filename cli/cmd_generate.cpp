@@ -1,5 +1,4 @@
 // catf generate: the synthetic town (map + tracks) into a directory.
-#ifdef CATF_HAVE_DATASET
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
@@ -62,4 +61,3 @@ int cmd_generate(const std::vector<std::string>& argv) {
 }
 
 }  // namespace catf::cli
-#endif  // CATF_HAVE_DATASET

@@ -1,5 +1,4 @@
 // catf metrics: r_o,K, minADE_K and minFDE_K for K = 1, 3, 6, and l5kit's neg_multi_log_likelihood.
-#ifdef CATF_HAVE_FEASIBILITY
 
 #include <cstdio>
 
@@ -58,4 +57,3 @@ int cmd_metrics(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_FEASIBILITY

@@ -1,5 +1,4 @@
 // catf offroad-rate: r_o,K (Li & Yu eq. 12) of anyone's predictions on a map.
-#ifdef CATF_HAVE_FEASIBILITY
 
 #include <chrono>
 #include <cstdio>
@@ -97,4 +96,3 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_FEASIBILITY

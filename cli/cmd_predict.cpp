@@ -1,6 +1,5 @@
 // catf predict: every agent with enough history at one frame -> K hypotheses with confidences,
 // written as the long prediction CSV (map frame); --filter reweights them by feasibility.
-#ifdef CATF_HAVE_PREDICTOR
 
 #include <algorithm>
 #include <chrono>
@@ -146,4 +145,3 @@ int cmd_predict(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

@@ -1,6 +1,5 @@
 // catf render: the bird's-eye-view raster of one agent at one frame, optionally with predicted
 // hypotheses and their confidences drawn over it (the paper's Fig. 4).
-#if defined(CATF_HAVE_DATASET) && defined(CATF_HAVE_FEASIBILITY)  // --pred uses feasibility's reader
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -139,4 +138,3 @@ int cmd_render(const std::vector<std::string>& argv) {
 }
 
 }  // namespace catf::cli
-#endif  // CATF_HAVE_DATASET

@@ -1,12 +1,12 @@
 // catf train: trains CATF, CATF_l or a baseline on a synthetic town (the default) or on a map and
 // its tracks, with a progress bar, validation each epoch, the best model kept and --resume.
-#ifdef CATF_HAVE_PREDICTOR
 
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -45,7 +45,9 @@ int cmd_train(const std::vector<std::string>& argv) {
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   for (const char* f : {"--resume", "--json", "--quiet", "--offroad-loss", "--no-offroad-loss"}) switches.insert(f);
-  const Args args(argv, valued, switches, kRecordingFlags);
+  std::map<std::string, int> multi = kRecordingFlags;
+  multi["--set"] = 1;
+  const Args args(argv, valued, switches, multi);
   if (args.has("--offroad-loss") && args.has("--no-offroad-loss"))
     throw UsageError("give at most one of --offroad-loss and --no-offroad-loss");
 
@@ -109,6 +111,20 @@ int cmd_train(const std::vector<std::string>& argv) {
     if (args.has("--offroad-loss")) config.offroad_loss = true;
     if (args.has("--no-offroad-loss")) config.offroad_loss = false;
     predictor::validate(config);
+  }
+  // --set KEY=VALUE: any configuration field (docs/design.md lists them), after everything else.
+  if (args.has("--set")) {
+    if (options.resume) throw UsageError("--set cannot change a resumed run (its model file decides)");
+    std::string text = predictor::to_text(config);
+    for (const std::string& kv : args.all("--set")) {
+      if (kv.find('=') == std::string::npos) throw UsageError("--set wants KEY=VALUE, got '" + kv + "'");
+      text += kv + "\n";
+    }
+    try {
+      config = predictor::config_from_text(text, "--set");
+    } catch (const predictor::PredictorError& e) {
+      throw UsageError(e.what());
+    }
   }
   options.model = config;
   predictor::tune_allocator();
@@ -192,4 +208,3 @@ int cmd_train(const std::vector<std::string>& argv) {
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

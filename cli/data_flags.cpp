@@ -1,4 +1,3 @@
-#ifdef CATF_HAVE_PREDICTOR
 
 #include "data_flags.h"
 
@@ -152,9 +151,22 @@ std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs(
 std::string model_path(const std::string& name) {
   std::error_code ec;
   if (name.find('/') != std::string::npos || std::filesystem::exists(name, ec)) return name;
-  // A bare name: a bundled model ("catf_cpu", "catf_town_cpu").
+  // A bare name: a bundled model ("catf_cpu", "catf_town_cpu"), looked for in $CATF_MODEL_DIR,
+  // the build tree's data/models and an installation's share/catf/models.
   const std::string file = name.size() > 5 && name.compare(name.size() - 5, 5, ".catf") == 0 ? name : name + ".catf";
-  return bundled("models/" + file);
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
+  std::vector<std::filesystem::path> places;
+  if (const char* dir = std::getenv("CATF_MODEL_DIR"); dir && *dir) places.emplace_back(dir);
+  places.push_back(exe / "../../data/models");
+  places.push_back(exe / "../share/catf/models");
+  std::string looked;
+  for (const std::filesystem::path& dir : places) {
+    const std::filesystem::path p = (dir / file).lexically_normal();
+    if (std::filesystem::exists(p, ec)) return p.string();
+    looked += (looked.empty() ? "" : ", ") + p.string();
+  }
+  throw UsageError("no model '" + name + "': not a file, and no bundled " + file + " (looked in " + looked +
+                   "; CATF_MODEL_DIR sets where)");
 }
 
 predictor::Predictor load_model_flag(const Args& args) {
@@ -234,4 +246,3 @@ std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) 
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

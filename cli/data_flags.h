@@ -3,7 +3,6 @@
 // towns generated from a seed (the default). Shared by train and eval.
 #pragma once
 
-#ifdef CATF_HAVE_PREDICTOR
 
 #include <memory>
 #include <optional>
@@ -96,4 +95,3 @@ std::string metrics_json(const Evaluated& e);
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_PREDICTOR

@@ -1,4 +1,3 @@
-#ifdef CATF_HAVE_DATASET
 
 #include "tracks_flag.h"
 
@@ -29,4 +28,3 @@ std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::Gr
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_DATASET

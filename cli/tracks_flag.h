@@ -1,7 +1,6 @@
 // Reading what --tracks names (with --tracks-format), checked against the map it is used with.
 #pragma once
 
-#ifdef CATF_HAVE_DATASET
 
 #include <string>
 #include <vector>
@@ -19,4 +18,3 @@ std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::Gr
 
 }  // namespace catf::cli
 
-#endif  // CATF_HAVE_DATASET

@@ -28,12 +28,3 @@ target_compile_options(catf_dataset PRIVATE -Wall -Wextra)
 install(TARGETS catf_dataset EXPORT catfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/catf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-
-# The dataset suite drives the built catf (render, generate, dataset stats): build it first.
-# tests/ is added after this folder, so the dependency is attached at the end of the top level.
-function(_catf_dataset_test_deps)
-  if(TARGET catf_dataset_tests AND TARGET catf)
-    add_dependencies(catf_dataset_tests catf)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL _catf_dataset_test_deps)

@@ -25,9 +25,7 @@ install(DIRECTORY include/catf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # The OctoMap example (examples/obstacles_octomap): builds an octree from a synthetic point cloud,
 # saves it as .bt and shows its effect on the off-road rate. Built here so the tests can run it.
 set(CATF_OCTOMAP_EXAMPLE ${CMAKE_SOURCE_DIR}/examples/obstacles_octomap/main.cpp)
-if(EXISTS ${CATF_OCTOMAP_EXAMPLE})
-  add_executable(obstacles_octomap ${CATF_OCTOMAP_EXAMPLE})
-  target_link_libraries(obstacles_octomap PRIVATE catf::feasibility catf::map ${OCTOMAP_LIBRARIES})
-  target_include_directories(obstacles_octomap SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_compile_options(obstacles_octomap PRIVATE -Wall -Wextra)
-endif()
+add_executable(obstacles_octomap ${CATF_OCTOMAP_EXAMPLE})
+target_link_libraries(obstacles_octomap PRIVATE catf::feasibility catf::map ${OCTOMAP_LIBRARIES})
+target_include_directories(obstacles_octomap SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_compile_options(obstacles_octomap PRIVATE -Wall -Wextra)

@@ -40,25 +40,3 @@ endforeach()
 install(TARGETS catf_predictor EXPORT catfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/catf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-
-# The test suite (tests/predictor, made by tests/CMakeLists.txt) also tests the networks
-# directly, so it reads the internal headers and links libtorch; and it drives the built catf.
-function(_catf_predictor_test_deps)
-  if(TARGET catf_predictor_tests)
-    get_property(torch_libraries GLOBAL PROPERTY CATF_TORCH_LIBRARIES)
-    target_link_libraries(catf_predictor_tests PRIVATE ${torch_libraries})
-    if(TARGET catf)
-      add_dependencies(catf_predictor_tests catf)
-    endif()
-    # Embedding: install, then build examples/embed_predict against the installed package.
-    add_test(NAME install_and_embed_predict
-      COMMAND bash ${CMAKE_SOURCE_DIR}/tests/predictor/install_and_embed_predict.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-    set_tests_properties(install_and_embed_predict PROPERTIES TIMEOUT 600)
-  endif()
-  if(TARGET predictor_bench)
-    # The benchmark's smoke run (few agents): it fails if a configuration fails, not on speed.
-    add_test(NAME predictor_bench_quick COMMAND predictor_bench --quick)
-    set_tests_properties(predictor_bench_quick PROPERTIES TIMEOUT 300)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL _catf_predictor_test_deps)

@@ -16,7 +16,7 @@ mkdir -p build-fuzz
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" \
-  -DCATF_BUILD_FUZZERS=ON -DCATF_BUILD_TESTS=OFF -DCATF_BUILD_BENCH=OFF -DCATF_PARTS="feasibility;dataset" > build-fuzz/configure.log
+  -DCATF_BUILD_FUZZERS=ON -DCATF_BUILD_TESTS=OFF -DCATF_BUILD_BENCH=OFF > build-fuzz/configure.log
 cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}" make_index_seed > build-fuzz/build.log 2>&1 ||
   { tail -30 build-fuzz/build.log; exit 1; }
 

@@ -32,44 +32,50 @@ gtest_discover_tests(catf_common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 # One suite per part: tests/<part>/*.cpp -> catf_<part>_tests, linked to catf::<part>.
 foreach(part feasibility dataset predictor)
   file(GLOB CATF_PART_TEST_SOURCES CONFIGURE_DEPENDS ${part}/*.cpp)
-  if(CATF_PART_TEST_SOURCES AND TARGET catf_${part})
-    add_executable(catf_${part}_tests ${CATF_PART_TEST_SOURCES})
-    target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map GTest::gtest_main)
-    target_include_directories(catf_${part}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/${part}/src)
-    target_compile_definitions(catf_${part}_tests PRIVATE
-      CATF_SHARED_DATA="${CATF_SHARED_DATA}"
-      CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-    gtest_discover_tests(catf_${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-    add_dependencies(catf_${part}_tests catf)  # suites also run the command-line tool
-  endif()
-endforeach()
-if(TARGET catf_feasibility_tests AND TARGET obstacles_octomap)
-  add_dependencies(catf_feasibility_tests obstacles_octomap)
-endif()
-
-# The command-line tool, driven as a user would.
-file(GLOB CATF_CLI_TEST_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-if(CATF_CLI_TEST_SOURCES)
-  add_executable(catf_cli_tests ${CATF_CLI_TEST_SOURCES})
-  find_package(nlohmann_json REQUIRED)
-  target_link_libraries(catf_cli_tests PRIVATE catf::map nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
-  target_include_directories(catf_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(catf_cli_tests PRIVATE
+  add_executable(catf_${part}_tests ${CATF_PART_TEST_SOURCES})
+  target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map GTest::gtest_main)
+  target_include_directories(catf_${part}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/${part}/src)
+  target_compile_definitions(catf_${part}_tests PRIVATE
     CATF_SHARED_DATA="${CATF_SHARED_DATA}"
     CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-  add_dependencies(catf_cli_tests catf)
-  gtest_discover_tests(catf_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-endif()
+  gtest_discover_tests(catf_${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  add_dependencies(catf_${part}_tests catf)  # suites also run the command-line tool
+endforeach()
+add_dependencies(catf_feasibility_tests obstacles_octomap)
+# The predictor suite tests the networks directly: the internal headers and libtorch.
+get_property(CATF_TORCH_LIBRARIES GLOBAL PROPERTY CATF_TORCH_LIBRARIES)
+target_link_libraries(catf_predictor_tests PRIVATE ${CATF_TORCH_LIBRARIES})
+
+# The command-line tool, driven as a user would.
+file(GLOB CATF_CLI_TEST_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
+add_executable(catf_cli_tests ${CATF_CLI_TEST_SOURCES})
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(catf_cli_tests PRIVATE catf::map nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
+target_include_directories(catf_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(catf_cli_tests PRIVATE
+  CATF_SHARED_DATA="${CATF_SHARED_DATA}"
+  CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(catf_cli_tests catf)
+gtest_discover_tests(catf_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Embedding: install, then build examples/embed_query against the installed package.
 add_test(NAME install_and_embed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_and_embed.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(install_and_embed PROPERTIES TIMEOUT 600)
 
-# The map benchmark's smoke run: it fails on any disagreement with brute force (not on speed).
+# Embedding the predictor: install, then build examples/embed_predict against the installed package.
+add_test(NAME install_and_embed_predict
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/install_and_embed_predict.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(install_and_embed_predict PROPERTIES TIMEOUT 600)
+
+# The benchmarks' smoke runs: they fail on a disagreement or a failed configuration, not on speed.
 if(TARGET map_bench)
   add_test(NAME map_bench_quick COMMAND map_bench --quick)
   set_tests_properties(map_bench_quick PROPERTIES TIMEOUT 300)
+  add_test(NAME predictor_bench_quick COMMAND predictor_bench --quick)
+  set_tests_properties(predictor_bench_quick PROPERTIES TIMEOUT 300)
+  add_test(NAME train_bench_quick COMMAND train_bench --quick)
+  set_tests_properties(train_bench_quick PROPERTIES TIMEOUT 300)
 endif()

@@ -12,3 +12,23 @@ if [ "$out" != "$expected" ]; then
   echo "unexpected output from the embedded example:"; echo "$out"; exit 1
 fi
 echo "embedded example built against the installed package and answered correctly"
+
+# The installed tool: catf answers without libtorch, and catf-predict (started by catf) finds the
+# bundled model in PREFIX/share/catf/models, or where CATF_MODEL_DIR says, wherever it is run.
+cd "$work"
+bin="$work/prefix/bin"
+[ "$("$bin/catf" query --map "$source_dir/data/maps/demo_town.geojson" --xy 0 0)" = $'x,y,drivable\n0,0,1' ] ||
+  { echo "the installed catf query answered wrongly"; exit 1; }
+if ldd "$bin/catf" | grep -q torch; then echo "the installed catf links libtorch"; exit 1; fi
+[ -f "$work/prefix/share/catf/models/catf_cpu.catf" ] || { echo "the default model is not installed"; exit 1; }
+"$bin/catf" demo --out "$work/demo" --pngs 1 > "$work/demo.log" 2>&1 ||
+  { echo "the installed catf demo failed:"; cat "$work/demo.log"; exit 1; }
+mkdir -p "$work/models"
+cp "$work/prefix/share/catf/models/catf_cpu.catf" "$work/models/mine.catf"
+CATF_MODEL_DIR="$work/models" "$bin/catf" demo --model mine --out "$work/demo2" --pngs 0 > "$work/demo2.log" 2>&1 ||
+  { echo "CATF_MODEL_DIR was not used:"; cat "$work/demo2.log"; exit 1; }
+if CATF_MODEL_DIR="$work/models" "$bin/catf" demo --model nowhere --out "$work/demo3" > "$work/demo3.log" 2>&1; then
+  echo "a missing model was not an error"; exit 1
+fi
+grep -q "no model 'nowhere'" "$work/demo3.log" || { echo "unclear error:"; cat "$work/demo3.log"; exit 1; }
+echo "the installed catf and catf-predict found their data and models"

@@ -1,0 +1,20 @@
+// catf-predict: the commands that run a network (libtorch). catf hands them over; it can also be
+// run directly, with the same arguments.
+#include <cstdio>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  using namespace catf::cli;
+  const Command demo = [](const std::vector<std::string>& args) {
+    for (const std::string& a : args)
+      if (a == "--map") return map_demo(args);
+    return cmd_demo(args);
+  };
+  return run_main(argc, argv,
+                  {{"train", cmd_train}, {"predict", cmd_predict}, {"eval", cmd_eval}, {"demo", demo}},
+                  [](int, char** argv) {
+                    std::fprintf(stderr, "catf-predict: '%s' is a catf command (run catf %s)\n", argv[1], argv[1]);
+                    return 2;
+                  });
+}

@@ -1,0 +1,59 @@
+// Every command's help, as a user asks for it: catf CMD --help, catf CMD -h, catf help CMD.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+
+namespace {
+
+using catf::test::CliRun;
+using catf::test::run_catf;
+
+const std::vector<std::string> kCommands = {"query", "map-info", "index", "offroad-rate", "metrics", "filter",
+                                            "dataset stats", "render", "generate", "train", "predict", "eval",
+                                            "demo"};
+
+TEST(CliHelp, EveryCommandExplainsItselfAndExitsZero) {
+  for (const std::string& command : kCommands) {
+    SCOPED_TRACE(command);
+    for (const std::string& ask : {command + " --help", command + " -h", "help " + command}) {
+      const CliRun r = run_catf(ask);
+      EXPECT_EQ(r.status, 0) << ask << ": " << r.err;
+      EXPECT_NE(r.out.find("usage: catf " + command), std::string::npos) << ask << ": " << r.out;
+      EXPECT_NE(r.out.find("example:\n  catf " + command.substr(0, command.find(' '))), std::string::npos) << r.out;
+      EXPECT_NE(r.out.find("  --"), std::string::npos) << "no flags listed: " << r.out;
+    }
+  }
+  // The defaults are in the help.
+  EXPECT_NE(run_catf("offroad-rate --help").out.find("(default 3)"), std::string::npos);
+  EXPECT_NE(run_catf("predict --help").out.find("default catf_cpu"), std::string::npos);
+  EXPECT_NE(run_catf("train --help").out.find("--data MANIFEST"), std::string::npos);
+}
+
+TEST(CliHelp, OverviewVersionAndUnknowns) {
+  CliRun r = run_catf("--help");
+  EXPECT_EQ(r.status, 0);
+  for (const std::string& command : kCommands) EXPECT_NE(r.out.find("  " + command + " "), std::string::npos) << command;
+  r = run_catf("");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("usage: catf COMMAND"), std::string::npos);
+  r = run_catf("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out.rfind("catf ", 0), 0u) << r.out;
+  r = run_catf("frobnicate");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown command 'frobnicate'"), std::string::npos) << r.err;
+  r = run_catf("help frobnicate");
+  EXPECT_EQ(r.status, 2);
+  // Unknown flags still exit 2 naming the flag, in both executables.
+  for (const std::string& command : {"query", "eval"}) {
+    r = run_catf(command + " --frobnicate");
+    EXPECT_EQ(r.status, 2) << command;
+    EXPECT_NE(r.err.find("'--frobnicate'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("catf " + command + " --help"), std::string::npos) << r.err;
+  }
+}
+
+}  // namespace
