@@ -30,3 +30,8 @@ target_compile_options(predictor_bench PRIVATE -Wall -Wextra)
 add_executable(train_bench train_bench.cpp)
 target_link_libraries(train_bench PRIVATE catf::predictor)
 target_compile_options(train_bench PRIVATE -Wall -Wextra)
+
+# start_bench: whole-command wall time of catf (no libtorch) and catf-predict against /bin/true.
+add_executable(start_bench start_bench.cpp)
+target_compile_options(start_bench PRIVATE -Wall -Wextra)
+add_dependencies(start_bench catf)

@@ -26,7 +26,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--model", "--split", "--lambda", "--keep", "--max-samples", "--threads", "--unmapped",
-                        "--pred-out", "--truth-out"})
+                        "--pred-out", "--truth-out", "--history", "--future"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
@@ -46,12 +46,18 @@ int cmd_eval(const std::vector<std::string>& argv) {
   predictor::tune_allocator();
   predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
   const predictor::Predictor model = load_model_flag(args);
-  LoadedData data = load_data(args, predictor::FeatureSpec::of(model.config(), true));
+  // --future: the first S seconds of the model's horizon; --history: what the model reads.
+  predictor::FeatureSpec spec = predictor::FeatureSpec::of(model.config(), true);
+  spec.future = seconds_flag(args, "--future", spec.future, model.config().dt);
+  if (spec.future > model.config().future)
+    throw UsageError("--future " + args.get("--future") + ": the model predicts " +
+                     json_number(model.config().future * model.config().dt) + " s");
+  if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
+    throw UsageError("--history " + args.get("--history") + ": the model reads " +
+                     json_number(spec.history * model.config().dt) + " s of history");
+  LoadedData data = load_data(args, spec);
   const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
-  if (features.count == 0)
-    throw predictor::PredictorError("the " + args.get("--split", "test") + " split has no samples (is the data long enough for " +
-                                    std::to_string(model.config().history + model.config().future + 1) +
-                                    " consecutive frames per agent? --split all takes every sample)");
+  if (features.count == 0) data.no_samples(args.get("--split", "test"));
   feasibility::CheckOptions checks;
   checks.unmapped = unmapped_flag(args);
   const Evaluated e =

@@ -13,15 +13,20 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kPredFlags.begin(), kPredFlags.end());
   valued.insert(kCheckFlags.begin(), kCheckFlags.end());
-  valued.insert("--truth");
+  valued.insert({"--truth", "--steps"});
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kPredSwitches.begin(), kPredSwitches.end());
   switches.insert("--json");
   const Args args(argv, valued, switches);
   args.require("--map");
   const std::string truth_path = args.require("--truth");
-  const feasibility::Predictions predictions = read_predictions_flag(args);
-  const feasibility::GroundTruth truth = feasibility::read_ground_truth(truth_path);
+  feasibility::Predictions predictions = read_predictions_flag(args);
+  feasibility::GroundTruth truth = feasibility::read_ground_truth(truth_path);
+  if (args.has("--steps")) {  // a shorter horizon: the first N steps of both
+    const std::size_t steps = count_flag(args, "--steps", 0);
+    predictions = feasibility::first_steps(predictions, steps);
+    truth = feasibility::first_steps(truth, steps);
+  }
   const Checks checks = check_options(args);
   const OpenedMap opened = open_map(args);
   const feasibility::Evaluation e = feasibility::evaluate(opened.index, predictions, truth, {1, 3, 6}, checks.options);

@@ -41,7 +41,7 @@ std::int64_t busiest_frame(const dataset::Recording& rec, const predictor::Featu
 int cmd_predict(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   for (const char* f : {"--model", "--tracks", "--tracks-format", "--frame", "--out", "--scene", "--lambda", "--keep",
-                        "--threads", "--batch"})
+                        "--threads", "--batch", "--history", "--future"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
@@ -69,6 +69,9 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const OpenedMap opened = open_map(args);
   const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index);
   const predictor::FeatureSpec spec = model.feature_spec();
+  if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
+    throw UsageError("--history " + args.get("--history") + ": the model reads " +
+                     json_number(spec.history * model.config().dt) + " s of history");
   const predictor::MapContext context(opened.map ? &*opened.map : nullptr, opened.index, spec);
 
   predictor::Features features{spec};
@@ -99,7 +102,12 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const auto t1 = std::chrono::steady_clock::now();
   const std::vector<predictor::AgentForecast> forecasts = model.predict(features, static_cast<std::size_t>(batch));
   const double predict_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
-  feasibility::Predictions predictions = predictor::to_predictions(forecasts);
+  // --future S: the first S seconds of the model's horizon.
+  const int steps = seconds_flag(args, "--future", model.config().future, model.config().dt);
+  if (steps > model.config().future)
+    throw UsageError("--future " + args.get("--future") + ": the model predicts " +
+                     json_number(model.config().future * model.config().dt) + " s");
+  feasibility::Predictions predictions = feasibility::first_steps(predictor::to_predictions(forecasts), steps);
   const std::size_t K = static_cast<std::size_t>(model.config().hypotheses());
   // r_o,1 and r_o,3 (eq. 12): the filter reorders hypotheses, so the most confident ones are what it changes.
   const std::size_t k3 = std::min<std::size_t>(3, K);
@@ -126,14 +134,14 @@ int cmd_predict(const std::vector<std::string>& argv) {
                 "\"offroad_rate_1\":%s,\"offroad_rate_3\":%s,\"filtered\":%s,\"offroad_rate_1_filtered\":%s,"
                 "\"offroad_rate_3_filtered\":%s,\"outside_map_waypoints\":%zu,\"outside_map_rate\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s}\n",
                 json_string(model_path).c_str(), predictor::kind_name(model.config().kind), forecasts.size(), K,
-                model.config().future, frame_list.c_str(), json_number(before1).c_str(), json_number(before3).c_str(),
+                steps, frame_list.c_str(), json_number(before1).c_str(), json_number(before3).c_str(),
                 args.has("--filter") ? "true" : "false", json_number(after1).c_str(), json_number(after3).c_str(),
                 all.outside_waypoints, json_number(all.outside_map_rate).c_str(), prep_ms,
                 predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str());
   } else {
     std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s, %zu hypotheses of %d steps, %.1f ms; off-road rate r_o,1 %.4f r_o,%zu %.4f",
                  model_path.c_str(), predictor::kind_name(model.config().kind), forecasts.size(), frame_list.c_str(), K,
-                 model.config().future, predict_ms, before1, k3, before3);
+                 steps, predict_ms, before1, k3, before3);
     if (args.has("--filter"))
       std::fprintf(stderr, " -> %.4f and %.4f filtered (%zu of %zu hypotheses infeasible, %zu agents reordered)", after1,
                    after3, report.infeasible_hypotheses, report.hypotheses_in, report.agents_reordered);

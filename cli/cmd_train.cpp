@@ -38,7 +38,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--kind", "--preset", "--epochs", "--batch", "--lr", "--warmup-epochs", "--seed", "--threads",
-                        "--history", "--max-samples", "--val-limit", "--max-minutes", "--out",
+                        "--history", "--future", "--max-samples", "--val-limit", "--max-minutes", "--out",
                         "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init",
                         "--replicas", "--decoder", "--backbone", "--dropout"})
     valued.insert(f);
@@ -79,15 +79,15 @@ int cmd_train(const std::vector<std::string>& argv) {
   predictor::ModelConfig config;
   if (options.resume) {
     config = predictor::read_model_info(options.out + ".resume").config;
-    for (const char* f : {"--kind", "--preset", "--history", "--decoder-passes", "--decoder-chunk", "--activation",
+    for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk", "--activation",
                           "--offroad-margin", "--offroad-loss", "--no-offroad-loss", "--decoder", "--backbone", "--dropout"})
       if (args.has(f)) throw UsageError(std::string(f) + " cannot change a resumed run (its model file decides)");
   } else if (args.has("--init")) {
     // Fine-tuning a pretrained model: its architecture decides; the loss settings may change.
     options.init = args.get("--init", "");
     config = predictor::read_model_info(options.init).config;
-    for (const char* f : {"--kind", "--preset", "--history", "--decoder-passes", "--decoder-chunk", "--activation",
-                          "--decoder", "--backbone"})
+    for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk",
+                          "--activation", "--decoder", "--backbone"})
       if (args.has(f)) throw UsageError(std::string(f) + " cannot change an --init model's architecture");
     config.dropout = args.number("--dropout", config.dropout);
     config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
@@ -100,7 +100,9 @@ int cmd_train(const std::vector<std::string>& argv) {
     } catch (const predictor::PredictorError& e) {
       throw UsageError(e.what());
     }
-    config.history = static_cast<int>(args.integer("--history", config.history));
+    config.history = seconds_flag(args, "--history", config.history, config.dt);
+    config.future = seconds_flag(args, "--future", config.future, config.dt);
+    config.decoder_chunk = std::min(config.decoder_chunk, config.future);
     config.decoder_passes = static_cast<int>(args.integer("--decoder-passes", config.decoder_passes));
     config.decoder_chunk = static_cast<int>(args.integer("--decoder-chunk", config.decoder_chunk));
     config.activation = args.get("--activation", config.activation);
@@ -150,8 +152,7 @@ int cmd_train(const std::vector<std::string>& argv) {
                  predictor::kind_name(config.kind), config.preset.c_str(), data.train.count, data.val.count,
                  (data.train.bytes() + data.val.bytes()) / 1e6, prep_s, threads,
                  predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
-  if (data.train.count < 2) throw predictor::PredictorError("fewer than 2 training samples (is the data long enough for " +
-                                                            std::to_string(config.history + config.future + 1) + " frames?)");
+  if (data.train.count < 2) loaded.no_samples("train");
 
   // Progress on stderr: a bar redrawn in place on a terminal, a line per epoch otherwise.
   const bool tty = ::isatty(2);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "catf/dataset/stats.h"
 #include "catf/dataset/town.h"
 #include "catf/feasibility/feasibility.h"
 #include "cmd_feasibility_common.h"
@@ -133,6 +134,33 @@ predictor::Features LoadedData::features(dataset::Split split, std::size_t max_s
   return predictor::split_features(refs, spec, split, o);
 }
 
+std::int64_t LoadedData::longest_track() const {
+  if (corpus) return corpus->longest_track();
+  std::int64_t best = 0;
+  for (const TownSource& t : towns) best = std::max(best, dataset::longest_observed_run(t.recordings));
+  return best;
+}
+
+void LoadedData::no_samples(const std::string& split) const {
+  const int needs = spec.history + 1 + spec.future;
+  throw predictor::PredictorError("the " + split + " split has no samples: a sample needs " + std::to_string(needs) +
+                                  " consecutive frames of one agent (" + std::to_string(spec.history) +
+                                  " of history, the present, " + std::to_string(spec.future) +
+                                  " of future); the longest track has " + std::to_string(longest_track()) +
+                                  (split == "all" ? "" : "; --split all takes every sample") +
+                                  "; --history and --future shorten what a sample needs");
+}
+
+int seconds_flag(const Args& args, const std::string& flag, int fallback, double dt) {
+  if (!args.has(flag)) return fallback;
+  const double s = args.number(flag, 0.0);
+  const long frames = std::lround(s / dt);
+  if (!(s > 0.0) || frames < 1 || frames > 1000 || std::fabs(frames * dt - s) > 1e-6)
+    throw UsageError(flag + " wants seconds, a positive multiple of " + json_number(dt) + " s up to " +
+                     json_number(1000 * dt) + ", got '" + args.get(flag) + "'");
+  return static_cast<int>(frames);
+}
+
 std::vector<const map::GridIndex*> LoadedData::indexes() const {
   std::vector<const map::GridIndex*> out;
   if (corpus)
@@ -200,7 +228,9 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
                             const feasibility::CheckOptions& checks) {
   Evaluated out;
   const auto start = std::chrono::steady_clock::now();
-  out.predictions = predictor::to_predictions(model.predict(features));
+  // The first H steps of each hypothesis, H the features' horizon (--future may shorten it).
+  out.predictions = feasibility::first_steps(predictor::to_predictions(model.predict(features)),
+                                             static_cast<std::size_t>(features.spec.future));
   out.predict_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.truth = predictor::to_ground_truth(features);
   out.samples = features.count;

@@ -50,6 +50,10 @@ class LoadedData {
   predictor::Features features(dataset::Split split, std::size_t max_samples = 0);
   std::vector<const map::GridIndex*> indexes() const;
   std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs() const;
+  // The most consecutive frames any track read so far is observed in.
+  std::int64_t longest_track() const;
+  // The error for a split without samples: what a sample needs, what the data has.
+  [[noreturn]] void no_samples(const std::string& split) const;
 
   predictor::FeatureSpec spec;
   predictor::DataOptions town_options;  // sampling of the towns
@@ -70,6 +74,9 @@ inline const char* kDefaultModel = "catf_cpu";
 std::string model_path(const std::string& name);
 // --model MODEL|NAME|cv, or the default model.
 predictor::Predictor load_model_flag(const Args& args);
+
+// --history S and --future S (seconds) as frames at the model's 10 Hz; `fallback` when absent.
+int seconds_flag(const Args& args, const std::string& flag, int fallback, double dt);
 
 // One model's predictions over features, evaluated (K = 1, 3, 6) before and after the filter
 // (after == before without a filter), each agent on its own map.

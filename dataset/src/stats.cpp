@@ -1,5 +1,7 @@
 #include "catf/dataset/stats.h"
 
+#include <algorithm>
+
 namespace catf::dataset {
 
 TrackStats compute_stats(const std::vector<Recording>& recordings, const SampleOptions& sampling) {
@@ -34,6 +36,19 @@ OutsideCount positions_outside(const std::vector<Recording>& recordings, const m
         c.outside += !extent.contains(t.states[k].x, t.states[k].y);
       }
   return c;
+}
+
+std::int64_t longest_observed_run(const std::vector<Recording>& recordings) {
+  std::int64_t best = 0;
+  for (const Recording& rec : recordings)
+    for (const Track& t : rec.tracks) {
+      std::int64_t run = 0;
+      for (std::uint8_t p : t.present) {
+        run = p ? run + 1 : 0;
+        best = std::max(best, run);
+      }
+    }
+  return best;
 }
 
 }  // namespace catf::dataset

@@ -181,8 +181,10 @@ double displacement_error_mean(const Point* hypothesis, const Point* truth, cons
 
 double displacement_error_final(const Point* hypothesis, const Point* truth, const std::uint8_t* avail,
                                 std::size_t steps) {
-  if (steps == 0) return 0.0;
-  return std::sqrt(step_error(hypothesis[steps - 1], truth[steps - 1], avail, steps - 1));
+  std::size_t last = steps;
+  while (last > 0 && avail && !avail[last - 1]) --last;
+  if (last == 0) return 0.0;
+  return std::sqrt(step_error(hypothesis[last - 1], truth[last - 1], avail, last - 1));
 }
 
 double neg_multi_log_likelihood(const Point* hypotheses, const double* confidences, std::size_t count,

@@ -587,6 +587,39 @@ std::string format_predictions(const Predictions& p) {
   return out;
 }
 
+Predictions first_steps(const Predictions& p, std::size_t steps) {
+  Predictions out = p;
+  out.waypoints.clear();
+  for (std::size_t a = 0; a < p.agents.size(); ++a) {
+    AgentPrediction& agent = out.agents[a];
+    const std::size_t keep = std::min(agent.steps, steps);
+    agent.offset = out.waypoints.size();
+    for (std::size_t k = 0; k < agent.hypotheses(); ++k) {
+      const Point* w = p.hypothesis(a, k);
+      out.waypoints.insert(out.waypoints.end(), w, w + keep);
+    }
+    agent.steps = keep;
+  }
+  return out;
+}
+
+GroundTruth first_steps(const GroundTruth& g, std::size_t steps) {
+  GroundTruth out = g;
+  out.waypoints.clear();
+  out.avail.clear();
+  for (std::size_t a = 0; a < g.agents.size(); ++a) {
+    AgentTruth& agent = out.agents[a];
+    const std::size_t keep = std::min(agent.steps, steps), from = g.agents[a].offset;
+    agent.offset = out.waypoints.size();
+    out.waypoints.insert(out.waypoints.end(), g.waypoints.begin() + static_cast<std::ptrdiff_t>(from),
+                         g.waypoints.begin() + static_cast<std::ptrdiff_t>(from + keep));
+    out.avail.insert(out.avail.end(), g.avail.begin() + static_cast<std::ptrdiff_t>(from),
+                     g.avail.begin() + static_cast<std::ptrdiff_t>(from + keep));
+    agent.steps = keep;
+  }
+  return out;
+}
+
 std::string format_ground_truth(const GroundTruth& g) {
   std::string out = "scene_id,agent_id,step,x,y,avail\n";
   std::string prefix;

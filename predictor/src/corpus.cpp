@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 using internal::FilePart;
 
 // Bump when what a cache holds, or how it is computed, changes: older entries are then rebuilt.
-constexpr const char* kCacheVersion = "catf-features-1";
+constexpr const char* kCacheVersion = "catf-features-2";
 
 std::vector<RecordingFile> read_manifest(const std::string& path) {
   std::istringstream in(read_file(path, {std::size_t{64} << 20, "manifest"}));
@@ -162,6 +162,7 @@ Corpus::Part Corpus::load(std::size_t i) {
     const dataset::OutsideCount out = dataset::positions_outside(recordings, index.stats().map_extent);
     part.data.positions = out.total;
     part.data.outside = out.outside;
+    part.data.longest = dataset::longest_observed_run(recordings);
     dataset::SampleOptions sampling;
     sampling.history = spec_.history;
     sampling.future = spec_.future;
@@ -183,6 +184,7 @@ Corpus::Part Corpus::load(std::size_t i) {
     }
   }
   (cached ? hits_ : misses_) += 1;
+  longest_ = std::max(longest_, part.data.longest);
   if (part.data.outside * 10 > part.data.positions && options_.warn) {
     char text[96];
     std::snprintf(text, sizeof text, "%.1f %% of the track positions (%zu of %zu)",

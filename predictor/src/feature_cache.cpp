@@ -61,7 +61,8 @@ std::string encode_part(const FilePart& p) {
     recordings.append(reinterpret_cast<const char*>(&r.frame_count), 8);
   }
   const std::string spec = spec_text(f.spec, f.count);
-  const std::string stats = std::to_string(p.positions) + " " + std::to_string(p.outside);
+  const std::string stats =
+      std::to_string(p.positions) + " " + std::to_string(p.outside) + " " + std::to_string(p.longest);
   return encode_sections(kFormat, {spec, bytes_of(f.history), bytes_of(f.raster), bytes_of(f.future),
                                    bytes_of(f.future_avail), bytes_of(f.pose), bytes_of(f.frame_id),
                                    bytes_of(p.recording), bytes_of(p.frame), ids + recordings, stats});
@@ -99,8 +100,10 @@ FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const st
     at += 8;
     p.recordings.push_back(std::move(r));
   }
-  if (std::sscanf(std::string(s[10]).c_str(), "%zu %zu", &p.positions, &p.outside) != 2)
+  long long longest = 0;
+  if (std::sscanf(std::string(s[10]).c_str(), "%zu %zu %lld", &p.positions, &p.outside, &longest) != 3)
     throw Error(name + ": feature cache statistics are malformed");
+  p.longest = longest;
   for (std::uint32_t r : p.recording)
     if (r >= p.recordings.size()) throw Error(name + ": feature cache sample of a recording it does not list");
   return p;

@@ -22,6 +22,7 @@ struct FilePart {
   std::vector<Recording> recordings;
   // Observed positions of the file's tracks, and how many lie outside the map's extent.
   std::size_t positions = 0, outside = 0;
+  std::int64_t longest = 0;  // the most consecutive frames any track is observed in
 };
 
 std::string encode_part(const FilePart& part);

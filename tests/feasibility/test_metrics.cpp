@@ -83,10 +83,11 @@ TEST_F(HandComputed, MinAdeFdeWithL5kitAvailability) {
   const auto match = catf::feasibility::match_truth(pred, truth);
   EXPECT_EQ(match, (std::vector<std::size_t>{1, 0}));
   // A: h0 ADE 8/3, FDE 8; h1 ADE (sqrt(20) + sqrt(101))/3, FDE sqrt(101).
-  // B (step 2 unavailable: its error is 0 and still counts in the mean): h0 0/0, h1 3/0, h2 sqrt(72)/2, 0.
+  // B (step 2 unavailable: its error is 0 and still counts in the mean; FDE at step 1, where the
+  // truth ends): h0 0/0, h1 3/6, h2 sqrt(72)/2 / sqrt(72).
   const auto m1 = catf::feasibility::displacement_metrics(pred, truth, match, 1);  // A h0, B h1
   EXPECT_DOUBLE_EQ(m1.min_ade, (8.0 / 3.0 + 3.0) / 2.0);
-  EXPECT_DOUBLE_EQ(m1.min_fde, (8.0 + 0.0) / 2.0);
+  EXPECT_DOUBLE_EQ(m1.min_fde, (8.0 + 6.0) / 2.0);
   const auto m2 = catf::feasibility::displacement_metrics(pred, truth, match, 2);  // B: h1, h2
   EXPECT_DOUBLE_EQ(m2.min_ade, (8.0 / 3.0 + 3.0) / 2.0);
   const auto m3 = catf::feasibility::displacement_metrics(pred, truth, match, 3);  // B h0
@@ -97,8 +98,11 @@ TEST_F(HandComputed, MinAdeFdeWithL5kitAvailability) {
   const Point h[] = {{0, 0}, {3, 4}}, g[] = {{0, 0}, {0, 0}};
   EXPECT_DOUBLE_EQ(catf::feasibility::displacement_error_mean(h, g, nullptr, 2), 2.5);
   EXPECT_DOUBLE_EQ(catf::feasibility::displacement_error_final(h, g, nullptr, 2), 5.0);
-  const std::uint8_t last_missing[] = {1, 0};
-  EXPECT_DOUBLE_EQ(catf::feasibility::displacement_error_final(h, g, last_missing, 2), 0.0);
+  // The truth ends early: FDE where it ends (step 1: 0 m here; l5kit would say 0 for step 2).
+  const Point h3[] = {{1, 0}, {3, 4}};
+  const std::uint8_t last_missing[] = {1, 0}, none[] = {0, 0};
+  EXPECT_DOUBLE_EQ(catf::feasibility::displacement_error_final(h3, g, last_missing, 2), 1.0);
+  EXPECT_DOUBLE_EQ(catf::feasibility::displacement_error_final(h3, g, none, 2), 0.0);
 }
 
 TEST_F(HandComputed, NegMultiLogLikelihoodMatchesTheDirectFormula) {

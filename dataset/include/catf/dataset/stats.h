@@ -33,4 +33,8 @@ struct OutsideCount {
 };
 OutsideCount positions_outside(const std::vector<Recording>& recordings, const map::Box& extent);
 
+// The most consecutive frames in which any one track is observed (what a sample needs: history +
+// 1 + future of them).
+std::int64_t longest_observed_run(const std::vector<Recording>& recordings);
+
 }  // namespace catf::dataset

@@ -59,8 +59,11 @@ OffroadRate offroad_rate(const map::GridIndex& index, const Predictions& predict
 // error at an unavailable step counts as 0 and still counts in the mean over steps, as in l5kit.
 double displacement_error_mean(const Point* hypothesis, const Point* truth, const std::uint8_t* avail,
                                std::size_t steps);   // ADE of one hypothesis
+// FDE: at the truth's last available step (l5kit's final_displacement takes the last step
+// whatever its availability, 0 when the truth ends early; catf measures where the truth ends).
+// 0 when no step is available.
 double displacement_error_final(const Point* hypothesis, const Point* truth, const std::uint8_t* avail,
-                                std::size_t steps);  // FDE: the last step (0 if it is unavailable)
+                                std::size_t steps);
 // -log sum_k c_k exp(-1/2 sum_t avail_t |p_kt - g_t|^2), with log-sum-exp; c_k = 0 contributes nothing.
 double neg_multi_log_likelihood(const Point* hypotheses, const double* confidences, std::size_t count,
                                 const Point* truth, const std::uint8_t* avail, std::size_t steps);

@@ -119,6 +119,10 @@ struct GroundTruth {
 // columns are ignored. Each agent's steps run 1..H, once each.
 GroundTruth read_ground_truth(const std::string& path);
 GroundTruth parse_ground_truth(const std::string& text, const std::string& name);
+// The first `steps` steps of every agent (those with fewer keep theirs): a shorter horizon.
+Predictions first_steps(const Predictions& predictions, std::size_t steps);
+GroundTruth first_steps(const GroundTruth& truth, std::size_t steps);
+
 // Writes scene_id,agent_id,step,x,y,avail atomically (what read_ground_truth reads back).
 void write_ground_truth(const GroundTruth& truth, const std::string& path);
 std::string format_ground_truth(const GroundTruth& truth);

@@ -81,6 +81,8 @@ class Corpus {
   // Cache use so far.
   std::size_t cache_hits() const { return hits_; }
   std::size_t cache_misses() const { return misses_; }
+  // The most consecutive frames any track of the files read so far is observed in.
+  std::int64_t longest_track() const { return longest_; }
 
  private:
   struct Part;  // one file's features, with each sample's recording and local frame
@@ -97,6 +99,7 @@ class Corpus {
   bool by_file_ = false;
   std::vector<dataset::Split> file_split_;
   std::size_t hits_ = 0, misses_ = 0;
+  std::int64_t longest_ = 0;
 };
 
 // A signed distance field for every map of the corpus (the off-road loss's), in map order.
