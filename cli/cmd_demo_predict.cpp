@@ -40,7 +40,7 @@ void print_row(const char* name, const feasibility::Evaluation& e) {
 int cmd_demo(const std::vector<std::string>& argv) {
   for (const std::string& a : argv)
     if (a == "--map") return map_demo(argv);
-  const Args args(argv, {"--model", "--out", "--town-seed", "--frame", "--pngs", "--threads"}, {});
+  const Args args(argv, {"--model", "--out", "--town-seed", "--frame", "--pngs", "--threads", "--size"}, {});
   const auto start = std::chrono::steady_clock::now();
   predictor::tune_allocator();
   predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
@@ -109,8 +109,10 @@ int cmd_demo(const std::vector<std::string>& argv) {
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return travel(a) > travel(b); });
   dataset::RasterOptions view;
-  view.width = view.height = 400;
-  view.resolution = 0.25;
+  const long size = args.integer("--size", 800);
+  if (size < 64 || size > 4096) throw UsageError("--size must be 64..4096 pixels");
+  view.width = view.height = static_cast<int>(size);
+  view.resolution = 100.0 / static_cast<double>(size);  // a view of 100 m
   view.agent_x = 0.3;
   dataset::MapLayerOptions layer_options;
   layer_options.resolution = view.resolution;
@@ -133,8 +135,8 @@ int cmd_demo(const std::vector<std::string>& argv) {
     for (std::size_t s = 0; s < t.steps; ++s)
       if (truth.avail[t.offset + s]) future.emplace_back(truth.waypoints[t.offset + s].x, truth.waypoints[t.offset + s].y);
     dataset::draw_hypotheses(image, rasterizer.world_to_pixel(*track.at(ref.frame)), hypotheses, future);
-    dataset::draw_text(image, 4, 14, "agent " + track.id + "  t = " + std::to_string(frame / 10) + " s  (filtered)",
-                       dataset::Rgb{255, 255, 255}, 0.45);
+    dataset::draw_text(image, 8, 8 + view.height / 40, "agent " + track.id + "  t = " + std::to_string(frame / 10) + " s  (filtered)",
+                       dataset::Rgb{255, 255, 255}, std::clamp(view.width / 900.0, 0.3, 0.8));
     const std::string path = out_dir + "/agent_" + track.id + ".png";
     dataset::write_png(path, image);
     std::printf("wrote %s\n", path.c_str());

@@ -42,7 +42,10 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (!args.has("--frame")) throw UsageError("missing --frame");
   if (args.has("--map") != args.has("--tracks")) throw UsageError("give both --map and --tracks, or neither (the synthetic town)");
 
+  // 800 px and a view of 100 m by default: pictures people read (the paper's raster is 224 px
+  // at 0.25 m/px: --size 224 --resolution 0.25).
   dataset::RasterOptions ro = dataset::RasterOptions::paper();
+  ro.width = ro.height = 800;
   if (args.has("--size")) {
     const std::string s = args.get("--size");
     const std::size_t x = s.find('x');
@@ -53,7 +56,7 @@ int cmd_render(const std::vector<std::string>& argv) {
     if (*end != '\0' || w < 16 || h < 16 || w > 8192 || h > 8192) throw UsageError("--size wants N or WxH (16..8192), got '" + s + "'");
     ro.width = static_cast<int>(w), ro.height = static_cast<int>(h);
   }
-  ro.resolution = args.number("--resolution", ro.resolution);
+  ro.resolution = args.number("--resolution", 100.0 / std::max(ro.width, ro.height));
   if (ro.resolution <= 0) throw UsageError("--resolution must be positive");
   if (args.has("--agent-at")) std::tie(ro.agent_x, ro.agent_y) = parse_pair(args.get("--agent-at"), "--agent-at");
   ro.history = static_cast<int>(args.integer("--history", ro.history));
@@ -130,7 +133,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   }
   char title[160];
   std::snprintf(title, sizeof(title), "agent %s  frame %ld", agent.c_str(), frame_id);
-  dataset::draw_text(image, 3, 11, title, dataset::Rgb{255, 255, 255}, 0.3 + 0.1 * (ro.width / 448));
+  dataset::draw_text(image, 8, 8 + ro.height / 40, title, dataset::Rgb{255, 255, 255}, std::clamp(ro.width / 900.0, 0.3, 0.8));
   dataset::write_png(out, image);
   std::fprintf(stderr, "wrote %s: %dx%d at %.3f m/px, agent %s at frame %ld in %s\n", out.c_str(), ro.width, ro.height,
                ro.resolution, agent.c_str(), frame_id, rec->scene_id.c_str());

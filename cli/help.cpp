@@ -115,8 +115,8 @@ std::vector<CommandHelp> make_table() {
                       {"--out FILE.png", "the picture (written atomically)"},
                       {"--pred FILE", "predictions to draw (either format)"},
                       {"--scene ID", "the scene of the predictions when several have the agent"},
-                      {"--size N|WxH", "pixels (default 224)"},
-                      {"--resolution M", "metres per pixel (default 0.25)"},
+                      {"--size N|WxH", "pixels (default 800)"},
+                      {"--resolution M", "metres per pixel (default: a view of 100 m)"},
                       {"--agent-at X,Y", "where the agent sits, as fractions of the width and height (default 0.25,0.5)"},
                       {"--history N", "afterimages of the last N frames (default 10)"},
                       {"--tracks-format F", "as for dataset stats"},
@@ -202,6 +202,7 @@ std::vector<CommandHelp> make_table() {
                 {"--town-seed S", "the town (default 101, one no model trained on)"},
                 {"--frame F", "the moment (default: the busiest frame)"},
                 {"--pngs N", "pictures of N agents (default 4)"},
+                {"--size N", "their size in pixels (default 800: a view of 100 m)"},
                 {"--threads N", "libtorch threads"},
                 {"--map FILE", "the map-only demo instead: the drivable area as text and queries along a drive"}},
                "catf demo", true});

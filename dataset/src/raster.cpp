@@ -285,9 +285,42 @@ void draw_text(Image& image, int u, int v, const std::string& text, Rgb color, d
   cv::putText(out, text, cv::Point(u, v), cv::FONT_HERSHEY_SIMPLEX, scale, scalar(color), 1, cv::LINE_AA);
 }
 
+namespace {
+
+const Rgb kPalette[] = {{255, 50, 50}, {255, 160, 0}, {240, 240, 0}, {230, 60, 230}, {0, 230, 230}, {255, 120, 160}};
+Rgb rank_colour(std::size_t rank) { return kPalette[rank % (sizeof(kPalette) / sizeof(kPalette[0]))]; }
+
+double text_scale(const Image& image) { return std::clamp(image.width / 900.0, 0.3, 0.8); }
+
+cv::Rect text_box(const std::string& text, cv::Point at, double scale) {
+  int base = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+  return {at.x - 1, at.y - size.height - 1, size.width + 3, size.height + base + 3};
+}
+
+// A label near `anchor` where it overlaps none of `taken` (tried around the anchor, farther and
+// farther); false when no free place is near.
+bool free_place(const std::string& text, cv::Point anchor, double scale, const std::vector<cv::Rect>& taken,
+                const cv::Rect& bounds, cv::Point& at) {
+  static const int dx[] = {6, 6, -1, -1, 6, -1, 12, -12};
+  static const int dy[] = {12, -4, 12, -4, 24, 24, 0, 0};
+  for (int ring = 1; ring <= 3; ++ring)
+    for (int k = 0; k < 8; ++k) {
+      const cv::Point p(anchor.x + ring * dx[k] - (dx[k] < 0 ? text_box(text, {0, 0}, scale).width : 0), anchor.y + ring * dy[k]);
+      const cv::Rect box = text_box(text, p, scale);
+      if ((box & bounds) != box) continue;
+      if (std::none_of(taken.begin(), taken.end(), [&](const cv::Rect& r) { return (r & box).area() > 0; })) {
+        at = p;
+        return true;
+      }
+    }
+  return false;
+}
+
+}  // namespace
+
 void draw_hypotheses(Image& image, const Eigen::Affine2d& to_px, const std::vector<Hypothesis>& hypotheses,
                      const std::vector<Eigen::Vector2d>& truth) {
-  static const Rgb palette[] = {{255, 50, 50}, {255, 160, 0}, {240, 240, 0}, {230, 60, 230}, {0, 230, 230}, {255, 120, 160}};
   cv::Mat out(image.height, image.width, CV_8UC3, image.rgb.data());
   constexpr int kShift = 4;
   constexpr double kScale = 1 << kShift;
@@ -295,30 +328,75 @@ void draw_hypotheses(Image& image, const Eigen::Affine2d& to_px, const std::vect
     const Eigen::Vector2d p = to_px * w;
     return cv::Point(static_cast<int>(std::lround(p.x() * kScale)), static_cast<int>(std::lround(p.y() * kScale)));
   };
-  for (const Eigen::Vector2d& t : truth) cv::circle(out, px(t), static_cast<int>(1.2 * kScale), cv::Scalar(255, 255, 255), -1, cv::LINE_AA, kShift);
+  const int thickness = std::max(1, image.width / 300);
+  for (const Eigen::Vector2d& t : truth)
+    cv::circle(out, px(t), static_cast<int>((0.8 + 0.6 * thickness) * kScale), cv::Scalar(255, 255, 255), -1, cv::LINE_AA, kShift);
   // Least confident first, so the most confident is drawn on top; colours by rank.
   std::vector<std::size_t> order(hypotheses.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return hypotheses[a].confidence > hypotheses[b].confidence; });
-  const int thickness = std::max(1, image.width / 200);
   for (std::size_t rank = order.size(); rank-- > 0;) {
     const Hypothesis& h = hypotheses[order[rank]];
     if (h.xy.empty()) continue;
-    const Rgb color = palette[rank % (sizeof(palette) / sizeof(palette[0]))];
     std::vector<cv::Point> pts;
     for (const Eigen::Vector2d& p : h.xy) pts.push_back(px(p));
-    cv::polylines(out, pts, false, scalar(color), thickness, cv::LINE_AA, kShift);
-    cv::circle(out, pts.back(), static_cast<int>((1.5 + thickness) * kScale), scalar(color), -1, cv::LINE_AA, kShift);
+    cv::polylines(out, pts, false, scalar(rank_colour(rank)), thickness, cv::LINE_AA, kShift);
+    cv::circle(out, pts.back(), static_cast<int>((1.5 + thickness) * kScale), scalar(rank_colour(rank)), -1, cv::LINE_AA, kShift);
   }
+  // The legend, top right: what the marks are, and each hypothesis' confidence by rank.
+  const double scale = text_scale(image);
+  const int line = static_cast<int>(std::lround(22 * scale / 0.45));
+  std::vector<std::string> rows = {"o truth", "history (fading)"};
+  for (std::size_t rank = 0; rank < order.size(); ++rank) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%zu: p = %.2f", rank + 1, hypotheses[order[rank]].confidence);
+    rows.push_back(buf);
+  }
+  int width = 0;
+  for (const std::string& r : rows) width = std::max(width, text_box(r, {0, 0}, scale).width);
+  const cv::Rect legend(image.width - width - 16, 4, width + 12, line * static_cast<int>(rows.size()) + 8);
+  cv::Mat roi = out(legend & cv::Rect(0, 0, image.width, image.height));
+  roi = roi * 0.35;  // darkened behind the text
+  std::vector<cv::Rect> taken = {legend};
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const Rgb colour = r == 0 ? Rgb{255, 255, 255} : r == 1 ? Rgb{0, 230, 0} : rank_colour(r - 2);
+    draw_text(image, legend.x + 6, legend.y + 4 + line * static_cast<int>(r + 1) - line / 4, rows[r], colour, scale);
+  }
+  // Each hypothesis' rank beside its end, where it overlaps no other label.
+  const cv::Rect bounds(0, 0, image.width, image.height);
   for (std::size_t rank = 0; rank < order.size(); ++rank) {
     const Hypothesis& h = hypotheses[order[rank]];
     if (h.xy.empty()) continue;
     const Eigen::Vector2d end = to_px * h.xy.back();
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.2f", h.confidence);
-    draw_text(image, static_cast<int>(end.x()) + 4, static_cast<int>(end.y()) + 4, buf,
-              palette[rank % (sizeof(palette) / sizeof(palette[0]))], 0.3 + 0.1 * (image.width / 448));
+    const std::string label = std::to_string(rank + 1);
+    cv::Point at;
+    if (!free_place(label, cv::Point(static_cast<int>(end.x()), static_cast<int>(end.y())), scale, taken, bounds, at)) continue;
+    taken.push_back(text_box(label, at, scale));
+    draw_text(image, at.x, at.y, label, rank_colour(rank), scale);
   }
+  draw_scale_bar(image, to_px.linear().col(0).norm());
+}
+
+void draw_scale_bar(Image& image, double pixels_per_metre) {
+  if (!(pixels_per_metre > 0.0)) return;
+  // The longest round length (1, 2, 5 x 10^k m) within a fifth of the picture's width.
+  const double most = image.width / 5.0 / pixels_per_metre;
+  double metres = std::pow(10.0, std::floor(std::log10(most)));
+  for (double m : {5.0, 2.0})
+    if (metres * m <= most) {
+      metres *= m;
+      break;
+    }
+  cv::Mat out(image.height, image.width, CV_8UC3, image.rgb.data());
+  const int length = static_cast<int>(std::lround(metres * pixels_per_metre));
+  const int x = 10, y = image.height - 12, tick = std::max(3, image.height / 120);
+  const cv::Scalar white(255, 255, 255);
+  cv::line(out, {x, y}, {x + length, y}, white, std::max(1, image.width / 400), cv::LINE_AA);
+  cv::line(out, {x, y - tick}, {x, y + tick}, white, 1, cv::LINE_AA);
+  cv::line(out, {x + length, y - tick}, {x + length, y + tick}, white, 1, cv::LINE_AA);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g m", metres);
+  draw_text(image, x + length + 6, y + tick, buf, Rgb{255, 255, 255}, text_scale(image));
 }
 
 }  // namespace catf::dataset

@@ -108,7 +108,9 @@ class Rasterizer {
 };
 
 // Trajectories drawn over a raster like the paper's Fig. 4: each hypothesis as a polyline with a
-// dot at its end and its confidence written beside it; the ground truth (may be empty) as white dots.
+// dot at its end, coloured by confidence rank, its rank written beside its end where it overlaps
+// no other label; the ground truth (may be empty) as white dots; a legend (truth, history, each
+// rank's confidence) top right and a scale bar bottom left.
 struct Hypothesis {
   double confidence = 0.0;
   std::vector<Eigen::Vector2d> xy;  // map frame
@@ -116,6 +118,8 @@ struct Hypothesis {
 void draw_hypotheses(Image& image, const Eigen::Affine2d& world_to_pixel, const std::vector<Hypothesis>& hypotheses,
                      const std::vector<Eigen::Vector2d>& truth = {});
 void draw_text(Image& image, int u, int v, const std::string& text, Rgb color, double scale = 0.35);
+// A bar of a round length (1, 2 or 5 x 10^k m) with its length written, bottom left.
+void draw_scale_bar(Image& image, double pixels_per_metre);
 
 // PNG files (RGB). write_png is atomic: a temporary file beside the target, then rename.
 void write_png(const std::string& path, const Image& image);
