@@ -260,18 +260,7 @@ std::string metrics_json(const Evaluated& e) {
 }
 
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {
-  std::string out = "\"samples\":" + std::to_string(samples);
-  for (const char* what : {"minADE", "minFDE"})
-    for (const feasibility::MetricsAtK& m : e.at_k)
-      out += std::string(",\"") + what + "_" + std::to_string(m.displacement.k) + "\":" +
-             json_number(what[3] == 'A' ? m.displacement.min_ade : m.displacement.min_fde);
-  for (const feasibility::MetricsAtK& m : e.at_k)
-    out += ",\"offroad_rate_" + std::to_string(m.displacement.k) + "\":" + json_number(m.offroad.rate);
-  // Outside the map's extent: per K, and without a suffix for the largest K (all hypotheses).
-  for (const feasibility::MetricsAtK& m : e.at_k)
-    out += ",\"outside_map_rate_" + std::to_string(m.displacement.k) + "\":" + json_number(m.offroad.outside_map_rate);
-  if (!e.at_k.empty()) out += ",\"outside_map_rate\":" + json_number(e.at_k.back().offroad.outside_map_rate);
-  return out + ",\"nll\":" + json_number(e.neg_multi_log_likelihood);
+  return feasibility::evaluation_json(e, samples);
 }
 
 }  // namespace catf::cli

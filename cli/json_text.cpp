@@ -1,9 +1,10 @@
 #include "json_text.h"
 
-#include <charconv>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
+
+#include "catf/common/csv.h"
 
 namespace catf::cli {
 
@@ -13,9 +14,7 @@ std::string json_string(const std::string& s) {
 
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
-  char buf[32];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);  // shortest round trip: 0.5, 0, 1e-07
-  return std::string(buf, ec == std::errc() ? ptr : buf);
+  return csv::number_text(v);  // shortest round trip: 0.5, 0, 1e-07
 }
 
 }  // namespace catf::cli

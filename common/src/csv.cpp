@@ -151,6 +151,12 @@ void append_number(std::string& out, double v) {
   out.append(buf, ec == std::errc() ? ptr : buf);
 }
 
+std::string number_text(double v) {
+  std::string out;
+  append_number(out, v);
+  return out;
+}
+
 void append_field(std::string& out, const std::string& s) {
   const bool quote = s.find_first_of(",\"\n\r") != std::string::npos ||
                      (!s.empty() && (s.front() == ' ' || s.back() == ' ' || s.front() == '\t' || s.back() == '\t'));

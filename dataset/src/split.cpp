@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "catf/dataset/error.h"
-#include "rng.h"
+#include "catf/common/random.h"
 
 namespace catf::dataset {
 
@@ -39,8 +39,8 @@ SplitPlan plan_splits(const std::vector<Recording>& recordings, const SampleOpti
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return std::tie(recordings[a].source, recordings[a].scene_id, a) < std::tie(recordings[b].source, recordings[b].scene_id, b);
     });
-    detail::Rng rng(o.seed ^ 0x5eedull);
-    for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    Rng rng(o.seed ^ 0x5eedull);
+    shuffle(order, rng);
     const std::size_t n_train = static_cast<std::size_t>(std::llround(o.train * static_cast<double>(n)));
     const std::size_t n_val = std::min(n - n_train, static_cast<std::size_t>(std::llround(o.val * static_cast<double>(n))));
     plan.scene.assign(n, Split::Test);

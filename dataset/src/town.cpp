@@ -74,7 +74,7 @@ void traffic_stats(const Recording& rec, TownStats& st) {
 
 Town generate_town(const TownOptions& options) {
   Town town;
-  detail::Rng net_rng(options.seed * 0x9E3779B97F4A7C15ull + 1);
+  Rng net_rng(options.seed * 0x9E3779B97F4A7C15ull + 1);
   town::Network net = town::build_network(options, net_rng);
   town.geojson = to_geojson(net, options.seed);
   town.map = map::load_geojson(town.geojson, "town_seed" + std::to_string(options.seed) + ".geojson", {});
@@ -83,7 +83,7 @@ Town generate_town(const TownOptions& options) {
   const map::Box box = town.map.extent();
   st.extent_w = box.width();
   st.extent_h = box.height();
-  detail::Rng traffic_rng(options.seed * 0xD1B54A32D192ED03ull + 7);
+  Rng traffic_rng(options.seed * 0xD1B54A32D192ED03ull + 7);
   town.tracks.source = "synthetic town seed " + std::to_string(options.seed);
   town.tracks.scene_id = "town_seed" + std::to_string(options.seed);
   town::simulate(net, options, traffic_rng, town.tracks, st);

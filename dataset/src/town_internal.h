@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "catf/dataset/town.h"
-#include "rng.h"
+#include "catf/common/random.h"
 
 namespace catf::dataset::town {
 
 using V2 = Eigen::Vector2d;
-using detail::Rng;
+using catf::Rng;
 
 constexpr double kLaneWidth = 3.5;
 

@@ -8,6 +8,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include <nlohmann/json.hpp>
+
 namespace catf::feasibility {
 
 void most_confident(const AgentPrediction& agent, std::size_t k, std::vector<std::size_t>& out) {
@@ -281,6 +283,23 @@ double mean_neg_multi_log_likelihood(const Predictions& predictions, const Groun
 Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
                     const std::vector<std::size_t>& ks, const CheckOptions& options) {
   return evaluate(check_waypoints(index, predictions, options), predictions, truth, ks, options.unmapped);
+}
+
+std::string evaluation_json(const Evaluation& e, std::size_t samples) {
+  nlohmann::ordered_json j;
+  j["samples"] = samples;
+  const auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  for (const char* what : {"minADE", "minFDE"})
+    for (const MetricsAtK& m : e.at_k)
+      j[std::string(what) + "_" + std::to_string(m.displacement.k)] =
+          number(what[3] == 'A' ? m.displacement.min_ade : m.displacement.min_fde);
+  for (const MetricsAtK& m : e.at_k) j["offroad_rate_" + std::to_string(m.displacement.k)] = number(m.offroad.rate);
+  for (const MetricsAtK& m : e.at_k)
+    j["outside_map_rate_" + std::to_string(m.displacement.k)] = number(m.offroad.outside_map_rate);
+  if (!e.at_k.empty()) j["outside_map_rate"] = number(e.at_k.back().offroad.outside_map_rate);
+  j["nll"] = number(e.neg_multi_log_likelihood);
+  const std::string text = j.dump();
+  return text.substr(1, text.size() - 2);
 }
 
 Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,

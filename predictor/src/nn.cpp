@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "catf/common/random.h"
 #include "catf/predictor/error.h"
 
 namespace catf::predictor::internal {
@@ -65,13 +66,6 @@ namespace {
 
 // Each thread's dropout stream: xoshiro-style state advanced by every mask drawn.
 thread_local std::uint64_t t_dropout_state = 0x853c49e6748fea9bull;
-
-std::uint64_t splitmix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 // Inverted dropout whose mask comes from the calling thread's stream: deterministic per thread
 // (so data-parallel copies on their own threads repeat exactly) and about 10x cheaper than

@@ -10,6 +10,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "catf/common/csv.h"
+#include "catf/common/random.h"
 #include "checkpoint.h"
 #include "forecast.h"
 #include "losses.h"
@@ -129,28 +131,17 @@ namespace {
 
 using internal::CheckpointFile;
 
-std::uint64_t splitmix(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// The epoch's order: Fisher-Yates with a SplitMix64 stream seeded by (seed, epoch), identical on
-// every platform and after a resume.
+// The epoch's order: a shuffle seeded by (seed, epoch), identical on every platform and after a
+// resume.
 std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoch) {
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::uint64_t state = seed * 0x100000001B3ull + static_cast<std::uint64_t>(epoch) + 1;
-  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[splitmix(state) % i]);
+  Rng rng(seed * 0x100000001B3ull + static_cast<std::uint64_t>(epoch) + 1);
+  shuffle(order, rng);
   return order;
 }
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string num(double v) { return csv::number_text(v); }
 
 std::string list(const std::vector<double>& v) {
   std::string s;

@@ -61,8 +61,8 @@ TEST(CliDataset, GenerateThenStatsThenRender) {
   const CliRun r = run_catf(base + " --out " + png);
   ASSERT_EQ(r.status, 0) << r.err;
   const catf::dataset::Image img = catf::dataset::read_png(png);
-  EXPECT_EQ(img.width, 224);
-  EXPECT_EQ(img.height, 224);
+  EXPECT_EQ(img.width, 800);  // the default: 800 px, a view of 100 m
+  EXPECT_EQ(img.height, 800);
   const catf::dataset::AgentState& now = *t.at(frame - rec.first_frame_id);
   std::string pred = "scene_id,agent_id,mode,confidence,step,x,y\n";
   for (int mode = 0; mode < 3; ++mode)

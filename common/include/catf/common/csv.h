@@ -48,8 +48,9 @@ double finite_field(const CsvReader& reader, std::string_view text, const std::s
 long long integer_field(const CsvReader& reader, std::string_view text, const std::string& field, long long min,
                         long long max);
 
-// Shortest text that reads back to the same double.
+// Shortest text that reads back to the same double (catf's one number formatter).
 void append_number(std::string& out, double v);
+std::string number_text(double v);
 // A CSV field, quoted if it holds a comma, a quote, a newline or leading/trailing spaces.
 void append_field(std::string& out, const std::string& s);
 

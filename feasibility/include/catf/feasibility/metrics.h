@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "catf/feasibility/feasibility.h"
@@ -97,6 +98,11 @@ struct Evaluation {
 };
 Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, const CheckOptions& options = {});
+// The metrics' one JSON form (no braces): "samples":N,"minADE_1":..,"minADE_3":..,..,
+// "minFDE_K":..,"offroad_rate_K":..,"outside_map_rate_K":..,"outside_map_rate":.. (the largest
+// K's), "nll":..; numbers in their shortest round-trip form, null when not finite.
+std::string evaluation_json(const Evaluation& e, std::size_t samples);
+
 // The same from the waypoints' flags (check_waypoints, on one map or several).
 Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, Unmapped unmapped = Unmapped::Count);

@@ -1,12 +1,13 @@
 // The paper's metrics of forecasts against the features' futures: minADE_K, minFDE_K (eqs. 10-11),
 // the off-road rate r_o,K (eq. 12, exact from the grid index) and l5kit's NLL, computed by the
-// feasibility part per map and pooled over maps.
+// feasibility part (feasibility::evaluate, the one evaluation path), each agent on its own map.
 #pragma once
 
 #include <cstddef>
 #include <string>
 #include <vector>
 
+#include "catf/feasibility/metrics.h"
 #include "catf/map/grid_index.h"
 #include "catf/predictor/features.h"
 #include "catf/predictor/predictor.h"
@@ -21,11 +22,13 @@ struct Metrics {
   // L_o of eq. 7 over the K most confident: mean over those trajectories of exp(off-road count),
   // and the mean count itself (eq. 7 is dominated by a few far-off trajectories).
   double offroad_exact = 0.0, offroad_count = 0.0;
+  feasibility::Evaluation evaluation;  // everything the feasibility part computed
 
   double ade(std::size_t k) const;  // the value at k (NaN when k was not asked for)
   double fde(std::size_t k) const;
   double offroad(std::size_t k) const;
-  std::string json() const;          // {"samples":..,"minADE_1":..,...,"offroad_rate_3":..,"nll":..}
+  // {feasibility::evaluation_json, "offroad_exact":..,"offroad_count":..}
+  std::string json() const;
 };
 
 // forecasts[i] is for the agent i of `truth` (same order, as Predictor::predict returns them);

@@ -1,22 +1,27 @@
-// A small deterministic random generator (splitmix64 seeding xoshiro256**) with its own uniform
-// and normal draws, so the same seed gives the same numbers with any standard library.
+// catf's one random generator: SplitMix64 (seeding, and a stream of its own where a single
+// 64-bit state is enough) and xoshiro256** with uniform and normal draws, so the same seed gives
+// the same numbers with any standard library; and the Fisher-Yates shuffle over it.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
-namespace catf::dataset::detail {
+namespace catf {
+
+// Advances `state` and returns the next SplitMix64 number.
+inline std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) {
-    for (auto& w : s_) {
-      seed += 0x9E3779B97F4A7C15ull;
-      std::uint64_t z = seed;
-      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-      w = z ^ (z >> 31);
-    }
+    for (auto& w : s_) w = splitmix64(seed);
   }
   std::uint64_t next() {
     const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
@@ -55,4 +60,9 @@ class Rng {
   bool has_spare_ = false;
 };
 
-}  // namespace catf::dataset::detail
+template <class T>
+void shuffle(std::vector<T>& v, Rng& rng) {
+  for (std::size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng.below(i)]);
+}
+
+}  // namespace catf
