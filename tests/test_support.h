@@ -60,6 +60,20 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   std::ofstream(path, std::ios::binary) << text;
 }
 
+// An INTERACTION CSV of `cars` cars driving east at 5 m/s on the demo town's main road (y = -2
+// and 2), for `frames` frames at 10 Hz; car c starts at x = -100 + dx + 12 c.
+inline std::string demo_road_tracks(int frames, int cars = 1, double dx = 0.0) {
+  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  for (int c = 0; c < cars; ++c)
+    for (int f = 1; f <= frames; ++f) {
+      char row[160];
+      std::snprintf(row, sizeof row, "%d,%d,%d,car,%.3f,%.1f,5,0,0,4.5,1.8\n", c + 1, f, f * 100,
+                    -100.0 + dx + 12.0 * c + 0.5 * f, c % 2 ? 2.0 : -2.0);
+      out += row;
+    }
+  return out;
+}
+
 // What a run of the built catf printed and how it ended.
 struct CliRun {
   int status = -1;  // exit status, -1 if it did not exit normally

@@ -15,22 +15,11 @@ using catf::test::run_catf;
 
 const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
 
-// One car driving east on the demo town's main road for `frames` frames.
-std::string tracks(int frames) {
-  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
-  for (int f = 1; f <= frames; ++f) {
-    char row[160];
-    std::snprintf(row, sizeof row, "1,%d,%d,car,%.2f,0.5,5,0,0,4.5,1.8\n", f, f * 100, -100.0 + 0.5 * f);
-    out += row;
-  }
-  return out;
-}
-
 TEST(CliHorizons, EvalOnTheFirstSecondsAndAClearEmptySplit) {
   const auto dir = catf::test::temp_dir("cli_horizons");
   const std::string short_file = (dir / "short.csv").string(), long_file = (dir / "long.csv").string();
-  catf::test::write_text(short_file, tracks(50));
-  catf::test::write_text(long_file, tracks(120));
+  catf::test::write_text(short_file, catf::test::demo_road_tracks(50));
+  catf::test::write_text(long_file, catf::test::demo_road_tracks(120));
   const std::string base = "eval --model cv --no-cache --json --split all --map " + kDemoMap + " --tracks ";
   CliRun r = run_catf(base + short_file);
   EXPECT_EQ(r.status, 1);

@@ -91,22 +91,11 @@ TEST(CliRealInputs, MapInDegreesWithoutAnOriginWarns) {
   std::filesystem::remove_all(dir);
 }
 
-// One car driving east along the demo town's main road (y = 0) for 8 s, shifted by `dx`.
-std::string straight_tracks(double dx) {
-  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
-  for (int f = 1; f <= 80; ++f) {
-    char row[160];
-    std::snprintf(row, sizeof row, "1,%d,%d,car,%.2f,0.5,5,0,0,4.5,1.8\n", f, f * 100, dx - 100.0 + 0.5 * f);
-    out += row;
-  }
-  return out;
-}
-
 TEST(CliRealInputs, TracksFromAnotherMapWarnAndLeaveTheMapCounted) {
   const auto dir = catf::test::temp_dir("cli_far_tracks");
   const std::string far = (dir / "far.csv").string(), near = (dir / "near.csv").string();
-  catf::test::write_text(far, straight_tracks(5000.0));
-  catf::test::write_text(near, straight_tracks(0.0));
+  catf::test::write_text(far, catf::test::demo_road_tracks(80, 1, 5000.0));
+  catf::test::write_text(near, catf::test::demo_road_tracks(80));
   const std::string eval = "eval --model cv --split all --json --map " + kDemoMap + " --tracks ";
   CliRun run = run_catf(eval + far);
   EXPECT_EQ(run.status, 0) << run.err;

@@ -16,19 +16,6 @@ namespace {
 
 const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
 
-// A recording of `cars` cars driving east on the demo town's main road for 8 s (80 frames).
-std::string tracks_csv(int cars, double offset) {
-  std::string out = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
-  for (int c = 0; c < cars; ++c)
-    for (int f = 1; f <= 80; ++f) {
-      char row[160];
-      std::snprintf(row, sizeof row, "%d,%d,%d,car,%.3f,%.1f,5,0,0,4.5,1.8\n", c + 1, f, f * 100,
-                    -120.0 + offset + 12.0 * c + 0.5 * f, c % 2 ? 2.0 : -2.0);
-      out += row;
-    }
-  return out;
-}
-
 cp::FeatureSpec spec() {
   cp::FeatureSpec s;
   s.history = 10;
@@ -45,7 +32,7 @@ struct Files {
     std::string text = "# a test corpus\n\n";
     for (int k = 0; k < n; ++k) {
       const std::string name = "rec_" + std::to_string(k) + ".csv";
-      catf::test::write_text(dir / name, tracks_csv(2 + k % 3, k));
+      catf::test::write_text(dir / name, catf::test::demo_road_tracks(80, 2 + k % 3, k));
       text += "  " + fs::relative(kDemoMap, dir).string() + "   " + name + "   # recording " + std::to_string(k) + "\n";
     }
     manifest = (dir / "corpus.txt").string();

@@ -93,6 +93,27 @@ class Osm {
   std::unordered_map<std::string, Point> projected_;
 };
 
+// Attaches one unused part to either end of `chain` where an end of the part meets it (the part
+// reversed as needed); false when none meets.
+template <class T>
+bool extend_chain(std::vector<T>& chain, const std::vector<std::vector<T>>& parts, std::vector<bool>& used) {
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    if (used[j]) continue;
+    std::vector<T> w = parts[j];
+    if (w.back() == chain.back() || w.front() == chain.front()) std::reverse(w.begin(), w.end());
+    if (w.front() == chain.back()) {
+      chain.insert(chain.end(), w.begin() + 1, w.end());
+    } else if (w.back() == chain.front()) {
+      chain.insert(chain.begin(), w.begin(), w.end() - 1);
+    } else {
+      continue;
+    }
+    used[j] = true;
+    return true;
+  }
+  return false;
+}
+
 // The way members with this role, in file order; a member of another type is an error.
 std::vector<std::string> member_ways(pugi::xml_node relation, const char* role, const std::string& element) {
   std::vector<std::string> ways;
@@ -127,21 +148,7 @@ std::vector<Point> bound_chain(Osm& osm, const std::vector<std::string>& ways, c
   std::vector<bool> used(parts.size(), false);
   used[0] = true;
   for (std::size_t joined = 1; joined < parts.size(); ++joined) {
-    bool extended = false;
-    for (std::size_t j = 1; j < parts.size() && !extended; ++j) {
-      if (used[j]) continue;
-      std::vector<Point> w = parts[j];
-      if (w.back() == chain.back() || w.front() == chain.front()) std::reverse(w.begin(), w.end());
-      if (w.front() == chain.back()) {
-        chain.insert(chain.end(), w.begin() + 1, w.end());
-      } else if (w.back() == chain.front()) {
-        chain.insert(chain.begin(), w.begin(), w.end() - 1);
-      } else {
-        continue;
-      }
-      used[j] = extended = true;
-    }
-    if (!extended) {
+    if (!extend_chain(chain, parts, used)) {
       std::vector<std::string> loose;
       for (std::size_t j = 0; j < parts.size(); ++j)
         if (!used[j]) loose.push_back(ways[j]);
@@ -179,27 +186,14 @@ std::vector<JoinedRing> join_rings(std::vector<std::pair<std::string, std::vecto
       throw ElementError(element + ": " + role + " way " + id + " has " + detail::count_of(nodes.size(), "node") +
                          ", at least 2 are needed");
   std::vector<JoinedRing> rings;
+  std::vector<std::vector<std::string>> nodes;
+  for (const auto& way : ways) nodes.push_back(way.second);
   std::vector<bool> used(ways.size(), false);
   for (std::size_t start = 0; start < ways.size(); ++start) {
     if (used[start]) continue;
     used[start] = true;
     std::vector<std::string> chain = ways[start].second;
-    while (chain.front() != chain.back()) {
-      bool extended = false;
-      for (std::size_t j = 0; j < ways.size() && !extended; ++j) {
-        if (used[j]) continue;
-        std::vector<std::string> w = ways[j].second;
-        if (w.back() == chain.back() || w.front() == chain.front()) std::reverse(w.begin(), w.end());
-        if (w.front() == chain.back()) {
-          chain.insert(chain.end(), w.begin() + 1, w.end());
-        } else if (w.back() == chain.front()) {
-          chain.insert(chain.begin(), w.begin(), w.end() - 1);
-        } else {
-          continue;
-        }
-        used[j] = extended = true;
-      }
-      if (!extended) break;
+    while (chain.front() != chain.back() && extend_chain(chain, nodes, used)) {
     }
     JoinedRing ring;
     ring.first_way = ways[start].first;
