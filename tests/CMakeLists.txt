@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json REQUIRED)  # the tests parse the commands' JSON
 find_package(pugixml REQUIRED)  # the loader tests read CommonRoad trajectories
 include(GoogleTest)
 
@@ -9,7 +10,8 @@ file(GLOB CATF_MAP_TEST_SOURCES CONFIGURE_DEPENDS map/*.cpp)
 add_executable(catf_map_tests ${CATF_MAP_TEST_SOURCES})
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)  # the real-map test projects nodes itself
-target_link_libraries(catf_map_tests PRIVATE catf::map pugixml::pugixml ${GeographicLib_LIBRARIES} GTest::gtest_main)
+target_link_libraries(catf_map_tests PRIVATE catf::map pugixml::pugixml ${GeographicLib_LIBRARIES} nlohmann_json::nlohmann_json
+                      GTest::gtest_main)
 target_include_directories(catf_map_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/map/src)
 target_compile_definitions(catf_map_tests PRIVATE
   CATF_SHARED_DATA="${CATF_SHARED_DATA}"
@@ -21,7 +23,7 @@ gtest_discover_tests(catf_map_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 find_package(ZLIB REQUIRED)  # the tests write gzip files
 file(GLOB CATF_COMMON_TEST_SOURCES CONFIGURE_DEPENDS common/*.cpp)
 add_executable(catf_common_tests ${CATF_COMMON_TEST_SOURCES})
-target_link_libraries(catf_common_tests PRIVATE catf::common ZLIB::ZLIB GTest::gtest_main)
+target_link_libraries(catf_common_tests PRIVATE catf::common ZLIB::ZLIB nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(catf_common_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(catf_common_tests PRIVATE
   CATF_SHARED_DATA="${CATF_SHARED_DATA}"
@@ -33,7 +35,7 @@ gtest_discover_tests(catf_common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 foreach(part feasibility dataset predictor)
   file(GLOB CATF_PART_TEST_SOURCES CONFIGURE_DEPENDS ${part}/*.cpp)
   add_executable(catf_${part}_tests ${CATF_PART_TEST_SOURCES})
-  target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map GTest::gtest_main)
+  target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(catf_${part}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/${part}/src)
   target_compile_definitions(catf_${part}_tests PRIVATE
     CATF_SHARED_DATA="${CATF_SHARED_DATA}"
@@ -50,7 +52,6 @@ target_link_libraries(catf_predictor_tests PRIVATE ${CATF_TORCH_LIBRARIES})
 # The command-line tool, driven as a user would.
 file(GLOB CATF_CLI_TEST_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(catf_cli_tests ${CATF_CLI_TEST_SOURCES})
-find_package(nlohmann_json REQUIRED)
 target_link_libraries(catf_cli_tests PRIVATE catf::map nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
 target_include_directories(catf_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(catf_cli_tests PRIVATE

@@ -11,8 +11,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <iterator>
+
+#include <nlohmann/json.hpp>
 
 namespace catf::test {
 
@@ -80,13 +83,13 @@ struct CliRun {
   std::string out, err;
 };
 
-// Runs the built catf with `args` (shell words, quoted by the caller where needed).
-inline CliRun run_catf(const std::string& args) {
+// Runs a command line (quoted by the caller where needed), capturing stdout and stderr.
+inline CliRun run_command(const std::string& command) {
   static int runs = 0;
   const std::filesystem::path dir = temp_dir("cli_run_" + std::to_string(++runs));
   const std::string err_path = (dir / "stderr").string();
   CliRun run;
-  FILE* pipe = popen((bin_path("catf") + " " + args + " 2>" + err_path).c_str(), "r");
+  FILE* pipe = popen((command + " 2>" + err_path).c_str(), "r");
   char buffer[4096];
   std::size_t n;
   while ((n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.out.append(buffer, n);
@@ -97,6 +100,38 @@ inline CliRun run_catf(const std::string& args) {
   std::filesystem::remove_all(dir);
   return run;
 }
+
+// Runs the built catf with `args` (shell words, quoted by the caller where needed).
+inline CliRun run_catf(const std::string& args) { return run_command(bin_path("catf") + " " + args); }
+
+}  // namespace catf::test
+
+namespace catf::test {
+
+// A command's JSON line, parsed; a failed check and an empty object when it is not JSON.
+inline nlohmann::json parse_json(const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not JSON: " << text << " (" << e.what() << ")";
+    return nlohmann::json::object();
+  }
+}
+
+// The number at `key` of a JSON object, looked for at the top and then in nested objects; NaN
+// when it is absent or not a number.
+inline double json_number_at(const nlohmann::json& j, const std::string& key) {
+  if (!j.is_object()) return std::nan("");
+  if (const auto it = j.find(key); it != j.end()) return it->is_number() ? it->get<double>() : std::nan("");
+  for (const auto& item : j.items()) {
+    const double v = json_number_at(item.value(), key);
+    if (!std::isnan(v)) return v;
+  }
+  return std::nan("");
+}
+
+// The same on a JSON line (parsed as JSON).
+inline double json_value(const std::string& json, const std::string& key) { return json_number_at(parse_json(json), key); }
 
 }  // namespace catf::test
 

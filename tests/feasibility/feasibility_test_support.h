@@ -42,33 +42,4 @@ inline std::string read_text(const std::filesystem::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-struct CommandRun {
-  int status = -1;
-  std::string out, err;
-};
-
-// Runs a command line (already quoted), capturing stdout and stderr.
-inline CommandRun run_command(const std::string& command) {
-  const auto dir = temp_dir("feas_run");
-  const std::string err_path = (dir / "stderr").string();
-  CommandRun run;
-  FILE* pipe = popen((command + " 2>" + err_path).c_str(), "r");
-  std::array<char, 4096> buffer;
-  std::size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) run.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.err = read_text(err_path);
-  std::filesystem::remove_all(dir);
-  return run;
-}
-
-// The number after "key": in a JSON line, or NaN.
-inline double json_value(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = json.find(needle);
-  if (at == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + at + needle.size(), nullptr);
-}
-
 }  // namespace catf::test

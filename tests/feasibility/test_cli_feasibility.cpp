@@ -9,8 +9,7 @@
 namespace {
 
 using catf::test::json_value;
-using catf::test::CommandRun;
-using catf::test::run_command;
+using CommandRun = catf::test::CliRun;
 
 const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
 
@@ -38,7 +37,7 @@ class Cli : public ::testing::Test {
     catf::test::write_text(truth, kTruth);
   }
   void TearDown() override { std::filesystem::remove_all(dir); }
-  CommandRun catf(const std::string& args) { return run_command(catf_bin() + " " + args); }
+  CommandRun catf(const std::string& args) { return catf::test::run_catf(args); }
   std::filesystem::path dir;
   std::string pred, truth;
 };
@@ -152,7 +151,7 @@ TEST(OctomapExample, ObstaclesRaiseTheRateAndFootprintsMore) {
   const std::string bin = catf::test::bin_path("obstacles_octomap");
   ASSERT_TRUE(std::filesystem::exists(bin)) << bin;
   const auto dir = catf::test::temp_dir("feas_example");
-  const CommandRun r = run_command(bin + " " + kDemoMap + " " + dir.string());
+  const CommandRun r = catf::test::run_command(bin + " " + kDemoMap + " " + dir.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string json = r.out.substr(r.out.rfind('{'));
   EXPECT_GT(json_value(json, "voxels_in_band"), 0);
@@ -165,7 +164,7 @@ TEST(OctomapExample, ObstaclesRaiseTheRateAndFootprintsMore) {
   if (std::filesystem::exists(catf)) {
     const auto pred = dir / "p.csv";
     catf::test::write_text(pred, "scene_id,agent_id,mode,confidence,step,x,y\ns,a,0,1,1,38,1.75\ns,a,0,1,2,41,1.75\n");
-    CommandRun c = run_command(catf + " offroad-rate --map " + kDemoMap + " --pred " + pred.string() + " --obstacles " +
+    CommandRun c = catf::test::run_command(catf + " offroad-rate --map " + kDemoMap + " --pred " + pred.string() + " --obstacles " +
                         (dir / "obstacles.bt").string() + " --footprint 4.5,1.8 --json");
     ASSERT_EQ(c.status, 0) << c.err;
     EXPECT_EQ(json_value(c.out, "offroad_waypoints"), 2) << c.out;

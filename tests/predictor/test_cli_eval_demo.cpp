@@ -8,11 +8,7 @@
 
 namespace {
 
-double json_value(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = json.find(needle);
-  return at == std::string::npos ? std::nan("") : std::strtod(json.c_str() + at + needle.size(), nullptr);
-}
+using catf::test::json_value;
 
 TEST(CliEval, DefaultModelBeatsConstantVelocityAndTheFilterHelps) {
   // A few hundred test samples of the default model's town: fast, and enough to compare.

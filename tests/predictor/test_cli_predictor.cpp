@@ -23,11 +23,7 @@ using catf::test::CliRun;
 
 CliRun run(const std::string& args, const fs::path&) { return catf::test::run_catf(args); }
 
-double json_value(const std::string& json, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = json.find(needle);
-  return at == std::string::npos ? std::nan("") : std::strtod(json.c_str() + at + needle.size(), nullptr);
-}
+using catf::test::json_value;
 
 const char* kRoadGeojson =
     "{\"type\":\"FeatureCollection\",\"features\":["

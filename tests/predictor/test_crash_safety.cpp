@@ -58,17 +58,20 @@ TEST(CrashSafety, KilledTrainingResumesFromTheLastSavedEpoch) {
     const pid_t pid = spawn_catf(args, dir / ("log" + std::to_string(round)));
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
     auto mtime = fs::exists(resume) ? fs::last_write_time(resume) : fs::file_time_type{};
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (fs::exists(resume) && fs::last_write_time(resume) != mtime) break;  // a new epoch was saved
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    bool saved_one = false;
+    while (!saved_one && std::chrono::steady_clock::now() < deadline) {
+      saved_one = fs::exists(resume) && fs::last_write_time(resume) != mtime;  // a new epoch was saved
+      if (!saved_one) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    if (!saved_one) ::kill(pid, SIGKILL);
+    ASSERT_TRUE(saved_one) << "round " << round << " saved no epoch within 120 s";
     std::this_thread::sleep_for(std::chrono::milliseconds(137 * round));  // somewhere in the next epoch
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
     ASSERT_TRUE(fs::exists(resume)) << "no epoch was saved in round " << round;
     const int now = epochs_in(resume);  // must load: never a half-written file
-    EXPECT_GE(now, saved + (round == 0 ? 1 : 0)) << "round " << round;
+    EXPECT_GT(now, saved) << "round " << round << ": the resumed run saved no new epoch";
     saved = now;
   }
   const catf::test::CliRun finish = catf::test::run_catf(
