@@ -64,6 +64,7 @@ cp::Features random_features(const cp::FeatureSpec& spec, std::size_t n) {
 int run_one(const std::string& preset, const std::string& kind, int history, std::size_t agents, int threads,
             int repeats) {
   cp::tune_allocator();
+  cp::flush_denormals();
   cp::set_threads(threads);
   const double base_hwm = status_mib("VmHWM:"), base_rss = status_mib("VmRSS:");
   cp::ModelConfig c = cp::make_config(cp::parse_kind(kind), preset);

@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
       }
     }
     cp::tune_allocator();
+    cp::flush_denormals();
     const int used_threads = cp::set_threads(threads);
     const cp::ModelConfig base = cp::make_config(cp::parse_kind(kind), preset);
     const cp::ModelConfig measured = with_overrides(base, sets), ref = with_overrides(base, reference);

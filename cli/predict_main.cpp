@@ -2,10 +2,12 @@
 // run directly, with the same arguments.
 #include <cstdio>
 
+#include "catf/predictor/predictor.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
   using namespace catf::cli;
+  catf::predictor::flush_denormals();  // before libtorch starts its threads, which inherit it
   const Command demo = [](const std::vector<std::string>& args) {
     for (const std::string& a : args)
       if (a == "--map") return map_demo(args);

@@ -218,33 +218,16 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
   rec.first_frame_id = lo;
   rec.frame_count = hi - lo + 1;
   for (Obstacle& ob : obstacles) {
-    Track t;
-    t.id = ob.id;
-    t.first_frame = ob.states.front().time - lo;
-    const std::size_t n = static_cast<std::size_t>(ob.states.back().time - ob.states.front().time + 1);
-    t.states.assign(n, AgentState{});
-    t.present.assign(n, 0);
     const std::uint16_t type = rec.intern_type(ob.type);
+    std::vector<Observation> obs;
     for (ObstacleState& s : ob.states) {
       rec.approximate_states += s.approximate ? 1 : 0;
       s.state.length = ob.length;
       s.state.width = ob.width;
       s.state.type = type;
-      const std::size_t k = static_cast<std::size_t>(s.time - ob.states.front().time);
-      t.states[k] = s.state;
-      t.present[k] = 1;
+      obs.push_back({s.time - lo, s.state, s.has_velocity, true});
     }
-    // States without a velocity get it from the neighbouring positions.
-    for (std::size_t i = 0; i < ob.states.size(); ++i) {
-      if (ob.states[i].has_velocity) continue;
-      const std::size_t k = static_cast<std::size_t>(ob.states[i].time - ob.states.front().time);
-      const std::size_t a = (k > 0 && t.present[k - 1]) ? k - 1 : k, b = (k + 1 < n && t.present[k + 1]) ? k + 1 : k;
-      if (b > a) {
-        t.states[k].vx = (t.states[b].x - t.states[a].x) / (rec.dt * static_cast<double>(b - a));
-        t.states[k].vy = (t.states[b].y - t.states[a].y) / (rec.dt * static_cast<double>(b - a));
-      }
-    }
-    rec.tracks.push_back(std::move(t));
+    rec.tracks.push_back(assemble_track(ob.id, obs, rec.dt));
   }
   finish_track_types(rec);
   rec.index_frames();

@@ -71,43 +71,17 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
         break;
       }
   for (TrackRows& t : c.tracks) {
-    Track track;
-    track.id = t.id;
-    track.first_frame = t.rows.front().frame - lo;
-    const std::size_t n = static_cast<std::size_t>(t.rows.back().frame - t.rows.front().frame + 1);
-    track.states.assign(n, AgentState{});
-    track.present.assign(n, 0);
     const std::uint16_t type = rec.intern_type(t.type);
+    std::vector<Observation> obs;
     for (Row& r : t.rows) {
-      const std::size_t k = static_cast<std::size_t>(r.frame - t.rows.front().frame);
       r.state.type = type;
       if (!has_extent) {
         r.state.length = kDefaultLength;
         r.state.width = kDefaultWidth;
       }
-      track.states[k] = r.state;
-      track.present[k] = 1;
+      obs.push_back({r.frame - lo, r.state, has_v, has_psi});
     }
-    // Files without velocity get it from the positions; without a heading, from the velocity.
-    if (!has_v || !has_psi) {
-      for (std::size_t k = 0; k < n; ++k) {
-        if (!track.present[k]) continue;
-        AgentState& s = track.states[k];
-        if (!has_v) {
-          const std::size_t a = (k > 0 && track.present[k - 1]) ? k - 1 : k;
-          const std::size_t b = (k + 1 < n && track.present[k + 1]) ? k + 1 : k;
-          if (b > a) {
-            s.vx = (track.states[b].x - track.states[a].x) / (rec.dt * static_cast<double>(b - a));
-            s.vy = (track.states[b].y - track.states[a].y) / (rec.dt * static_cast<double>(b - a));
-          }
-        }
-        if (!has_psi) {
-          const double speed = std::hypot(s.vx, s.vy);
-          s.heading = speed > 0.2 ? std::atan2(s.vy, s.vx) : (k > 0 && track.present[k - 1] ? track.states[k - 1].heading : 0.0);
-        }
-      }
-    }
-    rec.tracks.push_back(std::move(track));
+    rec.tracks.push_back(assemble_track(t.id, obs, rec.dt));
   }
   finish_track_types(rec);
   rec.index_frames();

@@ -184,26 +184,9 @@ std::vector<Recording> read_l5kit_zarr(const std::string& directory, bool includ
       }
     }
     for (std::size_t t = 0; t < obs.size(); ++t) {
-      Track track;
-      track.id = ids[t];
-      track.first_frame = obs[t].front().frame;
-      const std::size_t n = static_cast<std::size_t>(obs[t].back().frame - track.first_frame + 1);
-      track.states.assign(n, AgentState{});
-      track.present.assign(n, 0);
-      for (const Obs& o : obs[t]) {
-        const std::size_t k = static_cast<std::size_t>(o.frame - track.first_frame);
-        track.states[k] = o.state;
-        track.present[k] = 1;
-      }
-      if (track.id == "ego")  // the ego's velocity from its positions
-        for (std::size_t k = 0; k < n; ++k) {
-          const std::size_t a = k > 0 ? k - 1 : k, b = k + 1 < n ? k + 1 : k;
-          if (b > a) {
-            track.states[k].vx = (track.states[b].x - track.states[a].x) / (rec.dt * static_cast<double>(b - a));
-            track.states[k].vy = (track.states[b].y - track.states[a].y) / (rec.dt * static_cast<double>(b - a));
-          }
-        }
-      rec.tracks.push_back(std::move(track));
+      std::vector<Observation> observations;
+      for (const Obs& o : obs[t]) observations.push_back({o.frame, o.state, ids[t] != "ego", true});  // the ego has no velocity
+      rec.tracks.push_back(assemble_track(ids[t], observations, rec.dt));
     }
     finish_track_types(rec);
     rec.index_frames();

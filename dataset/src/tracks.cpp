@@ -9,6 +9,37 @@
 
 namespace catf::dataset {
 
+Track assemble_track(std::string id, const std::vector<Observation>& obs, double dt) {
+  Track t;
+  t.id = std::move(id);
+  if (obs.empty()) return t;
+  t.first_frame = obs.front().frame;
+  const std::size_t n = static_cast<std::size_t>(obs.back().frame - t.first_frame + 1);
+  t.states.assign(n, AgentState{});
+  t.present.assign(n, 0);
+  for (const Observation& o : obs) {
+    const std::size_t k = static_cast<std::size_t>(o.frame - t.first_frame);
+    t.states[k] = o.state;
+    t.present[k] = 1;
+  }
+  for (const Observation& o : obs) {
+    const std::size_t k = static_cast<std::size_t>(o.frame - t.first_frame);
+    AgentState& s = t.states[k];
+    if (!o.has_velocity) {
+      const std::size_t a = (k > 0 && t.present[k - 1]) ? k - 1 : k, b = (k + 1 < n && t.present[k + 1]) ? k + 1 : k;
+      if (b > a) {
+        s.vx = (t.states[b].x - t.states[a].x) / (dt * static_cast<double>(b - a));
+        s.vy = (t.states[b].y - t.states[a].y) / (dt * static_cast<double>(b - a));
+      }
+    }
+    if (!o.has_heading) {
+      const double speed = std::hypot(s.vx, s.vy);
+      s.heading = speed > 0.2 ? std::atan2(s.vy, s.vx) : (k > 0 && t.present[k - 1] ? t.states[k - 1].heading : 0.0);
+    }
+  }
+  return t;
+}
+
 std::size_t Track::observed() const {
   return static_cast<std::size_t>(std::count(present.begin(), present.end(), std::uint8_t{1}));
 }

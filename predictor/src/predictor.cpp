@@ -72,7 +72,6 @@ ModelInfo read_model_info(const std::string& path) {
 }
 
 Predictor Predictor::load(const std::string& path) {
-  if (path == "cv") return constant_velocity();
   const internal::CheckpointFile file = internal::read_checkpoint(path);
   auto impl = std::make_unique<Impl>();
   impl->info.path = path;
@@ -103,8 +102,15 @@ Predictor Predictor::untrained(const ModelConfig& config, std::uint64_t seed) {
   impl->info.path = "untrained";
   impl->info.config = config;
   impl->info.trained = "{}";
-  torch::manual_seed(seed);
-  impl->net = internal::make_net(config);
+  {
+    // Seeded from `seed`, leaving libtorch's global generator as the caller had it.
+    auto generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    const at::Tensor state = generator.get_state();
+    generator.set_current_seed(seed);
+    impl->net = internal::make_net(config);
+    generator.set_state(state);
+  }
   impl->net->eval();
   return Predictor(std::move(impl));
 }
@@ -150,6 +156,8 @@ bool passive_wait_policy() {
   return v == "passive";
 }
 
+void flush_denormals() { at::globalContext().setFlushDenormal(true); }
+
 int set_threads(int threads) {
   // Auto: libgomp's threads spin at every barrier by default, and when another process holds the
   // second core each of the hundreds of small parallel ops of a batch waits for a time slice:
@@ -158,9 +166,6 @@ int set_threads(int threads) {
   // auto takes every core.
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int n = threads > 0 ? threads : (passive_wait_policy() ? cores : 1);
-  // Denormal floats (tiny gradients and Adam moments late in training) are ~100x slower on x86:
-  // flush them to zero. Set before the thread pool starts, whose threads inherit the setting.
-  if (!std::getenv("CATF_KEEP_DENORMALS")) at::globalContext().setFlushDenormal(true);
   torch::set_num_threads(n);
   return n;
 }

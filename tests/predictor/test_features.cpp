@@ -128,7 +128,7 @@ TEST(PredictorConstantVelocity, RepeatsTheLastDisplacementAndScoresZeroOnConstan
   const std::vector<catf::dataset::Recording> recs{rec};
   const catf::map::DrivableMap map = catf::test::road_map();
   const catf::map::GridIndex index = catf::map::GridIndex::build(map);
-  const cp::Predictor cv = cp::Predictor::load("cv");
+  const cp::Predictor cv = cp::Predictor::constant_velocity();
   EXPECT_EQ(cv.config().kind, cp::ModelKind::ConstantVelocity);
   cp::FeatureSpec spec = cv.feature_spec();
   spec.future = 50;

@@ -70,6 +70,21 @@ struct Recording {
   std::vector<Presence> presence_;
 };
 
+// One observation of an agent at a local frame. Without a velocity (or heading) in the file,
+// assemble_track derives it.
+struct Observation {
+  std::int64_t frame = 0;
+  AgentState state;
+  bool has_velocity = true, has_heading = true;
+};
+
+// The one way every reader builds a track: states over the frames from its first observation to
+// its last, present where observed (observations sorted by frame, one per frame); a state without
+// a velocity gets it from the neighbouring observed positions (central differences, one-sided at
+// the ends and next to gaps, frames dt apart), then one without a heading gets the velocity's
+// direction above 0.2 m/s, else the previous observed state's heading (0 for the first).
+Track assemble_track(std::string id, const std::vector<Observation>& observations, double dt);
+
 // Sets every track's type to its most frequent state type (ties: the first seen), sorts nothing.
 void finish_track_types(Recording& recording);
 

@@ -46,12 +46,13 @@ struct ModelInfo {
 
 class Predictor {
  public:
-  // Loads a model file written by train(); the name "cv" gives the constant-velocity baseline.
+  // Loads a model file written by train() (constant_velocity() is the baseline, which has none).
   // Throws PredictorError naming the file when it is missing, truncated, corrupted (checksum),
   // of another version, or does not fit its configuration.
   static Predictor load(const std::string& path);
   static Predictor constant_velocity(int history = 10, int future = 50);
-  // A randomly initialised (untrained) model of a configuration: for benchmarks and tests.
+  // A randomly initialised (untrained) model of a configuration, its weights drawn from `seed`
+  // (libtorch's global generator is left as it was): for benchmarks and tests.
   static Predictor untrained(const ModelConfig& config, std::uint64_t seed = 1);
 
   const ModelConfig& config() const;
@@ -92,10 +93,14 @@ feasibility::GroundTruth to_ground_truth(const Features& features);
 // M_TRIM_THRESHOLD): libtorch allocates and frees big buffers at every layer, and returning them
 // to the kernel each time made inference and training up to 2x slower here. Call once, early.
 void tune_allocator();
-// Threads for libtorch's intra-op parallelism. 0 (auto): every core when OMP_WAIT_POLICY=PASSIVE
+// Threads for libtorch's intra-op parallelism (and nothing else). 0 (auto): every core when OMP_WAIT_POLICY=PASSIVE
 // is in the environment, else 1 (libgomp's default spinning makes 2 threads on a loaded 2-core
 // machine several times slower than 1; docs/cli.md, "Threads"). Returns the number set.
 int set_threads(int threads);
 bool passive_wait_policy();  // OMP_WAIT_POLICY=passive in the environment
+// Flushes denormal floats to zero in this thread and the threads it starts later: tiny
+// gradients and Adam moments late in training are about 100x slower on x86 as denormals. The
+// commands call it once, early; a library user decides.
+void flush_denormals();
 
 }  // namespace catf::predictor
