@@ -65,7 +65,7 @@ int cmd_demo(const std::vector<std::string>& argv) {
                      std::to_string(recordings[0].frame_count - 1));
   std::printf("town seed %llu: %zu polygons, %.1f lane-km, %zu vehicles over %.0f s; model %s (%s, %zu parameters)\n",
               static_cast<unsigned long long>(town_options.seed), town.map.polygons.size(), town.stats.lane_km,
-              town.stats.vehicles, town_options.duration_s, args.get("--model", kDefaultModel).c_str(),
+              town.stats.vehicles, town_options.duration_s, args.get("--model", predictor::kDefaultModel).c_str(),
               predictor::kind_name(model.config().kind), model.parameters());
 
   // Every agent at the frame with a full history; their futures (where recorded) are the truth.

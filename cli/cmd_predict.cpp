@@ -46,7 +46,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
   const Args args(argv, valued, switches);
-  const std::string model_path = args.get("--model", kDefaultModel);
+  const std::string model_path = args.get("--model", predictor::kDefaultModel);
   args.require("--map");
   const std::string tracks_path = args.require("--tracks");
   const std::string out_path = args.require("--out");

@@ -179,26 +179,15 @@ std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs(
 std::string model_path(const std::string& name) {
   std::error_code ec;
   if (name.find('/') != std::string::npos || std::filesystem::exists(name, ec)) return name;
-  // A bare name: a bundled model ("catf_cpu", "catf_town_cpu"), looked for in $CATF_MODEL_DIR,
-  // the build tree's data/models and an installation's share/catf/models.
-  const std::string file = name.size() > 5 && name.compare(name.size() - 5, 5, ".catf") == 0 ? name : name + ".catf";
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path();
-  std::vector<std::filesystem::path> places;
-  if (const char* dir = std::getenv("CATF_MODEL_DIR"); dir && *dir) places.emplace_back(dir);
-  places.push_back(exe / "../../data/models");
-  places.push_back(exe / "../share/catf/models");
-  std::string looked;
-  for (const std::filesystem::path& dir : places) {
-    const std::filesystem::path p = (dir / file).lexically_normal();
-    if (std::filesystem::exists(p, ec)) return p.string();
-    looked += (looked.empty() ? "" : ", ") + p.string();
+  try {
+    return predictor::bundled_model_path(name);  // a bare name: a bundled model
+  } catch (const predictor::PredictorError& e) {
+    throw UsageError(std::string("no model '") + name + "': not a file, and " + e.what());
   }
-  throw UsageError("no model '" + name + "': not a file, and no bundled " + file + " (looked in " + looked +
-                   "; CATF_MODEL_DIR sets where)");
 }
 
 predictor::Predictor load_model_flag(const Args& args) {
-  const std::string name = args.get("--model", kDefaultModel);
+  const std::string name = args.get("--model", predictor::kDefaultModel);
   return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(model_path(name));
 }
 

@@ -67,10 +67,8 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec);
 // ~/.cache/catf; empty with --no-cache.
 std::string cache_dir(const Args& args);
 
-// The default model: bundled under data/models/.
-inline const char* kDefaultModel = "catf_cpu";
 // A model file's path: NAME as a path when it names a file (or has a '/'), else the bundled
-// model NAME (data/models/NAME.catf).
+// model NAME (predictor::bundled_model_path).
 std::string model_path(const std::string& name);
 // --model MODEL|NAME|cv, or the default model.
 predictor::Predictor load_model_flag(const Args& args);

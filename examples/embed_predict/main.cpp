@@ -1,6 +1,7 @@
-// Embedding the predictor: load a model (or "cv"), a map and tracks, predict every agent that
-// has enough history at one frame, and print each agent's most confident hypothesis' end point.
-//   embed_predict MODEL|cv MAP TRACKS FRAME
+// Embedding the predictor: load a model (a file, "default" for the bundled one, or "cv"), a map
+// and tracks, predict every agent that has enough history at one frame, and print each agent's
+// most confident hypothesis' end point.
+//   embed_predict MODEL|default|cv MAP TRACKS FRAME
 #include <catf/dataset/readers.h>
 #include <catf/map/grid_index.h>
 #include <catf/map/load.h>
@@ -10,18 +11,22 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
   if (argc != 5) {
-    std::fprintf(stderr, "usage: embed_predict MODEL|cv MAP TRACKS FRAME\n");
+    std::fprintf(stderr, "usage: embed_predict MODEL|default|cv MAP TRACKS FRAME\n");
     return 2;
   }
   try {
     namespace cp = catf::predictor;
     cp::tune_allocator();
     cp::set_threads(1);
-    const cp::Predictor model = cp::Predictor::load(argv[1]);
+    const std::string name = argv[1];
+    const cp::Predictor model = name == "cv"        ? cp::Predictor::constant_velocity()
+                                : name == "default" ? cp::Predictor::load_default()
+                                                    : cp::Predictor::load(name);
     const catf::map::DrivableMap map = catf::map::load_map(argv[2]);
     const catf::map::GridIndex index = catf::map::GridIndex::build(map);
     const std::vector<catf::dataset::Recording> recordings = catf::dataset::read_tracks(argv[3]);

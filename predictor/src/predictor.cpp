@@ -1,7 +1,10 @@
 // Inference: loading model files and running the networks (libtorch).
 #include "catf/predictor/predictor.h"
 
+#include <dlfcn.h>
+
 #include <cctype>
+#include <filesystem>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -70,6 +73,29 @@ ModelInfo read_model_info(const std::string& path) {
   info.trained = file.info;
   return info;
 }
+
+std::string bundled_model_path(const std::string& name) {
+  const std::string file = name.size() > 5 && name.compare(name.size() - 5, 5, ".catf") == 0 ? name : name + ".catf";
+  std::vector<std::filesystem::path> places;
+  if (const char* dir = std::getenv("CATF_MODEL_DIR"); dir && *dir) places.emplace_back(dir);
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&bundled_model_path), &info) && info.dli_fname) {
+    std::error_code ec;
+    const std::filesystem::path lib = std::filesystem::canonical(info.dli_fname, ec).parent_path();
+    places.push_back(lib / "../share/catf/models");  // PREFIX/lib/libcatf_predictor.so
+    places.push_back(lib / "../../data/models");     // build/lib in a checkout
+  }
+  std::string looked;
+  for (const std::filesystem::path& dir : places) {
+    std::error_code ec;
+    const std::filesystem::path p = (dir / file).lexically_normal();
+    if (std::filesystem::exists(p, ec)) return p.string();
+    looked += (looked.empty() ? "" : ", ") + p.string();
+  }
+  throw PredictorError("no bundled model '" + name + "' (looked in " + looked + "; CATF_MODEL_DIR sets where)");
+}
+
+Predictor Predictor::load_default() { return load(bundled_model_path(kDefaultModel)); }
 
 Predictor Predictor::load(const std::string& path) {
   const internal::CheckpointFile file = internal::read_checkpoint(path);

@@ -22,3 +22,7 @@ if [ "$out" != "$expected" ]; then
   echo "unexpected output from the embedded predictor:"; echo "$out"; exit 1
 fi
 echo "embedded predictor built against the installed package and answered correctly"
+# The bundled default model, found beside the installed library (PREFIX/share/catf/models).
+out=$("$work/build/embed_predict" default "$source_dir/data/maps/demo_town.geojson" "$work/tracks.csv" 20)
+[ "$(echo "$out" | wc -l)" = 2 ] || { echo "the default model did not predict both vehicles:"; echo "$out"; exit 1; }
+echo "the installed library found its default model"

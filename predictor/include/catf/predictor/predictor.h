@@ -50,6 +50,8 @@ class Predictor {
   // Throws PredictorError naming the file when it is missing, truncated, corrupted (checksum),
   // of another version, or does not fit its configuration.
   static Predictor load(const std::string& path);
+  // The bundled default model (bundled_model_path("catf_cpu")).
+  static Predictor load_default();
   static Predictor constant_velocity(int history = 10, int future = 50);
   // A randomly initialised (untrained) model of a configuration, its weights drawn from `seed`
   // (libtorch's global generator is left as it was): for benchmarks and tests.
@@ -79,6 +81,12 @@ class Predictor {
   explicit Predictor(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// The file of a bundled model (NAME or NAME.catf: "catf_cpu", the default; "catf_town_cpu"),
+// looked for in $CATF_MODEL_DIR, then beside this library: an installation's share/catf/models
+// (PREFIX/lib/.. ) or a build tree's data/models. Throws PredictorError saying where it looked.
+std::string bundled_model_path(const std::string& name);
+inline constexpr const char* kDefaultModel = "catf_cpu";
 
 // Reads a model file's header and configuration without its weights (checks the checksum).
 ModelInfo read_model_info(const std::string& path);
