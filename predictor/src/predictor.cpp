@@ -129,12 +129,17 @@ Predictor Predictor::untrained(const ModelConfig& config, std::uint64_t seed) {
   impl->info.config = config;
   impl->info.trained = "{}";
   {
-    // Seeded from `seed`, leaving libtorch's global generator as the caller had it.
+    // Seeded from `seed`, leaving libtorch's global generator as the caller had it. The
+    // generator's mutex is held only around its own calls: the initialisers lock it themselves.
     auto generator = at::detail::getDefaultCPUGenerator();
-    std::lock_guard<std::mutex> lock(generator.mutex());
-    const at::Tensor state = generator.get_state();
-    generator.set_current_seed(seed);
+    at::Tensor state;
+    {
+      std::lock_guard<std::mutex> lock(generator.mutex());
+      state = generator.get_state();
+      generator.set_current_seed(seed);
+    }
     impl->net = internal::make_net(config);
+    std::lock_guard<std::mutex> lock(generator.mutex());
     generator.set_state(state);
   }
   impl->net->eval();

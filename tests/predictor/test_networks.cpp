@@ -8,6 +8,7 @@
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/metrics.h"
 #include "catf/map/grid_index.h"
+#include "catf/predictor/predictor.h"
 #include "losses.h"
 #include "nn.h"
 #include "predictor/predictor_test_support.h"
@@ -366,4 +367,25 @@ TEST(PredictorNetworks, SeededInitialisationIsDeterministicAndSaveLoadIsExact) {
   other.d_model = 32;
   auto d = ci::make_net(other);
   EXPECT_THROW(ci::load_module(*d, ci::save_module(*a), "bytes"), cp::PredictorError);
+}
+
+// Predictor::untrained seeds its own initialisation and hands libtorch's global generator back
+// as it found it (it once deadlocked on the generator's lock).
+TEST(PredictorNetworks, UntrainedIsSeededAndLeavesTheGlobalGeneratorAlone) {
+  const cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, false), 6, 5);
+  const auto predict = [&](const cp::Predictor& p) {
+    std::vector<float> xy, conf;
+    p.predict_agent_frame(f, xy, conf, 4);
+    return xy;
+  };
+  torch::manual_seed(5);
+  const float expected = torch::rand({1}).item<float>();
+  torch::manual_seed(5);
+  const cp::Predictor a = cp::Predictor::untrained(c, 3);
+  EXPECT_EQ(torch::rand({1}).item<float>(), expected);
+  const cp::Predictor b = cp::Predictor::untrained(c, 3);
+  const cp::Predictor other = cp::Predictor::untrained(c, 4);
+  EXPECT_EQ(predict(a), predict(b));
+  EXPECT_NE(predict(a), predict(other));
 }
