@@ -30,6 +30,11 @@ TEST(CliHelp, EveryCommandExplainsItselfAndExitsZero) {
   EXPECT_NE(run_catf("offroad-rate --help").out.find("(default 3)"), std::string::npos);
   EXPECT_NE(run_catf("predict --help").out.find("default catf_cpu"), std::string::npos);
   EXPECT_NE(run_catf("train --help").out.find("--data MANIFEST"), std::string::npos);
+  for (const std::string& command : {"train", "eval", "predict"}) {
+    const std::string help = run_catf(command + " --help").out;
+    EXPECT_NE(help.find("--history S"), std::string::npos) << command;
+    EXPECT_NE(help.find("--future S"), std::string::npos) << command;
+  }
 }
 
 TEST(CliHelp, OverviewVersionAndUnknowns) {

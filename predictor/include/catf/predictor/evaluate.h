@@ -19,8 +19,9 @@ struct Metrics {
   std::vector<std::size_t> ks;
   std::vector<double> min_ade, min_fde, offroad_rate;  // one per k
   double nll = 0.0;
-  // L_o of eq. 7 over the K most confident: mean over those trajectories of exp(off-road count),
-  // and the mean count itself (eq. 7 is dominated by a few far-off trajectories).
+  // L_o of eq. 7 over every hypothesis: the mean over trajectories of exp(off-road steps), and
+  // the mean count of off-road steps itself (eq. 7's mean is dominated by a few trajectories far
+  // off the road: one with 25 off-road steps weighs e^25).
   double offroad_exact = 0.0, offroad_count = 0.0;
   feasibility::Evaluation evaluation;  // everything the feasibility part computed
 
