@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     data.train = cp::split_features(sources, cp::FeatureSpec::of(measured, true), catf::dataset::Split::Train, options);
     options.max_samples = 8;
     data.val = cp::split_features(sources, cp::FeatureSpec::of(measured, true), catf::dataset::Split::Val, options);
-    const catf::feasibility::SignedDistanceField sdf = cp::build_sdf(index);
+    const catf::feasibility::SignedDistanceField sdf = cp::build_sdf(index, 0.0, 0, measured.unknown_outside_map);
     data.maps.push_back({&index, &sdf});
 
     double speeds[2] = {0.0, 0.0};

@@ -142,7 +142,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   data.train = loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples));
   data.val = loaded.features(dataset::Split::Val);
   std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs;
-  if (config.offroad_loss) sdfs = loaded.sdfs();
+  if (config.offroad_loss) sdfs = loaded.sdfs(config.unknown_outside_map);
   const std::vector<const map::GridIndex*> indexes = loaded.indexes();
   for (std::size_t m = 0; m < indexes.size(); ++m) data.maps.push_back({indexes[m], sdfs.empty() ? nullptr : sdfs[m].get()});
   const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

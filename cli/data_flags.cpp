@@ -169,10 +169,10 @@ std::vector<const map::GridIndex*> LoadedData::indexes() const {
   return out;
 }
 
-std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs() const {
+std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs(bool free_outside_map) const {
   std::vector<std::unique_ptr<feasibility::SignedDistanceField>> out;
   for (const map::GridIndex* index : indexes())
-    out.push_back(std::make_unique<feasibility::SignedDistanceField>(predictor::build_sdf(*index, 0.0, 0)));
+    out.push_back(std::make_unique<feasibility::SignedDistanceField>(predictor::build_sdf(*index, 0.0, 0, free_outside_map)));
   return out;
 }
 

@@ -49,7 +49,8 @@ class LoadedData {
   // The features of a split (Split::None: every sample); map ids index indexes().
   predictor::Features features(dataset::Split split, std::size_t max_samples = 0);
   std::vector<const map::GridIndex*> indexes() const;
-  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs() const;
+  // The off-road loss's fields, one per map; free_outside_map: none beyond each map's extent.
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs(bool free_outside_map) const;
   // The most consecutive frames any track read so far is observed in.
   std::int64_t longest_track() const;
   // The error for a split without samples: what a sample needs, what the data has.

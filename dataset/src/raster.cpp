@@ -85,8 +85,10 @@ std::shared_ptr<const MapLayer> MapLayer::build(const map::DrivableMap* map, con
   if (!(options.resolution > 0.0) || !std::isfinite(options.resolution)) throw DataError("map layer: resolution must be positive");
   auto impl = std::make_unique<Impl>();
   impl->options = options;
-  map::Box box = map ? map->extent() : index.stats().extent;
+  const map::GridStats& stats = index.stats();
+  map::Box box = map ? map->extent() : (stats.map_extent.empty() ? stats.extent : stats.map_extent);
   if (box.empty()) throw DataError("map layer: the map has an empty extent");
+  const map::Box mapped = box;  // the map's own extent: beyond it, the unmapped colour
   const double margin = std::max(0.0, options.margin);
   box.min_x -= margin, box.min_y -= margin, box.max_x += margin, box.max_y += margin;
   double res = options.resolution;
@@ -104,7 +106,7 @@ std::shared_ptr<const MapLayer> MapLayer::build(const map::DrivableMap* map, con
   // Drivable area: the index's exact answer at every pixel centre, rows split over threads.
   unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, static_cast<unsigned>(h));
-  const Rgb on = options.colors.drivable, off = options.colors.background;
+  const Rgb on = options.colors.drivable, off = options.colors.background, unmapped = options.colors.unmapped;
   const auto rows = [&](int r0, int r1) {
     std::vector<double> xs(static_cast<std::size_t>(w)), ys(static_cast<std::size_t>(w));
     std::vector<std::uint8_t> out(static_cast<std::size_t>(w));
@@ -114,7 +116,8 @@ std::shared_ptr<const MapLayer> MapLayer::build(const map::DrivableMap* map, con
       index.drivable(xs.data(), ys.data(), xs.size(), out.data());
       std::uint8_t* px = impl->image.ptr<std::uint8_t>(i);
       for (int j = 0; j < w; ++j, px += 3) {
-        const Rgb c = out[static_cast<std::size_t>(j)] ? on : off;
+        const std::size_t k = static_cast<std::size_t>(j);
+        const Rgb c = out[k] ? on : (mapped.contains(xs[k], ys[k]) ? off : unmapped);
         px[0] = c.r, px[1] = c.g, px[2] = c.b;
       }
     }
@@ -131,6 +134,7 @@ std::shared_ptr<const MapLayer> MapLayer::build(const map::DrivableMap* map, con
                [&](double x, double y) { return cv::Point2d((x - x0) / res, (y1 - y) / res); }, -INFINITY, -INFINITY, INFINITY,
                INFINITY);
   }
+  impl->mapped = mapped;
   impl->build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return std::make_shared<const MapLayer>(std::move(impl));
 }
@@ -232,8 +236,9 @@ void Rasterizer::render(const Recording& rec, std::size_t track, std::int64_t fr
   const double lr = L.resolution;
   cv::Matx23d warp((m(0, 0)) / lr, m(0, 1) / lr, (m(0, 2) - L.x0) / lr,  //
                    -m(1, 0) / lr, -m(1, 1) / lr, (L.y1 - m(1, 2)) / lr);
+  // Beyond the layer (the map's extent plus a margin) the map says nothing.
   cv::warpAffine(L.image, out, warp, out.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                 scalar(options_.colors.background));
+                 scalar(L.options.colors.unmapped));
   draw_agents(out, options_, view, rec, track, frame);
 }
 
@@ -255,7 +260,8 @@ void Rasterizer::render_uncached(const map::GridIndex& index, const Recording& r
   const std::size_t w = static_cast<std::size_t>(options_.width);
   std::vector<double> xs(w), ys(w);
   std::vector<std::uint8_t> d(w);
-  const Rgb on = options_.colors.drivable, off = options_.colors.background;
+  const Rgb on = options_.colors.drivable, off = options_.colors.background, unmapped = layer_->options().colors.unmapped;
+  const map::Box& mapped = layer_->impl().mapped;
   for (int v = 0; v < options_.height; ++v) {
     for (std::size_t u = 0; u < w; ++u) {
       const Eigen::Vector2d p = px_to_world * Eigen::Vector2d(static_cast<double>(u), v);
@@ -265,7 +271,7 @@ void Rasterizer::render_uncached(const map::GridIndex& index, const Recording& r
     index.drivable(xs.data(), ys.data(), w, d.data());
     std::uint8_t* px = out.ptr<std::uint8_t>(v);
     for (std::size_t u = 0; u < w; ++u, px += 3) {
-      const Rgb c = d[u] ? on : off;
+      const Rgb c = d[u] ? on : (mapped.contains(xs[u], ys[u]) ? off : unmapped);
       px[0] = c.r, px[1] = c.g, px[2] = c.b;
     }
   }

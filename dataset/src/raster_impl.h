@@ -21,6 +21,7 @@ struct MapLayer::Impl {
   double build_ms = 0.0;
   MapLayerOptions options;
   std::vector<LaneEdge> edges;
+  map::Box mapped;          // the map's extent; pixels beyond it have the unmapped colour
 };
 
 }  // namespace catf::dataset

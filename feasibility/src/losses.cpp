@@ -65,6 +65,7 @@ SignedDistanceField SignedDistanceField::build(const map::GridIndex& index, cons
   const double min_x = e.min_x - options.padding, min_y = e.min_y - options.padding;
   f.x0_ = min_x + 0.5 * r;
   f.y0_ = min_y + 0.5 * r;
+  if (options.free_outside_map) f.free_outside_ = index.stats().map_extent.empty() ? e : index.stats().map_extent;
 
   // Rasterise: the exact answer at every cell centre, in blocks of rows.
   cv::Mat drivable(static_cast<int>(ny), static_cast<int>(nx), CV_8UC1);
@@ -176,7 +177,7 @@ void SignedDistanceField::hinge(const double* xs, const double* ys, std::size_t 
   for (std::size_t k = 0; k < n; ++k) {
     const Sample s = sample_field(values_, nx_, ny_, x0_, y0_, resolution_, xs[k], ys[k]);
     const double v = s.d + margin;
-    const bool active = v > 0.0;
+    const bool active = v > 0.0 && hinged(xs[k], ys[k]);
     const bool bad = std::isnan(v);
     if (value) value[k] = bad ? v : (active ? v : 0.0);
     if (grad_x) grad_x[k] = bad ? s.gx : (active ? s.gx : 0.0);
@@ -188,7 +189,7 @@ void SignedDistanceField::hinge(const float* xy, std::size_t n, float margin, fl
   for (std::size_t k = 0; k < n; ++k) {
     const Sample s = sample_field(values_, nx_, ny_, x0_, y0_, resolution_, xy[2 * k], xy[2 * k + 1]);
     const double v = s.d + static_cast<double>(margin);
-    const bool active = v > 0.0 || std::isnan(v);
+    const bool active = (v > 0.0 && hinged(xy[2 * k], xy[2 * k + 1])) || std::isnan(v);
     if (value) value[k] = static_cast<float>(active ? v : 0.0);
     if (grad_xy) {
       grad_xy[2 * k] = static_cast<float>(active ? s.gx : 0.0);

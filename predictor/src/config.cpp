@@ -48,6 +48,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
   ModelConfig c;
   c.kind = kind;
   c.preset = preset;
+  c.unknown_outside_map = true;
   if (preset == "cpu") {
     // Sized for this project's 2-core machine (docs/design.md, "Presets"): a 64 x 64 raster at
     // 1 m/px sees 48 m ahead, 16 m behind and 32 m to each side; D 64, 2 layers, 4 heads; the
@@ -222,6 +223,12 @@ const std::vector<Field>& fields() {
             },
             false},
       CATF_DOUBLE_FIELD(offroad_margin),
+      Field{"unknown_outside_map", [](const ModelConfig& c) { return std::string(c.unknown_outside_map ? "1" : "0"); },
+            [](ModelConfig& c, const std::string& v) {
+              if (v != "0" && v != "1") throw PredictorError("model configuration: unknown_outside_map must be 0 or 1");
+              c.unknown_outside_map = v == "1";
+            },
+            false},
       CATF_INT_FIELD(batch),
       CATF_DOUBLE_FIELD(learning_rate),
       CATF_INT_FIELD(warmup_epochs),
@@ -260,6 +267,7 @@ ModelConfig config_from_text(const std::string& text, const std::string& name) {
     // backbone were the only ones then.
     if (!values.count("decoder")) c.decoder = "autoregressive";
     if (!values.count("partial_history")) c.partial_history = 0.0;
+    if (!values.count("unknown_outside_map")) c.unknown_outside_map = false;
     if (!values.count("backbone") && c.backbone == "conv_tiny") c.backbone = "mnv3_tiny";
     for (const Field& f : fields())
       if (auto it = values.find(f.key); it != values.end()) f.set(c, it->second);

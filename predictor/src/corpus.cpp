@@ -135,7 +135,7 @@ Corpus::Part Corpus::load(std::size_t i) {
       << file_hash(file.tracks, "tracks file") << '\n'
       << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
-      << " partial " << spec_.partial_history;
+      << " partial " << spec_.partial_history << (spec_.unknown_outside_map ? " unmapped" : "");
   for (const std::string& t : options_.types) key << " type " << t;
   const std::string k = key.str();
   const std::string cache =
@@ -258,13 +258,6 @@ Features Corpus::features(dataset::Split split, std::size_t max_samples) {
     const int copies = split == dataset::Split::Train ? files_[i].weight : 1;
     for (int c = 0; c < copies; ++c) out.append(part);
   }
-  return out;
-}
-
-std::vector<std::unique_ptr<feasibility::SignedDistanceField>> build_sdfs(const std::vector<CorpusMap>& maps) {
-  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> out;
-  for (const CorpusMap& m : maps)
-    out.push_back(std::make_unique<feasibility::SignedDistanceField>(build_sdf(*m.index, 0.0, 0)));
   return out;
 }
 

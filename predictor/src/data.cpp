@@ -52,9 +52,11 @@ Features split_features(const std::vector<DataSource>& sources, const FeatureSpe
   return out;
 }
 
-feasibility::SignedDistanceField build_sdf(const map::GridIndex& index, double resolution, unsigned threads) {
+feasibility::SignedDistanceField build_sdf(const map::GridIndex& index, double resolution, unsigned threads,
+                                           bool free_outside_map) {
   feasibility::SdfOptions o;
   o.threads = threads;
+  o.free_outside_map = free_outside_map;
   if (resolution > 0.0) {
     o.resolution = resolution;
     return feasibility::SignedDistanceField::build(index, o);

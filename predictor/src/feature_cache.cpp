@@ -13,8 +13,9 @@ const ContainerFormat kFormat = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 1, 11
 
 std::string spec_text(const FeatureSpec& s, std::size_t count) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "count=%zu history=%d future=%d raster=%d resolution=%.17g partial=%d", count,
-                s.history, s.future, s.raster_size, s.raster_resolution, s.partial_history ? 1 : 0);
+  std::snprintf(buf, sizeof buf, "count=%zu history=%d future=%d raster=%d resolution=%.17g partial=%d%s", count,
+                s.history, s.future, s.raster_size, s.raster_resolution, s.partial_history ? 1 : 0,
+                s.unknown_outside_map ? " unmapped=1" : "");
   return buf;
 }
 

@@ -17,6 +17,7 @@ FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   // A model trained on cut histories predicts agents seen for less than its history (not for
   // evaluation, whose samples have the whole history and future).
   s.partial_history = !with_future && config.partial_history > 0.0;
+  s.unknown_outside_map = s.raster_size > 0 && config.unknown_outside_map;
   return s;
 }
 
@@ -57,7 +58,8 @@ void Features::reserve(std::size_t n) {
 }
 
 void Features::append(const Features& o, std::uint16_t map_offset) {
-  if (o.spec.history != spec.history || o.spec.future != spec.future || o.spec.raster_size != spec.raster_size)
+  if (o.spec.history != spec.history || o.spec.future != spec.future || o.spec.raster_size != spec.raster_size ||
+      o.spec.unknown_outside_map != spec.unknown_outside_map)
     throw PredictorError("features: cannot append features of another spec");
   count += o.count;
   history.insert(history.end(), o.history.begin(), o.history.end());
@@ -106,6 +108,7 @@ MapContext::MapContext(const map::DrivableMap* map, const map::GridIndex& index,
     dataset::MapLayerOptions layer;
     layer.resolution = std::max(0.25, spec.raster_resolution / 2.0);
     layer.resolution = std::min(layer.resolution, spec.raster_resolution);
+    if (spec.unknown_outside_map) layer.colors.unmapped = kUnmappedColour;
     dataset::RasterOptions raster;
     raster.width = raster.height = spec.raster_size;
     raster.resolution = spec.raster_resolution;

@@ -116,6 +116,42 @@ TEST(Raster, CachedLayerMatchesTheUncachedReference) {
   EXPECT_TRUE(is(img.pixel(180, 102), RasterOptions().colors.drivable));
 }
 
+// Beyond the map's extent the layer has the unmapped colour (the background by default), on
+// both paths and past the layer's margin; inside the extent, off the road, the background.
+TEST(Raster, BeyondTheMapsExtentIsUnmapped) {
+  // The road plus a 1 m square at y 30..31, so the extent (x -100..100, y 0..31) holds
+  // undrivable ground above the road.
+  const cm::DrivableMap map = cm::load_geojson(R"({"type":"FeatureCollection","features":[
+    {"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[-100,0],[100,0],[100,10],[-100,10],[-100,0]]]}},
+    {"type":"Feature","properties":{},"geometry":{"type":"Polygon","coordinates":[[[-100,30],[-99,30],[-99,31],[-100,31],[-100,30]]]}}]})",
+                                               "road.geojson", {});
+  const cm::GridIndex index = cm::GridIndex::build(map);
+  const Recording rec = traffic();
+  Recording far = rec;  // the target near the road's east end, at x = 90
+  for (AgentState& s : far.tracks[0].states) s.x += 80;
+  const RasterOptions o = RasterOptions::paper();  // 0.25 m/px, the target at pixel (56, 112)
+  const auto pixel_at = [&](const Image& img, double forward, double left) {
+    return img.pixel(static_cast<int>(56 + forward * 4), static_cast<int>(112 - left * 4));
+  };
+  // Default colours: unmapped is the background, as before.
+  const Image plain = Rasterizer(MapLayer::build(&map, index), o).render(far, 0, 20);
+  EXPECT_TRUE(is(pixel_at(plain, 20, 0), o.colors.background)) << str(pixel_at(plain, 20, 0));
+  MapLayerOptions lo;
+  lo.colors.unmapped = Rgb{80, 0, 80};
+  lo.margin = 5.0;
+  const Rasterizer raster(MapLayer::build(&map, index, lo), o);
+  for (int uncached = 0; uncached < 2; ++uncached) {
+    Image img = raster.render(far, 0, 20);
+    if (uncached) raster.render_uncached(index, far, 0, 20, img.rgb.data());
+    SCOPED_TRACE(uncached ? "uncached" : "cached");
+    EXPECT_TRUE(is(pixel_at(img, 5, 0), o.colors.drivable)) << str(pixel_at(img, 5, 0));        // x 95, on the road
+    EXPECT_TRUE(is(pixel_at(img, 13, 0), lo.colors.unmapped)) << str(pixel_at(img, 13, 0));    // x 103, in the margin
+    EXPECT_TRUE(is(pixel_at(img, 40, 0), lo.colors.unmapped)) << str(pixel_at(img, 40, 0));    // x 130, past the layer
+    EXPECT_TRUE(is(pixel_at(img, 0, 17.5), o.colors.background)) << str(pixel_at(img, 0, 17.5));  // y 20, in the extent
+    EXPECT_TRUE(is(pixel_at(img, 0, -10), lo.colors.unmapped)) << str(pixel_at(img, 0, -10));  // y -7.5, below it
+  }
+}
+
 TEST(Raster, SizeResolutionPlacementAndErrors) {
   const cm::DrivableMap map = road();
   const cm::GridIndex index = cm::GridIndex::build(map);

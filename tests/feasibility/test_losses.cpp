@@ -198,3 +198,45 @@ TEST(SdfBuild, RefusesAbsurdSizesAndBadOptions) {
 }
 
 }  // namespace
+
+namespace {
+
+// With free_outside_map the hinge teaches nothing beyond the map's extent (the map says nothing
+// there), and the same beside the road inside it; without it, both are off-road.
+TEST(SdfOutsideTheMap, TheHingeIsFlatOutsideTheExtentOnly) {
+  const auto index = catf::map::GridIndex::build(catf::test::two_polygon_map());
+  const catf::map::Box e = index.stats().map_extent;
+  SdfOptions options;
+  options.resolution = 0.1;
+  options.padding = 5.0;
+  const SignedDistanceField plain = SignedDistanceField::build(index, options);
+  options.free_outside_map = true;
+  const SignedDistanceField free = SignedDistanceField::build(index, options);
+  // Beyond the extent's right edge, and below it.
+  const double xs[] = {e.max_x + 2.0, e.max_x + 2.0}, ys[] = {0.5 * (e.min_y + e.max_y), e.min_y - 1.0};
+  double v[2], gx[2], gy[2];
+  free.hinge(xs, ys, 2, 0.25, v, gx, gy);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(v[k], 0.0) << k;
+    EXPECT_EQ(gx[k], 0.0) << k;
+    EXPECT_EQ(gy[k], 0.0) << k;
+  }
+  plain.hinge(xs, ys, 2, 0.25, v, gx, gy);
+  EXPECT_GT(v[0], 1.9);
+  EXPECT_GT(gx[0], 0.5);  // pointing away from the road
+  // Inside the extent, where it is off-road, both fields agree.
+  for (double x = e.min_x; x <= e.max_x; x += 0.37)
+    for (double y = e.min_y; y <= e.max_y; y += 0.41) {
+      double a = 0, b = 0;
+      plain.hinge(&x, &y, 1, 0.25, &a, nullptr, nullptr);
+      free.hinge(&x, &y, 1, 0.25, &b, nullptr, nullptr);
+      ASSERT_EQ(a, b) << x << "," << y;
+    }
+  const float xy[] = {static_cast<float>(xs[0]), static_cast<float>(ys[0])};
+  float fv = 1.0f, fg[2] = {1.0f, 1.0f};
+  free.hinge(xy, 1, 0.25f, &fv, fg);
+  EXPECT_EQ(fv, 0.0f);
+  EXPECT_EQ(fg[0], 0.0f);
+}
+
+}  // namespace

@@ -123,6 +123,45 @@ TEST(PredictorFeatures, RastersAreRenderedOncePerSample) {
   EXPECT_EQ(int(off[0]) + off[1] + off[2], 0);
 }
 
+// unknown_outside_map: the presets set it, older model files (no key) read as 0, and the raster
+// then paints beyond the map's extent (south of the road here) in kUnmappedColour while off-road
+// ground inside the extent stays background.
+TEST(PredictorFeatures, BeyondTheMapsExtentHasItsOwnColour) {
+  EXPECT_TRUE(cp::make_config(cp::ModelKind::Catf).unknown_outside_map);
+  EXPECT_TRUE(cp::make_config(cp::ModelKind::CatfLinear, "paper").unknown_outside_map);
+  cp::ModelConfig old = cp::make_config(cp::ModelKind::Catf);
+  std::string text = cp::to_text(old);
+  text.erase(text.find("unknown_outside_map=1\n"), std::string("unknown_outside_map=1\n").size());
+  EXPECT_FALSE(cp::config_from_text(text, "old.catf").unknown_outside_map);
+  EXPECT_TRUE(cp::FeatureSpec::of(old, true).unknown_outside_map);
+
+  const catf::dataset::Recording rec = catf::test::road_recording(2);
+  const std::vector<catf::dataset::Recording> recs{rec};
+  const catf::map::DrivableMap map = catf::test::road_map();  // extent x -200..400, y -6..200
+  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+  cp::FeatureSpec spec;
+  spec.history = 10;
+  spec.future = 10;
+  spec.raster_size = 32;
+  spec.raster_resolution = 1.0;
+  spec.unknown_outside_map = true;
+  cp::Features f{spec};
+  cp::append_features(f, recs, {{0, 0, 20}}, cp::MapContext(&map, index, spec), 0, 1);
+  const auto px = [&](int u, int v) { return f.raster_of(0) + 3 * (v * 32 + u); };
+  // The vehicle drives east along y ~ 0 at pixel (8, 16): row 0 is 16 m to its left (y ~ 16, in
+  // the extent, off the road), row 31 is 15 m to its right (y ~ -15, beyond the extent).
+  EXPECT_EQ(int(px(2, 0)[0]) + px(2, 0)[1] + px(2, 0)[2], 0);
+  const std::uint8_t* beyond = px(2, 31);
+  EXPECT_EQ(beyond[0], cp::kUnmappedColour.r);
+  EXPECT_EQ(beyond[1], cp::kUnmappedColour.g);
+  EXPECT_EQ(beyond[2], cp::kUnmappedColour.b);
+  // Features of the two kinds of raster do not mix.
+  cp::FeatureSpec plain = spec;
+  plain.unknown_outside_map = false;
+  cp::Features g{plain};
+  EXPECT_THROW(g.append(f, 0), cp::PredictorError);
+}
+
 TEST(PredictorConstantVelocity, RepeatsTheLastDisplacementAndScoresZeroOnConstantMotion) {
   const catf::dataset::Recording rec = catf::test::road_recording(8);
   const std::vector<catf::dataset::Recording> recs{rec};

@@ -26,6 +26,10 @@ struct Rgb {
 
 struct RasterColors {
   Rgb background{0, 0, 0};         // not drivable
+  // Outside the map's extent, where the map says nothing (recordings' maps often end just past
+  // the recorded area): the background by default; a colour of its own tells a model that the
+  // map ends there, not the road.
+  Rgb unmapped{0, 0, 0};
   Rgb drivable{70, 70, 70};
   Rgb road_border{230, 230, 230};  // polygon edges not shared by another polygon
   Rgb lane_divider{150, 150, 60};  // edges shared by two polygons (adjacent lanes, lanelet seams)

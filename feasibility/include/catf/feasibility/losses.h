@@ -33,6 +33,9 @@ struct SdfOptions {
   // Refuse rasters of more cells than this (about 14 bytes per cell while building, 4 kept).
   std::size_t max_cells = std::size_t{1} << 24;
   unsigned threads = 1;     // for the exact queries at the cell centres (0: hardware concurrency)
+  // The hinge is 0 (and flat) outside the map's extent (GridStats::map_extent): there the map says
+  // nothing, so a waypoint there is not taught to be off-road (the distance itself is unchanged).
+  bool free_outside_map = false;
 };
 
 class SignedDistanceField {
@@ -51,7 +54,8 @@ class SignedDistanceField {
   void distance(const double* xs, const double* ys, std::size_t n, double* d, double* grad_x,
                 double* grad_y) const;
 
-  // value = relu(d + margin) and its gradient (0 where d + margin <= 0). Any output may be null.
+  // value = relu(d + margin) and its gradient (0 where d + margin <= 0, and outside the map's
+  // extent with free_outside_map). Any output may be null.
   void hinge(const double* xs, const double* ys, std::size_t n, double margin, double* value, double* grad_x,
              double* grad_y) const;
   // The same on interleaved float waypoints, as a (n, 2) tensor holds them: xy[2i], xy[2i+1];
@@ -73,6 +77,8 @@ class SignedDistanceField {
   double resolution_ = 0.0;
   std::size_t nx_ = 0, ny_ = 0;
   std::vector<float> values_;
+  map::Box free_outside_;  // where the hinge applies with free_outside_map (empty: everywhere)
+  bool hinged(double x, double y) const { return free_outside_.empty() || free_outside_.contains(x, y); }
 };
 
 }  // namespace catf::feasibility

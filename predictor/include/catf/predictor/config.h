@@ -79,6 +79,13 @@ struct ModelConfig {
   bool offroad_loss = true;
   double offroad_margin = 0.25;  // metres: hinge(d + margin), d the signed distance to the drivable area
 
+  // Outside the map's extent the map says nothing: recordings' maps often end a little past the
+  // recorded area, and a raster that shows "not drivable" there reads as the end of the road
+  // (cars braked towards DR_DEU_Merging_MT's map edge). With this, the raster paints outside the
+  // extent in a colour of its own (kUnmappedColour) and the off-road loss is 0 there. The presets
+  // set it; model files written before it existed read as 0.
+  bool unknown_outside_map = false;
+
   // Training: the fraction of each batch's samples whose history is cut short (the oldest 1 to
   // history states blanked, as for an agent that just appeared), so that the model predicts
   // agents with less than the full history; prediction then takes such agents too.

@@ -102,7 +102,4 @@ class Corpus {
   std::int64_t longest_ = 0;
 };
 
-// A signed distance field for every map of the corpus (the off-road loss's), in map order.
-std::vector<std::unique_ptr<feasibility::SignedDistanceField>> build_sdfs(const std::vector<CorpusMap>& maps);
-
 }  // namespace catf::predictor

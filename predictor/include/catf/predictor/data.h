@@ -40,7 +40,9 @@ Features split_features(const std::vector<DataSource>& sources, const FeatureSpe
                         const DataOptions& options = {});
 
 // The signed distance field of a map for the off-road loss, at `resolution` metres (0: the
-// finest of 0.1, 0.2, 0.4, ... m that stays within 2^23 cells).
-feasibility::SignedDistanceField build_sdf(const map::GridIndex& index, double resolution = 0.0, unsigned threads = 0);
+// finest of 0.1, 0.2, 0.4, ... m that stays within 2^23 cells). free_outside_map: no loss beyond
+// the map's extent (ModelConfig::unknown_outside_map).
+feasibility::SignedDistanceField build_sdf(const map::GridIndex& index, double resolution = 0.0, unsigned threads = 0,
+                                           bool free_outside_map = false);
 
 }  // namespace catf::predictor

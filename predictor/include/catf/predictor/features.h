@@ -25,12 +25,17 @@ namespace catf::predictor {
 constexpr int kStateSize = 7;
 
 // What the features of a model hold.
+// The raster's colour beyond the map's extent for models with unknown_outside_map (distinct from
+// the background, the road and every agent colour of dataset::RasterColors).
+inline constexpr dataset::Rgb kUnmappedColour{80, 0, 80};
+
 struct FeatureSpec {
   int history = 10;          // states t-history..t
   int future = 50;           // steps t+1..t+future (0: none, for inference)
   int raster_size = 0;       // 0: no raster
   double raster_resolution = 1.0;
   bool partial_history = false;  // agents with missing history frames (t itself always present)
+  bool unknown_outside_map = false;  // the raster paints beyond the map's extent kUnmappedColour
 
   int tokens() const { return history + 1; }
   static FeatureSpec of(const ModelConfig& config, bool with_future);
