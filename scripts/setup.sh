@@ -17,6 +17,9 @@ PACKAGES=(
   libgtest-dev
   libtorch-dev                         # the predictor (CPU libtorch)
   libopenblas0-openmp                  # a fast BLAS for libtorch (the default netlib one is ~30x slower)
+  pybind11-dev python3-dev             # the Python package catf (docs/python.md)
+  python3-numpy python3-pytest         # numpy in and out; its tests
+  python3-matplotlib                   # its plotting example (examples/python)
 )
 
 missing=()

@@ -80,3 +80,16 @@ if(TARGET map_bench)
   add_test(NAME train_bench_quick COMMAND train_bench --quick)
   set_tests_properties(train_bench_quick PROPERTIES TIMEOUT 300)
 endif()
+
+# The Python package (tests/python, pytest): one ctest per file, run with the Python the modules
+# were built for, against build/python, the CLI and the shared data (skipped when absent).
+if(TARGET catf_python)
+  file(GLOB CATF_PYTHON_TESTS CONFIGURE_DEPENDS python/test_*.py)
+  foreach(test_file ${CATF_PYTHON_TESTS})
+    get_filename_component(name ${test_file} NAME_WE)
+    string(REGEX REPLACE "^test_" "python_" name ${name})
+    add_test(NAME ${name} COMMAND ${CATF_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATF_SOURCE_DIR=${CMAKE_SOURCE_DIR};CATF_BUILD_DIR=${CMAKE_BINARY_DIR};CATF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;CATF_SHARED_DATA=${CATF_SHARED_DATA};MPLBACKEND=Agg")
+  endforeach()
+endif()

@@ -11,14 +11,14 @@ Unmapped parse_unmapped(const std::string& name) {
   throw FeasibilityError("unknown --unmapped policy '" + name + "' (count or exclude)");
 }
 
-std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const Predictions& predictions,
+std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const PredictionsView& predictions,
                                           const CheckOptions& options) {
   std::vector<std::uint8_t> flags(predictions.waypoints.size());
   check_waypoints(index, predictions, options, flags.data());
   return flags;
 }
 
-void check_waypoints(const map::GridIndex& index, const Predictions& predictions, const CheckOptions& options,
+void check_waypoints(const map::GridIndex& index, const PredictionsView& predictions, const CheckOptions& options,
                      std::uint8_t* flags) {
   const std::size_t n = predictions.waypoints.size();
   // One batch over the flat waypoint array: drivable -> 1, then turned into the kOffRoad bit.
@@ -77,7 +77,7 @@ std::vector<std::uint8_t> check_waypoints(const std::vector<const map::GridIndex
   return flags;
 }
 
-std::vector<double> motion_headings(const Predictions& predictions) {
+std::vector<double> motion_headings(const PredictionsView& predictions) {
   std::vector<double> headings(predictions.waypoints.size(), 0.0);
   constexpr double kStill = 1e-3;  // metres
   for (const AgentPrediction& a : predictions.agents) {

@@ -17,15 +17,85 @@ void renormalise(std::vector<double>& c) {
   for (double& v : c) v = sum > 0.0 ? v / sum : 1.0 / static_cast<double>(c.size());
 }
 
+void check_lambda(const FilterOptions& options) {
+  if (!std::isfinite(options.lambda) || options.lambda < 0.0)
+    throw FeasibilityError("filter: lambda must be a finite number >= 0");
+}
+
+// f_k of each hypothesis into `fraction`; returns how many have an infeasible waypoint.
+std::size_t infeasible_fractions(const AgentPrediction& agent, const std::uint8_t* flags,
+                                 std::vector<double>& fraction) {
+  fraction.assign(agent.hypotheses(), 0.0);
+  std::size_t infeasible = 0;
+  for (std::size_t k = 0; k < agent.hypotheses(); ++k) {
+    const std::uint8_t* f = flags + k * agent.steps;
+    std::size_t bad = 0;
+    for (std::size_t t = 0; t < agent.steps; ++t) bad += f[t] != 0;
+    fraction[k] = agent.steps ? static_cast<double>(bad) / static_cast<double>(agent.steps) : 0.0;
+    infeasible += bad > 0;
+  }
+  return infeasible;
+}
+
 }  // namespace
+
+void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const FilterOptions& options,
+                  AgentFilter& out, FilterReport& rep) {
+  check_lambda(options);
+  const std::size_t n = agent.hypotheses();
+  rep.hypotheses_in += n;
+  std::vector<double>& fraction = out.fraction_;
+  const std::size_t infeasible = infeasible_fractions(agent, flags, fraction);
+  rep.infeasible_hypotheses += infeasible;
+  const bool all_infeasible = n > 0 && infeasible == n;
+  rep.agents_all_infeasible += all_infeasible;
+
+  std::vector<std::size_t>& kept = out.kept_;
+  kept.clear();
+  for (std::size_t k = 0; k < n; ++k)
+    if (!options.hard || all_infeasible || fraction[k] == 0.0) kept.push_back(k);
+  // Reweight in log space: log c_k - lambda f_k, minus the largest, then exp and normalise.
+  std::vector<double>& logw = out.logw_;
+  logw.assign(kept.size(), 0.0);
+  double top = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const double c = agent.confidences[kept[i]];
+    logw[i] = c > 0.0 ? std::log(c) - options.lambda * fraction[kept[i]] : -std::numeric_limits<double>::infinity();
+    top = std::max(top, logw[i]);
+  }
+  std::vector<double>& weight = out.weight_;
+  weight.assign(kept.size(), 0.0);
+  for (std::size_t i = 0; i < kept.size(); ++i) weight[i] = std::isfinite(top) ? std::exp(logw[i] - top) : 0.0;
+  renormalise(weight);
+  std::vector<std::size_t>& order = out.rank_;
+  order.resize(kept.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return weight[u] > weight[v]; });
+  if (options.keep > 0 && order.size() > options.keep) order.resize(options.keep);
+
+  out.order.clear();
+  out.confidences.clear();
+  for (std::size_t i : order) {
+    out.order.push_back(kept[i]);
+    out.confidences.push_back(weight[i]);
+  }
+  renormalise(out.confidences);
+  // The most confident hypothesis changed if the new first is not the old first.
+  if (n > 0 && !out.order.empty()) {
+    std::size_t old_top = 0;
+    for (std::size_t k = 1; k < n; ++k)
+      if (agent.confidences[k] > agent.confidences[old_top]) old_top = k;
+    rep.agents_reordered += out.order[0] != old_top;
+  }
+  rep.hypotheses_out += out.order.size();
+}
 
 Predictions filter_predictions(const Predictions& in, const std::vector<std::uint8_t>& flags,
                                const FilterOptions& options, FilterReport* report) {
   if (flags.size() != in.waypoints.size())
     throw FeasibilityError("filter: " + std::to_string(flags.size()) + " flags for " +
                            std::to_string(in.waypoints.size()) + " waypoints");
-  if (!std::isfinite(options.lambda) || options.lambda < 0.0)
-    throw FeasibilityError("filter: lambda must be a finite number >= 0");
+  check_lambda(options);
   FilterReport rep;
   Predictions out;
   out.format = in.format;
@@ -34,44 +104,10 @@ Predictions filter_predictions(const Predictions& in, const std::vector<std::uin
   out.l5kit_absolute = in.l5kit_absolute;
   out.agents.reserve(in.agents.size());
   out.waypoints.reserve(in.waypoints.size());
-  std::vector<double> fraction, logw, weight;
-  std::vector<std::size_t> kept, order;
+  AgentFilter kept;
   for (std::size_t a = 0; a < in.agents.size(); ++a) {
     const AgentPrediction& agent = in.agents[a];
-    const std::size_t n = agent.hypotheses();
-    rep.hypotheses_in += n;
-    fraction.assign(n, 0.0);
-    std::size_t infeasible = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint8_t* f = flags.data() + agent.offset + k * agent.steps;
-      std::size_t bad = 0;
-      for (std::size_t t = 0; t < agent.steps; ++t) bad += f[t] != 0;
-      fraction[k] = agent.steps ? static_cast<double>(bad) / static_cast<double>(agent.steps) : 0.0;
-      infeasible += bad > 0;
-    }
-    rep.infeasible_hypotheses += infeasible;
-    const bool all_infeasible = n > 0 && infeasible == n;
-    rep.agents_all_infeasible += all_infeasible;
-
-    kept.clear();
-    for (std::size_t k = 0; k < n; ++k)
-      if (!options.hard || all_infeasible || fraction[k] == 0.0) kept.push_back(k);
-    // Reweight in log space: log c_k - lambda f_k, minus the largest, then exp and normalise.
-    logw.assign(kept.size(), 0.0);
-    double top = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-      const double c = agent.confidences[kept[i]];
-      logw[i] = c > 0.0 ? std::log(c) - options.lambda * fraction[kept[i]] : -std::numeric_limits<double>::infinity();
-      top = std::max(top, logw[i]);
-    }
-    weight.assign(kept.size(), 0.0);
-    for (std::size_t i = 0; i < kept.size(); ++i) weight[i] = std::isfinite(top) ? std::exp(logw[i] - top) : 0.0;
-    renormalise(weight);
-    order.resize(kept.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return weight[u] > weight[v]; });
-    if (options.keep > 0 && order.size() > options.keep) order.resize(options.keep);
-
+    filter_agent(agent, flags.data() + agent.offset, options, kept, rep);
     AgentPrediction o;
     o.scene_id = agent.scene_id;
     o.agent_id = agent.agent_id;
@@ -80,22 +116,12 @@ Predictions filter_predictions(const Predictions& in, const std::vector<std::uin
     o.has_origin = agent.has_origin;
     o.line = agent.line;
     o.offset = out.waypoints.size();
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      const std::size_t k = kept[order[i]];
+    o.confidences = kept.confidences;
+    for (std::size_t i = 0; i < kept.order.size(); ++i) {
       o.modes.push_back(static_cast<int>(i));
-      o.confidences.push_back(weight[order[i]]);
-      const Point* w = in.hypothesis(a, k);
+      const Point* w = in.hypothesis(a, kept.order[i]);
       out.waypoints.insert(out.waypoints.end(), w, w + agent.steps);
     }
-    renormalise(o.confidences);
-    // The most confident hypothesis changed if the new first is not the old first.
-    if (n > 0 && !order.empty()) {
-      std::size_t old_top = 0;
-      for (std::size_t k = 1; k < n; ++k)
-        if (agent.confidences[k] > agent.confidences[old_top]) old_top = k;
-      rep.agents_reordered += kept[order[0]] != old_top;
-    }
-    rep.hypotheses_out += o.hypotheses();
     out.agents.push_back(std::move(o));
   }
   rep.agents = in.agents.size();

@@ -22,7 +22,7 @@ void most_confident(const AgentPrediction& agent, std::size_t k, std::vector<std
 }
 
 // A rate with its per-agent and per-step tallies sized and zeroed.
-OffroadRate empty_rate(const Predictions& predictions, std::size_t k, Unmapped unmapped) {
+OffroadRate empty_rate(const PredictionsView& predictions, std::size_t k, Unmapped unmapped) {
   OffroadRate r;
   r.k = k;
   r.unmapped = unmapped;
@@ -84,7 +84,7 @@ void finish_rate(OffroadRate& r, std::size_t all_waypoints) {
 
 }  // namespace
 
-OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
+OffroadRate offroad_rate(const PredictionsView& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
                          Unmapped unmapped) {
   if (flags.size() != predictions.waypoints.size())
     throw FeasibilityError("offroad_rate: " + std::to_string(flags.size()) + " flags for " +
@@ -110,7 +110,7 @@ namespace {
 // Without obstacles: query only the counted hypotheses, straight from Predictions::waypoints into
 // a small reused buffer, and tally as we go (no buffer the size of all waypoints). Agents
 // [first, last) write their own per_agent entries.
-void tally_range(const map::GridIndex& index, const Predictions& predictions, std::size_t k, std::size_t first,
+void tally_range(const map::GridIndex& index, const PredictionsView& predictions, std::size_t k, std::size_t first,
                  std::size_t last, OffroadRate& r, Tally& tally) {
   std::vector<std::size_t> top;
   std::vector<std::uint8_t> flags(predictions.max_steps());
@@ -133,7 +133,7 @@ void tally_range(const map::GridIndex& index, const Predictions& predictions, st
 
 }  // namespace
 
-OffroadRate offroad_rate(const map::GridIndex& index, const Predictions& predictions, std::size_t k,
+OffroadRate offroad_rate(const map::GridIndex& index, const PredictionsView& predictions, std::size_t k,
                          const CheckOptions& options) {
   if (options.obstacles && options.obstacles->stats().columns > 0)
     return offroad_rate(predictions, check_waypoints(index, predictions, options), k, options.unmapped);
@@ -206,7 +206,7 @@ double neg_multi_log_likelihood(const Point* hypotheses, const double* confidenc
   return -std::log(sum) - max_value;
 }
 
-std::vector<std::size_t> match_truth(const Predictions& predictions, const GroundTruth& truth) {
+std::vector<std::size_t> match_truth(const PredictionsView& predictions, const GroundTruthView& truth) {
   std::unordered_map<std::string, std::size_t> by_key;
   by_key.reserve(truth.agents.size());
   for (std::size_t i = 0; i < truth.agents.size(); ++i)
@@ -236,7 +236,7 @@ std::vector<std::size_t> match_truth(const Predictions& predictions, const Groun
   return match;
 }
 
-DisplacementMetrics displacement_metrics(const Predictions& predictions, const GroundTruth& truth,
+DisplacementMetrics displacement_metrics(const PredictionsView& predictions, const GroundTruthView& truth,
                                          const std::vector<std::size_t>& match, std::size_t k) {
   DisplacementMetrics m;
   m.k = k;
@@ -267,7 +267,7 @@ DisplacementMetrics displacement_metrics(const Predictions& predictions, const G
   return m;
 }
 
-double mean_neg_multi_log_likelihood(const Predictions& predictions, const GroundTruth& truth,
+double mean_neg_multi_log_likelihood(const PredictionsView& predictions, const GroundTruthView& truth,
                                      const std::vector<std::size_t>& match) {
   if (predictions.agents.empty()) return 0.0;
   double sum = 0.0;
@@ -280,7 +280,7 @@ double mean_neg_multi_log_likelihood(const Predictions& predictions, const Groun
   return sum / static_cast<double>(predictions.agents.size());
 }
 
-Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
+Evaluation evaluate(const map::GridIndex& index, const PredictionsView& predictions, const GroundTruthView& truth,
                     const std::vector<std::size_t>& ks, const CheckOptions& options) {
   return evaluate(check_waypoints(index, predictions, options), predictions, truth, ks, options.unmapped);
 }
@@ -302,7 +302,8 @@ std::string evaluation_json(const Evaluation& e, std::size_t samples) {
   return text.substr(1, text.size() - 2);
 }
 
-Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,
+Evaluation evaluate(const std::vector<std::uint8_t>& flags, const PredictionsView& predictions,
+                    const GroundTruthView& truth,
                     const std::vector<std::size_t>& ks, Unmapped unmapped) {
   const std::vector<std::size_t> match = match_truth(predictions, truth);
   Evaluation e;

@@ -28,17 +28,20 @@ using csv::integer_field;
 
 const char* format_name(PredictionFormat format) { return format == PredictionFormat::Long ? "long" : "l5kit"; }
 
-std::size_t Predictions::hypothesis_count() const {
+std::size_t PredictionsView::hypothesis_count() const {
   std::size_t n = 0;
   for (const AgentPrediction& a : agents) n += a.hypotheses();
   return n;
 }
 
-std::size_t Predictions::max_steps() const {
+std::size_t PredictionsView::max_steps() const {
   std::size_t h = 0;
   for (const AgentPrediction& a : agents) h = std::max(h, a.steps);
   return h;
 }
+
+std::size_t Predictions::hypothesis_count() const { return PredictionsView(*this).hypothesis_count(); }
+std::size_t Predictions::max_steps() const { return PredictionsView(*this).max_steps(); }
 
 namespace {
 

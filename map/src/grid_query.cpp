@@ -104,23 +104,38 @@ void GridIndex::drivable(const Point* points, std::size_t n, std::uint8_t* out) 
   impl_->query_batch(n, [points](std::size_t k, double& x, double& y) { x = points[k].x; y = points[k].y; }, out);
 }
 
-void GridIndex::drivable_parallel(const Point* points, std::size_t n, std::uint8_t* out, unsigned threads) const {
+namespace {
+
+// Runs query(begin, count) over `threads` threads on contiguous parts of [0, n).
+template <class Query>
+void split_batch(std::size_t n, unsigned threads, const Query& query) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   // Below this size a thread costs more than it saves.
   constexpr std::size_t kMinPerThread = 1 << 15;
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(1, n / kMinPerThread)));
   if (threads <= 1) {
-    drivable(points, n, out);
+    query(0, n);
     return;
   }
   std::vector<std::thread> pool;
   const std::size_t chunk = (n + threads - 1) / threads;
   for (unsigned t = 0; t < threads; ++t) {
     const std::size_t begin = t * chunk;
-    const std::size_t count = std::min(chunk, n - begin);
-    pool.emplace_back([this, points, out, begin, count] { drivable(points + begin, count, out + begin); });
+    pool.emplace_back([&query, begin, count = std::min(chunk, n - begin)] { query(begin, count); });
   }
   for (std::thread& thread : pool) thread.join();
+}
+
+}  // namespace
+
+void GridIndex::drivable_parallel(const Point* points, std::size_t n, std::uint8_t* out, unsigned threads) const {
+  split_batch(n, threads, [&](std::size_t begin, std::size_t count) { drivable(points + begin, count, out + begin); });
+}
+
+void GridIndex::drivable_parallel(const double* xs, const double* ys, std::size_t n, std::uint8_t* out,
+                                  unsigned threads) const {
+  split_batch(n, threads,
+              [&](std::size_t begin, std::size_t count) { drivable(xs + begin, ys + begin, count, out + begin); });
 }
 
 }  // namespace catf::map

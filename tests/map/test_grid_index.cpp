@@ -243,6 +243,14 @@ TEST(GridIndex, ParallelBatchEqualsSerial) {
   index.drivable(pts.data(), pts.size(), a.data());
   index.drivable_parallel(pts.data(), pts.size(), b.data(), 2);
   EXPECT_EQ(a, b);
+  // The same points as separate coordinate arrays (what the Python bindings pass for x, y).
+  std::vector<double> xs, ys;
+  for (const Point& p : pts) xs.push_back(p.x), ys.push_back(p.y);
+  for (unsigned threads : {1u, 3u, 0u}) {
+    std::vector<std::uint8_t> c(pts.size(), 7);
+    index.drivable_parallel(xs.data(), ys.data(), xs.size(), c.data(), threads);
+    EXPECT_EQ(a, c) << threads << " threads";
+  }
 }
 
 TEST(GridIndex, RefusesEmptyMapsAndAbsurdSizes) {

@@ -36,11 +36,11 @@ struct CheckOptions {
 // flags[i] for predictions.waypoints[i]: 0 when feasible, else kOffRoad (with kOutsideMap when
 // the waypoint lies outside the map's extent) and/or kObstacle.
 // One batch query over all waypoints; no allocation per point.
-std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const Predictions& predictions,
+std::vector<std::uint8_t> check_waypoints(const map::GridIndex& index, const PredictionsView& predictions,
                                           const CheckOptions& options = {});
 // The same into the caller's buffer of predictions.waypoints.size() bytes (reuse it: a fresh
 // buffer of tens of MB costs more in page faults than the queries).
-void check_waypoints(const map::GridIndex& index, const Predictions& predictions, const CheckOptions& options,
+void check_waypoints(const map::GridIndex& index, const PredictionsView& predictions, const CheckOptions& options,
                      std::uint8_t* flags);
 
 // The same over several maps: agent a's waypoints are checked on maps[agent_map[a]] (an
@@ -53,6 +53,6 @@ std::vector<std::uint8_t> check_waypoints(const std::vector<const map::GridIndex
 // the previous waypoint (the agent's origin for step 1 when known, else toward step 2). Where the
 // vehicle does not move (under 1 mm), the last heading holds; a hypothesis that never moves gets
 // heading 0.
-std::vector<double> motion_headings(const Predictions& predictions);
+std::vector<double> motion_headings(const PredictionsView& predictions);
 
 }  // namespace catf::feasibility

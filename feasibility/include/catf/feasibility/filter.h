@@ -28,6 +28,21 @@ struct FilterReport {
   std::size_t agents_reordered = 0;       // agents whose most confident hypothesis changed
 };
 
+// One agent filtered: the hypotheses kept, most confident first (indices into the agent's
+// hypotheses), and their new confidences, summing to 1.
+struct AgentFilter {
+  std::vector<std::size_t> order;
+  std::vector<double> confidences;
+  // Scratch, reused when one AgentFilter serves many agents (no allocation per agent).
+  std::vector<double> fraction_, logw_, weight_;
+  std::vector<std::size_t> kept_, rank_;
+};
+
+// Filters one agent (see filter_predictions) from its hypotheses' waypoint flags (agent.hypotheses()
+// x agent.steps, hypothesis-major), adding to `report` (its agents count is the caller's).
+void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const FilterOptions& options,
+                  AgentFilter& out, FilterReport& report);
+
 // Per agent: reweight, drop (hard), renormalise, order by the new confidence (stable), keep the
 // top `keep`, renormalise again so the confidences sum to 1, and renumber the modes 0..K'-1 in
 // that order. `flags` are check_waypoints' for `predictions`. The result keeps the format,

@@ -47,12 +47,12 @@ struct OffroadRate {
 
 // r_o,K from per-waypoint flags (check_waypoints): eq. 12, the fraction of the K·H waypoints of
 // every agent's K most confident hypotheses that are infeasible, over all agents together.
-OffroadRate offroad_rate(const Predictions& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
+OffroadRate offroad_rate(const PredictionsView& predictions, const std::vector<std::uint8_t>& flags, std::size_t k,
                          Unmapped unmapped = Unmapped::Count);
 // The same, checking the waypoints first. Without obstacles it queries only the counted
 // hypotheses, straight from Predictions::waypoints (no buffer the size of all waypoints), with
 // the agents split over options.threads threads; with obstacles it checks every waypoint.
-OffroadRate offroad_rate(const map::GridIndex& index, const Predictions& predictions, std::size_t k,
+OffroadRate offroad_rate(const map::GridIndex& index, const PredictionsView& predictions, std::size_t k,
                          const CheckOptions& options = {});
 
 // Per-agent primitives, l5kit's definitions. `truth` and `avail` have `steps` entries (avail may
@@ -71,7 +71,7 @@ double neg_multi_log_likelihood(const Point* hypotheses, const double* confidenc
 
 // For each prediction agent, its index in truth. Throws FeasibilityError naming both files if an
 // agent of either has no counterpart in the other, or their H differ.
-std::vector<std::size_t> match_truth(const Predictions& predictions, const GroundTruth& truth);
+std::vector<std::size_t> match_truth(const PredictionsView& predictions, const GroundTruthView& truth);
 
 struct DisplacementMetrics {
   std::size_t k = 0;
@@ -80,10 +80,10 @@ struct DisplacementMetrics {
   double min_fde = 0.0;
 };
 
-DisplacementMetrics displacement_metrics(const Predictions& predictions, const GroundTruth& truth,
+DisplacementMetrics displacement_metrics(const PredictionsView& predictions, const GroundTruthView& truth,
                                          const std::vector<std::size_t>& match, std::size_t k);
 // Mean over agents of neg_multi_log_likelihood over all of each agent's hypotheses.
-double mean_neg_multi_log_likelihood(const Predictions& predictions, const GroundTruth& truth,
+double mean_neg_multi_log_likelihood(const PredictionsView& predictions, const GroundTruthView& truth,
                                      const std::vector<std::size_t>& match);
 
 // Everything `catf metrics` prints: for each K, r_o,K, minADE_K and minFDE_K; and the NLL.
@@ -96,7 +96,7 @@ struct Evaluation {
   std::vector<MetricsAtK> at_k;
   double neg_multi_log_likelihood = 0.0;
 };
-Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions, const GroundTruth& truth,
+Evaluation evaluate(const map::GridIndex& index, const PredictionsView& predictions, const GroundTruthView& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, const CheckOptions& options = {});
 // The metrics' one JSON form (no braces): "samples":N,"minADE_1":..,"minADE_3":..,..,
 // "minFDE_K":..,"offroad_rate_K":..,"outside_map_rate_K":..,"outside_map_rate":.. (the largest
@@ -104,7 +104,8 @@ Evaluation evaluate(const map::GridIndex& index, const Predictions& predictions,
 std::string evaluation_json(const Evaluation& e, std::size_t samples);
 
 // The same from the waypoints' flags (check_waypoints, on one map or several).
-Evaluation evaluate(const std::vector<std::uint8_t>& flags, const Predictions& predictions, const GroundTruth& truth,
+Evaluation evaluate(const std::vector<std::uint8_t>& flags, const PredictionsView& predictions,
+                    const GroundTruthView& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, Unmapped unmapped = Unmapped::Count);
 
 }  // namespace catf::feasibility

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "catf/feasibility/error.h"
@@ -49,6 +50,46 @@ struct Predictions {
   std::vector<Point> waypoints;        // every waypoint, map-frame metres, flat (see AgentPrediction)
   std::size_t l5kit_modes = 0;         // l5kit: conf_ columns of the file read; written back as many
   bool l5kit_absolute = false;         // l5kit: coordinates were read (and are written) as absolute
+
+  const Point* hypothesis(std::size_t agent, std::size_t k) const {
+    const AgentPrediction& a = agents[agent];
+    return waypoints.data() + a.offset + k * a.steps;
+  }
+  std::size_t hypothesis_count() const;
+  std::size_t max_steps() const;
+};
+
+// A read-only run of T: a vector's contents or a caller's array, not owned.
+template <class T>
+class Span {
+ public:
+  Span() = default;
+  Span(const T* data, std::size_t size) : data_(data), size_(size) {}
+  Span(const std::vector<T>& v) : data_(v.data()), size_(v.size()) {}  // NOLINT: implicit on purpose
+  const T* data() const { return data_; }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+  const T* begin() const { return data_; }
+  const T* end() const { return data_ + size_; }
+
+ private:
+  const T* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// Predictions read in place: those of a Predictions, or agents over a caller's waypoint array
+// laid out as Predictions::waypoints (the Python bindings' numpy arrays), not copied. The
+// functions that only read predictions take one; a Predictions converts to it implicitly.
+struct PredictionsView {
+  PredictionsView(const Predictions& p)  // NOLINT: implicit on purpose
+      : agents(p.agents), waypoints(p.waypoints), source(p.source) {}
+  PredictionsView(Span<AgentPrediction> a, Span<Point> w, std::string name)
+      : agents(a), waypoints(w), source(std::move(name)) {}
+
+  Span<AgentPrediction> agents;
+  Span<Point> waypoints;
+  std::string source;  // for messages
 
   const Point* hypothesis(std::size_t agent, std::size_t k) const {
     const AgentPrediction& a = agents[agent];
@@ -113,6 +154,20 @@ struct GroundTruth {
   std::vector<Point> waypoints;
   std::vector<std::uint8_t> avail;  // 1 available, 0 not (all 1 when the file has no avail column)
   bool has_avail = false;
+};
+
+// Ground truth read in place (see PredictionsView); a GroundTruth converts to it implicitly.
+struct GroundTruthView {
+  GroundTruthView(const GroundTruth& g)  // NOLINT: implicit on purpose
+      : agents(g.agents), waypoints(g.waypoints), avail(g.avail), has_avail(g.has_avail), source(g.source) {}
+  GroundTruthView(Span<AgentTruth> a, Span<Point> w, Span<std::uint8_t> av, bool given, std::string name)
+      : agents(a), waypoints(w), avail(av), has_avail(given), source(std::move(name)) {}
+
+  Span<AgentTruth> agents;
+  Span<Point> waypoints;
+  Span<std::uint8_t> avail;  // one per waypoint
+  bool has_avail = false;
+  std::string source;
 };
 
 // CSV with a header naming scene_id, agent_id, step, x, y and optionally avail (0 or 1); other

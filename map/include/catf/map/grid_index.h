@@ -61,6 +61,8 @@ class GridIndex {
   void drivable(const Point* points, std::size_t n, std::uint8_t* out) const;
   // Splits the batch over `threads` threads (0: hardware concurrency).
   void drivable_parallel(const Point* points, std::size_t n, std::uint8_t* out, unsigned threads = 0) const;
+  void drivable_parallel(const double* xs, const double* ys, std::size_t n, std::uint8_t* out,
+                         unsigned threads = 0) const;
 
   const GridStats& stats() const;
 

@@ -1,0 +1,114 @@
+#include "arrays.h"
+
+#include <cmath>
+
+namespace catf::python {
+
+namespace {
+
+py::array as_array(const py::handle& value, const char* name) {
+  py::array a = py::array::ensure(value);
+  if (!a) {
+    PyErr_Clear();
+    throw py::type_error(std::string(name) + " must be a numpy array (or convertible to one)");
+  }
+  return a;
+}
+
+// The index of flat element `i` of a C-contiguous array, as "[2, 0]".
+std::string index_text(const py::array& a, std::size_t i) {
+  std::string out;
+  for (py::ssize_t d = a.ndim() - 1; d >= 0; --d) {
+    const std::size_t n = static_cast<std::size_t>(a.shape(d));
+    out = std::to_string(i % n) + (out.empty() ? "" : ", ") + out;
+    i /= n;
+  }
+  return "[" + out + "]";
+}
+
+}  // namespace
+
+Doubles as_doubles(const py::handle& value, const char* name) {
+  const py::array a = as_array(value, name);
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + " must hold real numbers, got dtype " +
+                         py::str(a.dtype()).cast<std::string>());
+  Doubles d = Doubles::ensure(a);
+  if (!d) throw py::error_already_set();
+  // A misaligned buffer (rare: a view into raw bytes) is copied, so the C++ side reads doubles.
+  if (reinterpret_cast<std::uintptr_t>(d.data()) % alignof(double) != 0) d = Doubles::ensure(d.attr("copy")());
+  return d;
+}
+
+Flags as_flags(const py::handle& value, const char* name) {
+  py::array a = as_array(value, name);
+  const char kind = a.dtype().kind();
+  if (kind != 'b' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(name) + " must be bool or integer 0/1, got dtype " +
+                         py::str(a.dtype()).cast<std::string>());
+  if (kind == 'b') {
+    a = a.attr("view")(py::dtype::of<std::uint8_t>());  // a bool's byte is 0 or 1: read in place
+  } else {
+    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> wide(a);
+    for (py::ssize_t i = 0; i < wide.size(); ++i)
+      if (wide.data()[i] != 0 && wide.data()[i] != 1)
+        throw py::value_error(std::string(name) + index_text(wide, static_cast<std::size_t>(i)) + " is " +
+                              std::to_string(wide.data()[i]) + ", expected 0 or 1");
+  }
+  Flags out = Flags::ensure(a);
+  if (!out) throw py::error_already_set();
+  return out;
+}
+
+std::string shape_text(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+void check_shape(const py::array& a, const char* name, const std::vector<py::ssize_t>& pattern, const char* text) {
+  bool ok = a.ndim() == static_cast<py::ssize_t>(pattern.size());
+  for (std::size_t d = 0; ok && d < pattern.size(); ++d) ok = pattern[d] < 0 || a.shape(d) == pattern[d];
+  if (!ok) throw py::value_error(std::string(name) + " must have shape " + text + ", got " + shape_text(a));
+}
+
+std::size_t first_non_finite(const double* values, std::size_t n) {
+  // Blocks of a branch-free test, so the common all-finite case runs at memory speed.
+  constexpr std::size_t kBlock = 1024;
+  for (std::size_t start = 0; start < n; start += kBlock) {
+    const std::size_t end = std::min(n, start + kBlock);
+    bool bad = false;
+    for (std::size_t i = start; i < end; ++i) bad |= !(values[i] - values[i] == 0.0);
+    if (!bad) continue;
+    for (std::size_t i = start; i < end; ++i)
+      if (!std::isfinite(values[i])) return i;
+  }
+  return n;
+}
+
+void require_finite(const Doubles& a, const char* name) {
+  const std::size_t n = static_cast<std::size_t>(a.size());
+  std::size_t bad;
+  {
+    py::gil_scoped_release release;
+    bad = first_non_finite(a.data(), n);
+  }
+  if (bad == n) return;
+  const double v = a.data()[bad];
+  throw py::value_error(std::string(name) + index_text(a, bad) + " is " +
+                        (std::isnan(v) ? "nan"
+                         : v > 0       ? "inf"
+                                       : "-inf") +
+                        ": catf needs finite coordinates");
+}
+
+py::array_t<bool> bool_array(const std::vector<py::ssize_t>& shape) { return py::array_t<bool>(shape); }
+
+py::array read_only_view(const double* data, const std::vector<py::ssize_t>& shape, const py::handle& owner) {
+  py::array a(py::dtype::of<double>(), shape, {}, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+}  // namespace catf::python

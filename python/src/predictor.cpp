@@ -1,0 +1,186 @@
+// catf._predictor: catf.Predictor (libtorch), a module of its own so that `import catf` does not
+// load libtorch; catf/__init__.py imports it on first use of catf.Predictor.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+
+#include "catf/map/grid_index.h"
+#include "catf/predictor/features.h"
+#include "catf/predictor/predictor.h"
+#include "named_tuple.h"
+#include "tracks.h"
+
+namespace py = pybind11;
+
+namespace catf::python {
+
+namespace {
+
+using predictor::Predictor;
+
+// The map a prediction reads: a Map (its index given or built here) or a GridIndex alone (no lane
+// boundaries drawn in the raster, as `catf predict` with a saved index).
+struct MapInput {
+  const map::DrivableMap* drivable = nullptr;
+  const map::GridIndex* index = nullptr;
+  std::optional<map::GridIndex> built;
+};
+
+MapInput map_input(const py::object& map_or_index, const py::object& index) {
+  MapInput in;
+  if (py::isinstance<map::GridIndex>(map_or_index)) {
+    if (!index.is_none()) throw py::value_error("give index= only with a catf.Map");
+    in.index = &map_or_index.cast<const map::GridIndex&>();
+    return in;
+  }
+  if (!py::isinstance<map::DrivableMap>(map_or_index))
+    throw py::type_error("map must be a catf.Map or a catf.GridIndex");
+  in.drivable = &map_or_index.cast<const map::DrivableMap&>();
+  if (!index.is_none()) {
+    in.index = &index.cast<const map::GridIndex&>();
+  } else {
+    py::gil_scoped_release release;
+    in.built.emplace(map::GridIndex::build(*in.drivable));
+    in.index = &*in.built;
+  }
+  return in;
+}
+
+// The features of every agent with enough history at file frame `frame` of each scene (of
+// `scene` only, if given), as catf predict --frame builds them.
+predictor::Features features_at(const Predictor& model, const MapInput& in, const Tracks& tracks, std::int64_t frame,
+                                const std::optional<std::string>& scene) {
+  const predictor::FeatureSpec spec = model.feature_spec();
+  const predictor::MapContext context(in.drivable, *in.index, spec);
+  predictor::Features features{spec};
+  bool seen = false;
+  for (std::size_t r = 0; r < tracks.recordings.size(); ++r) {
+    const dataset::Recording& rec = tracks.recordings[r];
+    if (scene && rec.scene_id != *scene) continue;
+    seen = true;
+    const auto refs = predictor::agents_at_frame(rec, static_cast<std::uint32_t>(r), frame - rec.first_frame_id, spec);
+    if (!refs.empty()) predictor::append_features(features, tracks.recordings, refs, context, 0);
+  }
+  if (scene && !seen) throw predictor::PredictorError("no scene '" + *scene + "' in " + tracks.path);
+  if (features.count == 0)
+    throw predictor::PredictorError(tracks.path + ": no agent has " + std::to_string(spec.history) +
+                                    " frames of history at frame " + std::to_string(frame));
+  return features;
+}
+
+py::object forecast_tuple(const std::vector<predictor::AgentForecast>& forecasts, std::size_t K, std::size_t T) {
+  const auto n = static_cast<py::ssize_t>(forecasts.size());
+  py::array_t<double> xy({n, static_cast<py::ssize_t>(K), static_cast<py::ssize_t>(T), py::ssize_t{2}});
+  py::array_t<double> conf({n, static_cast<py::ssize_t>(K)});
+  py::array_t<std::int64_t> frames(n);
+  py::list agent_ids, scene_ids;
+  for (std::size_t i = 0; i < forecasts.size(); ++i) {
+    const predictor::AgentForecast& f = forecasts[i];
+    if (f.hypotheses() != K || f.steps != T) throw predictor::PredictorError("predict: forecasts of unequal size");
+    if (K > 0 && T > 0) std::copy(&f.xy[0].x, &f.xy[0].x + 2 * K * T, xy.mutable_data() + i * K * T * 2);
+    std::copy(f.confidences.begin(), f.confidences.end(), conf.mutable_data() + i * K);
+    frames.mutable_data()[i] = f.frame_id;
+    agent_ids.append(f.agent_id);
+    scene_ids.append(f.scene_id);
+  }
+  return make_named_tuple("catf._predictor", "Forecast", xy, conf, agent_ids, scene_ids, frames);
+}
+
+py::object predict(const Predictor& model, const py::object& map_or_index, const Tracks& tracks, std::int64_t frame,
+                   const py::object& index, const std::optional<std::string>& scene, std::size_t batch) {
+  if (batch < 1) throw py::value_error("batch must be a positive integer");
+  const MapInput in = map_input(map_or_index, index);
+  std::vector<predictor::AgentForecast> forecasts;
+  {
+    py::gil_scoped_release release;
+    forecasts = model.predict(features_at(model, in, tracks, frame, scene), batch);
+  }
+  return forecast_tuple(forecasts, static_cast<std::size_t>(model.config().hypotheses()),
+                        static_cast<std::size_t>(model.config().future));
+}
+
+constexpr const char* kPredictDoc = R"(predict(map, tracks, frame, *, index=None, scene=None, batch=256) -> Forecast
+
+K hypotheses with confidences for every agent with enough history at `frame` (the file's frame
+number, as `catf predict --frame`), in each scene of `tracks` (or only `scene`, a scene_id).
+map: a catf.Map (its index built here unless given as index=) or a catf.GridIndex (then no lane
+boundaries are drawn in the model's raster). The GIL is released while it runs.
+
+Returns the named tuple Forecast(trajectories, confidences, agent_ids, scene_ids, frame_ids):
+trajectories (N, K, T, 2) float64 in the map frame, confidences (N, K) summing to 1 per agent,
+agent_ids and scene_ids lists of N str, frame_ids (N,) int64. Ready for catf.offroad_rate and
+catf.filter. Raises catf.PredictorError when no agent has the history the model reads.)";
+
+void bind_predictor(py::module_& m) {
+  py::class_<Predictor>(m, "Predictor",
+                        "A trained CATF model (or the constant-velocity baseline) predicting K "
+                        "trajectories with confidences per agent (libtorch, CPU).")
+      .def_static(
+          "load",
+          [](const std::optional<std::string>& path) {
+            py::gil_scoped_release release;
+            return path ? Predictor::load(*path) : Predictor::load_default();
+          },
+          py::arg("path") = py::none(),
+          "load(path=None) -> Predictor\n\nLoads a model file written by `catf train`; None loads the bundled "
+          "default model (catf_cpu, found beside the library or in $CATF_MODEL_DIR). Raises catf.PredictorError "
+          "naming the file when it is missing, truncated, corrupted or of another version.")
+      .def_static("constant_velocity", &Predictor::constant_velocity, py::arg("history") = 10, py::arg("future") = 50,
+                  "constant_velocity(history=10, future=50) -> Predictor\n\nThe constant-velocity baseline: one "
+                  "hypothesis continuing each agent's velocity at the frame.")
+      .def("predict", &predict, py::arg("map"), py::arg("tracks"), py::arg("frame"), py::kw_only(),
+           py::arg("index") = py::none(), py::arg("scene") = py::none(), py::arg("batch") = 256, kPredictDoc)
+      .def_property_readonly(
+          "kind", [](const Predictor& p) { return std::string(predictor::kind_name(p.config().kind)); },
+          "The model's kind, e.g. 'catf'.")
+      .def_property_readonly(
+          "hypotheses", [](const Predictor& p) { return p.config().hypotheses(); }, "K, hypotheses per agent.")
+      .def_property_readonly(
+          "history", [](const Predictor& p) { return p.config().history; }, "Frames of history read (before t).")
+      .def_property_readonly(
+          "future", [](const Predictor& p) { return p.config().future; }, "T, steps predicted.")
+      .def_property_readonly(
+          "dt", [](const Predictor& p) { return p.config().dt; }, "Seconds per step.")
+      .def_property_readonly("parameters", &Predictor::parameters, "Learnable numbers (0 for constant velocity).")
+      .def_property_readonly(
+          "path", [](const Predictor& p) { return p.info().path; }, "The model file read ('' for constant velocity).")
+      .def("__repr__", [](const Predictor& p) {
+        return "<catf.Predictor " + std::string(predictor::kind_name(p.config().kind)) + " '" + p.info().path +
+               "': K=" + std::to_string(p.config().hypotheses()) + ", T=" + std::to_string(p.config().future) + ">";
+      });
+}
+
+// PredictorError becomes catf.PredictorError (created by catf._catf, which translates the rest).
+void register_predictor_error() {
+  static PyObject* error = py::object(py::module_::import("catf._catf").attr("PredictorError")).release().ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    if (!p) return;
+    try {
+      std::rethrow_exception(p);
+    } catch (const predictor::PredictorError& e) {
+      PyErr_SetString(error, e.what());
+    }
+  });
+}
+
+}  // namespace
+
+}  // namespace catf::python
+
+PYBIND11_MODULE(_predictor, m) {
+  namespace cp = catf::python;
+  pybind11::options options;  // each docstring's first line is its Python signature
+  options.disable_function_signatures();
+  m.doc() = "catf's predictor (libtorch): catf.Predictor.";
+  cp::register_predictor_error();  // imports catf._catf: Map, GridIndex and Tracks are registered there
+  cp::add_named_tuple(m, "Forecast", {"trajectories", "confidences", "agent_ids", "scene_ids", "frame_ids"},
+                      "Predictor.predict's result: trajectories (N, K, T, 2), confidences (N, K), agent_ids, "
+                      "scene_ids and frame_ids of the N agents.");
+  cp::bind_predictor(m);
+  m.def("set_threads", &catf::predictor::set_threads, py::arg("threads"),
+        "set_threads(threads) -> int\n\nThreads for libtorch's intra-op parallelism; 0 (auto): every core when "
+        "OMP_WAIT_POLICY=PASSIVE is set, else 1 (docs/cli.md, 'Threads'). Returns the number set.");
+}

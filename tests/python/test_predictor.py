@@ -1,0 +1,90 @@
+"""catf.Predictor: the bundled model predicts what `catf predict` writes, and its output feeds
+offroad_rate and filter as the CLI's does."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import catf
+from conftest import catf_json, read_long_csv, shared
+
+FRAME = 60
+
+
+@pytest.fixture(scope="module")
+def model():
+    catf.set_threads(1)  # as catf predict runs (one intra-op thread unless OMP_WAIT_POLICY=PASSIVE)
+    return catf.Predictor.load()
+
+
+def test_import_catf_does_not_load_libtorch():
+    code = "import sys, catf; catf.GridIndex; assert 'catf._predictor' not in sys.modules; catf.Predictor"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_default_model(model):
+    assert model.kind == "catf" and model.hypotheses == 6 and model.future == 50 and model.history == 10
+    assert model.path.endswith("catf_cpu.catf") and model.parameters > 0 and model.dt == pytest.approx(0.1)
+
+
+def test_predict_equals_catf_predict(model, town, tmp_path):
+    map_path, tracks_path = town
+    m = catf.load_map(str(map_path))
+    forecast = model.predict(m, catf.read_tracks(str(tracks_path)), FRAME)
+    out = tmp_path / "pred.csv"
+    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out)
+    written = read_long_csv(out)
+    n = len(forecast.agent_ids)
+    assert n == cli["agents"] > 0 and forecast.trajectories.shape == (n, 6, 50, 2)
+    assert forecast.confidences.shape == (n, 6) and (forecast.frame_ids == FRAME).all()
+    for i, agent in enumerate(forecast.agent_ids):  # exactly: one model, one thread, round-trip CSV
+        for mode, conf, waypoints in written[agent]:
+            assert conf == forecast.confidences[i, mode]
+            assert np.array_equal(waypoints, forecast.trajectories[i, mode])
+    # Its off-road rate is the CLI's.
+    index = catf.GridIndex.build(m)
+    assert catf.offroad_rate(index, forecast.trajectories, forecast.confidences, k=3)["offroad_rate"] == cli["offroad_rate_3"]
+
+
+def test_predict_on_an_index_and_one_scene(model, town):
+    map_path, tracks_path = town
+    tracks = catf.read_tracks(str(tracks_path))
+    index = catf.GridIndex.build(catf.load_map(str(map_path)))
+    forecast = model.predict(index, tracks, FRAME, scene=tracks.scenes[0]["scene_id"])
+    assert forecast.trajectories.shape[1:] == (6, 50, 2)
+    filtered = catf.filter(index, forecast.trajectories, forecast.confidences)
+    assert filtered.confidences.shape == forecast.confidences.shape
+
+
+def test_constant_velocity(town):
+    map_path, tracks_path = town
+    cv = catf.Predictor.constant_velocity()
+    forecast = cv.predict(catf.load_map(str(map_path)), catf.read_tracks(str(tracks_path)), FRAME)
+    assert cv.hypotheses == 1 and forecast.trajectories.shape[1:] == (1, 50, 2)
+    assert (forecast.confidences == 1.0).all()
+
+
+def test_errors(model, town, tmp_path):
+    map_path, tracks_path = town
+    m, tracks = catf.load_map(str(map_path)), catf.read_tracks(str(tracks_path))
+    with pytest.raises(catf.PredictorError, match="no agent has 10 frames of history at frame 5000"):
+        model.predict(m, tracks, 5000)
+    with pytest.raises(catf.PredictorError, match="no scene 'elsewhere'"):
+        model.predict(m, tracks, FRAME, scene="elsewhere")
+    with pytest.raises(TypeError, match="catf.Map or a catf.GridIndex"):
+        model.predict("map.osm", tracks, FRAME)
+    with pytest.raises(catf.PredictorError, match="nowhere.catf"):
+        catf.Predictor.load(str(tmp_path / "nowhere.catf"))
+    junk = tmp_path / "junk.catf"
+    junk.write_bytes(b"not a model")
+    with pytest.raises(catf.Error, match="junk.catf"):
+        catf.Predictor.load(str(junk))
+
+
+def test_shared_interaction_recording(model):
+    osm = shared("interaction/DR_USA_Intersection_EP0.osm")
+    tracks = catf.read_tracks(str(shared("interaction/vehicle_tracks_000.csv")))
+    forecast = model.predict(catf.load_map(str(osm)), tracks, 100)
+    assert len(forecast.agent_ids) > 0 and np.isfinite(forecast.trajectories).all()
