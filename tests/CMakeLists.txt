@@ -82,14 +82,19 @@ if(TARGET map_bench)
 endif()
 
 # The Python package (tests/python, pytest): one ctest per file, run with the Python the modules
-# were built for, against build/python, the CLI and the shared data (skipped when absent).
+# were built for, against build/python, the CLI and the shared data (skipped when absent); and the
+# Python benchmark's smoke run (it fails on a disagreement, not on speed).
 if(TARGET catf_python)
+  set(CATF_PYTHON_TEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATF_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+      "CATF_BUILD_DIR=${CMAKE_BINARY_DIR};CATF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;CATF_SHARED_DATA=${CATF_SHARED_DATA}"
+      "MPLBACKEND=Agg")
   file(GLOB CATF_PYTHON_TESTS CONFIGURE_DEPENDS python/test_*.py)
   foreach(test_file ${CATF_PYTHON_TESTS})
     get_filename_component(name ${test_file} NAME_WE)
     string(REGEX REPLACE "^test_" "python_" name ${name})
     add_test(NAME ${name} COMMAND ${CATF_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
-    set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT
-      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATF_SOURCE_DIR=${CMAKE_SOURCE_DIR};CATF_BUILD_DIR=${CMAKE_BINARY_DIR};CATF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;CATF_SHARED_DATA=${CATF_SHARED_DATA};MPLBACKEND=Agg")
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${CATF_PYTHON_TEST_ENV}")
   endforeach()
+  add_test(NAME python_bench_quick COMMAND ${CATF_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR}/bench/python_bench.py --quick)
+  set_tests_properties(python_bench_quick PROPERTIES TIMEOUT 300 ENVIRONMENT "${CATF_PYTHON_TEST_ENV}")
 endif()

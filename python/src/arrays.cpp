@@ -1,6 +1,7 @@
 #include "arrays.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace catf::python {
 
@@ -74,13 +75,19 @@ void check_shape(const py::array& a, const char* name, const std::vector<py::ssi
 }
 
 std::size_t first_non_finite(const double* values, std::size_t n) {
-  // Blocks of a branch-free test, so the common all-finite case runs at memory speed.
-  constexpr std::size_t kBlock = 1024;
+  // A double is nan or inf when its exponent bits are all ones: adding one to them carries into
+  // the sign bit. Integer and/add/or on blocks vectorise, so finite input costs little.
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ull, kOne = 0x0010000000000000ull;
+  constexpr std::size_t kBlock = 512;
   for (std::size_t start = 0; start < n; start += kBlock) {
     const std::size_t end = std::min(n, start + kBlock);
-    bool bad = false;
-    for (std::size_t i = start; i < end; ++i) bad |= !(values[i] - values[i] == 0.0);
-    if (!bad) continue;
+    std::uint64_t carry = 0;
+    for (std::size_t i = start; i < end; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, values + i, sizeof bits);
+      carry |= (bits & kExponent) + kOne;
+    }
+    if (!(carry >> 63)) continue;
     for (std::size_t i = start; i < end; ++i)
       if (!std::isfinite(values[i])) return i;
   }

@@ -102,14 +102,30 @@ void bind_map_class(py::module_& m) {
       });
 }
 
-// Non-finite points are answered "not drivable" by the index; look for them only among those,
-// after the query, so that finite input costs one pass over the answers.
-template <class Coordinate>
-void reject_non_finite(const std::uint8_t* out, std::size_t n, const Coordinate& finite, const char* name) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (!out[i] && !finite(i))
-      throw py::value_error(std::string(name) + ": point " + std::to_string(i) +
-                            " is not finite (nan or inf): catf needs finite coordinates");
+// Queries [0, n) by query(begin, count) and returns the first point that is not finite, or n
+// (the index answers those "not drivable"; catf query refuses them). On one thread it goes in
+// chunks that stay in cache, checking each right after its query: a second pass over a big
+// array from memory would cost a third of the query.
+template <class Query, class FirstBad>
+std::size_t query_checked(std::size_t n, unsigned threads, const Query& query, const FirstBad& first_bad) {
+  constexpr std::size_t kChunk = 1 << 13;  // 128 KiB of points
+  if (threads != 1) {
+    query(0, n);
+    return first_bad(0, n);
+  }
+  for (std::size_t begin = 0; begin < n; begin += kChunk) {
+    const std::size_t count = std::min(kChunk, n - begin);
+    query(begin, count);
+    const std::size_t bad = first_bad(begin, count);
+    if (bad != begin + count) return bad;
+  }
+  return n;
+}
+
+void reject(std::size_t bad, std::size_t n, const char* name) {
+  if (bad != n)
+    throw py::value_error(std::string(name) + ": point " + std::to_string(bad) +
+                          " is not finite (nan or inf): catf needs finite coordinates");
 }
 
 py::object answer(py::array_t<bool>& out) {
@@ -122,20 +138,26 @@ py::object drivable_xy(const GridIndex& index, const py::handle& points, unsigne
   if (xy.ndim() < 1 || xy.shape(xy.ndim() - 1) != 2)
     throw py::value_error("points must have shape (N, 2) (or (..., 2)), got " + shape_text(xy) +
                           "; give x and y as two arrays for separate coordinates");
-  std::vector<py::ssize_t> shape(xy.shape(), xy.shape() + xy.ndim() - 1);
-  py::array_t<bool> out = bool_array(shape);
+  py::array_t<bool> out = bool_array(std::vector<py::ssize_t>(xy.shape(), xy.shape() + xy.ndim() - 1));
   const std::size_t n = static_cast<std::size_t>(xy.size() / 2);
   const map::Point* p = as_points(xy);
   std::uint8_t* o = bytes_of(out);
+  std::size_t bad;
   {
     py::gil_scoped_release release;
-    if (threads == 1)
-      index.drivable(p, n, o);
-    else
-      index.drivable_parallel(p, n, o, threads);
+    bad = query_checked(
+        n, threads,
+        [&](std::size_t begin, std::size_t count) {
+          if (threads == 1)
+            index.drivable(p + begin, count, o + begin);
+          else
+            index.drivable_parallel(p + begin, count, o + begin, threads);
+        },
+        [&](std::size_t begin, std::size_t count) {
+          return begin + first_non_finite(&p[begin].x, 2 * count) / 2;
+        });
   }
-  reject_non_finite(
-      o, n, [p](std::size_t i) { return std::isfinite(p[i].x) && std::isfinite(p[i].y); }, "points");
+  reject(bad, n, "points");
   return answer(out);
 }
 
@@ -147,15 +169,22 @@ py::object drivable_x_y(const GridIndex& index, const py::handle& x_in, const py
   const std::size_t n = static_cast<std::size_t>(x.size());
   const double *xs = x.data(), *ys = y.data();
   std::uint8_t* o = bytes_of(out);
+  std::size_t bad;
   {
     py::gil_scoped_release release;
-    if (threads == 1)
-      index.drivable(xs, ys, n, o);
-    else
-      index.drivable_parallel(xs, ys, n, o, threads);
+    bad = query_checked(
+        n, threads,
+        [&](std::size_t begin, std::size_t count) {
+          if (threads == 1)
+            index.drivable(xs + begin, ys + begin, count, o + begin);
+          else
+            index.drivable_parallel(xs + begin, ys + begin, count, o + begin, threads);
+        },
+        [&](std::size_t begin, std::size_t count) {
+          return begin + std::min(first_non_finite(xs + begin, count), first_non_finite(ys + begin, count));
+        });
   }
-  reject_non_finite(
-      o, n, [xs, ys](std::size_t i) { return std::isfinite(xs[i]) && std::isfinite(ys[i]); }, "x, y");
+  reject(bad, n, "x, y");
   return answer(out);
 }
 

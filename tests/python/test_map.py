@@ -103,6 +103,18 @@ def test_drivable_rejects_non_finite_points(demo_index, value):
         demo_index.drivable(xy[:, 0].copy(), xy[:, 1].copy())
 
 
+@pytest.mark.parametrize("where", [0, 8191, 8192, 19_999])  # the checks go in chunks of 8192 points
+@pytest.mark.parametrize("threads", [1, 2])
+def test_drivable_finds_the_first_non_finite_point_anywhere(demo_index, where, threads):
+    xy = uniform_points(demo_index.extent, 20_000)
+    xy[where, where % 2] = np.nan
+    xy[-1, 0] = np.inf  # a later one is not the one named
+    for args in ((xy,), (xy[:, 0].copy(), xy[:, 1].copy())):
+        with pytest.raises(ValueError, match=f"point {where} is not finite"):
+            demo_index.drivable(*args, threads=threads)
+    assert demo_index.drivable(np.array([[1e308, -1e308]]))[0] == False  # noqa: E712 (finite, far away)
+
+
 def test_drivable_strided_and_fortran_input(demo_index):
     xy = uniform_points(demo_index.extent, 4000)
     expected = demo_index.drivable(xy)
