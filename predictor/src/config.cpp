@@ -48,7 +48,6 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
   ModelConfig c;
   c.kind = kind;
   c.preset = preset;
-  c.unknown_outside_map = true;
   if (preset == "cpu") {
     // Sized for this project's 2-core machine (docs/design.md, "Presets"): a 64 x 64 raster at
     // 1 m/px sees 48 m ahead, 16 m behind and 32 m to each side; D 64, 2 layers, 4 heads; the
@@ -267,7 +266,6 @@ ModelConfig config_from_text(const std::string& text, const std::string& name) {
     // backbone were the only ones then.
     if (!values.count("decoder")) c.decoder = "autoregressive";
     if (!values.count("partial_history")) c.partial_history = 0.0;
-    if (!values.count("unknown_outside_map")) c.unknown_outside_map = false;
     if (!values.count("backbone") && c.backbone == "conv_tiny") c.backbone = "mnv3_tiny";
     for (const Field& f : fields())
       if (auto it = values.find(f.key); it != values.end()) f.set(c, it->second);

@@ -20,111 +20,6 @@
 
 namespace catf::predictor {
 
-namespace internal {
-
-using torch::Tensor;
-
-// ---------------------------------------------------------------- losses
-
-Tensor nll_loss(const Tensor& traj, const Tensor& logits, const Tensor& gt, const Tensor& avail) {
-  // Eq. 6 with unit variances: -log sum_k c_k exp(-1/2 sum_t avail_t |p_kt - g_t|^2), log-sum-exp.
-  const Tensor err = ((traj - gt.unsqueeze(1)).pow(2).sum(-1) * avail.unsqueeze(1)).sum(-1);  // (B, K)
-  return -(torch::log_softmax(logits, 1) - 0.5 * err).logsumexp(1);                          // (B)
-}
-
-namespace {
-
-// The feasibility part's hinge relu(d + margin) on map-frame waypoints, d the signed distance to
-// the drivable area; its gradient is the SDF's (bilinear, exact for the interpolant).
-struct OffroadHinge : public torch::autograd::Function<OffroadHinge> {
-  static Tensor forward(torch::autograd::AutogradContext* ctx, const Tensor& points,
-                        const std::vector<const feasibility::SignedDistanceField*>* sdfs,
-                        const std::vector<std::uint16_t>* map_id, double margin) {
-    const Tensor p = points.contiguous();
-    const std::int64_t B = p.size(0), M = p.size(1);
-    Tensor value = torch::zeros({B, M});
-    Tensor grad = torch::zeros({B, M, 2});
-    const float* in = p.data_ptr<float>();
-    float* v = value.data_ptr<float>();
-    float* g = grad.data_ptr<float>();
-    for (std::int64_t b = 0; b < B; ++b) {
-      const std::uint16_t id = (*map_id)[static_cast<std::size_t>(b)];
-      const feasibility::SignedDistanceField* sdf = id < sdfs->size() ? (*sdfs)[id] : nullptr;
-      if (!sdf) continue;
-      sdf->hinge(in + b * M * 2, static_cast<std::size_t>(M), static_cast<float>(margin), v + b * M, g + b * M * 2);
-    }
-    ctx->save_for_backward({grad});
-    return value;
-  }
-  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
-                                               torch::autograd::tensor_list grad_out) {
-    const Tensor grad = ctx->get_saved_variables()[0];
-    return {grad * grad_out[0].unsqueeze(-1), Tensor(), Tensor(), Tensor()};
-  }
-};
-
-}  // namespace
-
-Tensor to_map_frame(const Tensor& traj, const Tensor& pose) {
-  // traj (B, K, H, 2) agent frame -> (B, K*H, 2) map frame.
-  const std::int64_t B = traj.size(0);
-  const Tensor c = pose.select(1, 2).cos().view({B, 1, 1}), s = pose.select(1, 2).sin().view({B, 1, 1});
-  const Tensor x = traj.select(-1, 0).reshape({B, -1, 1}), y = traj.select(-1, 1).reshape({B, -1, 1});
-  const Tensor px = pose.select(1, 0).view({B, 1, 1}), py = pose.select(1, 1).view({B, 1, 1});
-  return torch::cat({px + c * x - s * y, py + s * x + c * y}, 2);
-}
-
-Tensor offroad_surrogate(const Tensor& traj, const Tensor& pose, const std::vector<std::uint16_t>& map_id,
-                         const std::vector<const feasibility::SignedDistanceField*>& sdfs, double margin) {
-  const Tensor pts = to_map_frame(traj, pose);
-  return OffroadHinge::apply(pts, &sdfs, &map_id, margin).mean(1);  // (B)
-}
-
-Tensor mtp_loss(const Tensor& traj, const Tensor& logits, const Tensor& gt, const Tensor& avail) {
-  // Cui et al.: the mode closest to the truth (here by average displacement) is regressed
-  // (smooth L1) and classified (cross-entropy); the other modes get no regression gradient.
-  const Tensor d = ((traj - gt.unsqueeze(1)).pow(2).sum(-1) + 1e-9).sqrt();                     // (B, K, H)
-  const Tensor ade = (d * avail.unsqueeze(1)).sum(-1) / avail.sum(-1, true).clamp_min(1.0);    // (B, K)
-  const Tensor best = ade.argmin(1).detach();                                                   // (B)
-  const std::int64_t B = traj.size(0), H = traj.size(2);
-  const Tensor chosen = traj.gather(1, best.view({B, 1, 1, 1}).expand({B, 1, H, 2})).squeeze(1);  // (B, H, 2)
-  const Tensor reg = (torch::smooth_l1_loss(chosen, gt, at::Reduction::None).sum(-1) * avail).sum(-1) /
-                     avail.sum(-1).clamp_min(1.0);
-  const Tensor cls = torch::nll_loss(torch::log_softmax(logits, 1), best, {}, at::Reduction::None);
-  return reg + cls;  // (B)
-}
-
-Tensor mse_loss(const Tensor& traj, const Tensor& gt, const Tensor& avail) {
-  // l5kit's baseline: the mean squared error over the available coordinates.
-  const Tensor e = (traj.squeeze(1) - gt).pow(2).sum(-1) * avail;  // (B, H)
-  return e.sum(-1) / (2.0 * avail.sum(-1).clamp_min(1.0));
-}
-
-LossTerms compute_loss(NetImpl& net, const Batch& b, const std::vector<const feasibility::SignedDistanceField*>& sdfs) {
-  const ModelConfig& c = net.config();
-  const NetOutput out = net.forward_train(b);
-  LossTerms t;
-  if (c.kind == ModelKind::Mtp) {
-    t.nll = mtp_loss(out.traj, out.logits, b.future, b.future_avail).mean();
-    t.total = t.nll;
-  } else if (c.kind == ModelKind::RasterCnn) {
-    t.nll = mse_loss(out.traj, b.future, b.future_avail).mean();
-    t.total = t.nll;
-  } else {
-    // Eq. 9: L = L_c / s1^2 + L_o / s2^2 + log(s1 + 1) + log(s2 + 1), s = exp(log_sigma).
-    t.nll = nll_loss(out.traj, out.logits, b.future, b.future_avail).mean();
-    const Tensor s = net.log_sigma;
-    t.total = t.nll * torch::exp(-2.0 * s[0]) + torch::log1p(torch::exp(s[0]));
-    if (c.offroad_loss) {
-      t.offroad = offroad_surrogate(out.traj, b.pose, b.map_id, sdfs, c.offroad_margin).mean();
-      t.total = t.total + t.offroad * torch::exp(-2.0 * s[1]) + torch::log1p(torch::exp(s[1]));
-    }
-  }
-  return t;
-}
-
-}  // namespace internal
-
 // ---------------------------------------------------------------- the loop
 
 namespace {
@@ -270,204 +165,240 @@ std::string TrainReport::json() const {
          ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
 }
 
-TrainReport train(const TrainData& data, const TrainOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  const auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  ModelConfig config = options.model;
-  std::uint64_t seed = options.seed;
-  RunState state;
-  CheckpointFile resume_file;
-  const std::string resume_path = options.out + ".resume";
-  if (options.resume) {
-    resume_file = internal::read_checkpoint(resume_path);
-    config = config_from_text(resume_file.config, resume_path);
-    state = parse_state(resume_file.state, resume_path, &seed);
-  }
-  validate(config);
-  if (config.kind == ModelKind::ConstantVelocity) throw PredictorError("the constant-velocity baseline has nothing to train");
-  const int batch = options.batch > 0 ? options.batch : config.batch;
-  const double base_lr = options.learning_rate > 0.0 ? options.learning_rate : config.learning_rate;
-  const int warmup = options.warmup_epochs >= 0 ? options.warmup_epochs : config.warmup_epochs;
-  if (batch < 2) throw PredictorError("training needs a batch of at least 2 (batch normalisation)");
-  const FeatureSpec want = FeatureSpec::of(config, true);
-  for (const Features* f : {&data.train, &data.val}) {
-    if (f->spec.history != want.history || f->spec.future != want.future || f->spec.raster_size != want.raster_size)
-      throw PredictorError("training data: features (history " + std::to_string(f->spec.history) + ", future " +
-                           std::to_string(f->spec.future) + ", raster " + std::to_string(f->spec.raster_size) +
-                           ") do not fit the model (history " + std::to_string(want.history) + ", future " +
-                           std::to_string(want.future) + ", raster " + std::to_string(want.raster_size) + ")");
-  }
-  if (data.train.count < 2) throw PredictorError("training data: fewer than 2 training samples");
-  std::vector<const feasibility::SignedDistanceField*> sdfs;
-  std::vector<const map::GridIndex*> indexes;
-  for (const TrainMap& m : data.maps) {
-    sdfs.push_back(m.sdf);
-    indexes.push_back(m.index);
-  }
-  if (config.offroad_loss)
-    for (std::uint16_t id : data.train.map_id)
-      if (id >= sdfs.size() || !sdfs[id]) throw PredictorError("training data: the off-road loss needs an SDF for every map");
+namespace {
 
-  torch::manual_seed(seed);
-  std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
-  torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(base_lr));
-  TrainReport report;
-  report.parameters = net->parameter_count();
-  if (!options.init.empty() && !options.resume) {
-    const CheckpointFile init = internal::read_checkpoint(options.init);
-    const ModelConfig from = config_from_text(init.config, options.init);
-    if (from.kind != config.kind)
-      throw PredictorError(options.init + ": a " + std::string(kind_name(from.kind)) + " model cannot initialise a " +
-                           kind_name(config.kind) + " model");
-    internal::load_module(*net, init.weights, options.init);
+// One training run: the network, its optimiser and copies, the run's state, and the steps of
+// the loop (an epoch of training, its validation, the checkpoints, the progress reports).
+class Run {
+ public:
+  Run(const TrainData& data, const TrainOptions& options) : data_(data), options_(options) {}
+
+  TrainReport go() {
+    start();
+    const int first_epoch = state_.epochs_done;
+    for (int epoch = first_epoch; epoch < options_.epochs; ++epoch) {
+      EpochRecord rec = train_epoch(epoch);
+      if (report_.interrupted) break;
+      if (val_->count) rec.val = validation_metrics();
+      finish_epoch(rec);
+      if (options_.max_minutes > 0.0 && seconds() > options_.max_minutes * 60.0) break;
+    }
+    report_.last_epoch = state_.epochs_done;
+    report_.best_epoch = state_.best_epoch;
+    report_.history = state_.history;
+    report_.seconds = seconds();
+    return std::move(report_);
   }
-  if (options.resume) {
-    internal::load_module(*net, resume_file.weights, resume_path);
+
+ private:
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  std::uint64_t step_seed(std::uint64_t k) const { return seed_ * 1000003ull + k; }
+
+  // The configuration and state (fresh, or from OUT.resume), the checks of the data, the
+  // network (initialised, fine-tuned from --init or resumed) and the validation subset.
+  void start() {
+    config_ = options_.model;
+    seed_ = options_.seed;
+    CheckpointFile resume;
+    if (options_.resume) {
+      resume = internal::read_checkpoint(resume_path());
+      config_ = config_from_text(resume.config, resume_path());
+      state_ = parse_state(resume.state, resume_path(), &seed_);
+    }
+    predictor::validate(config_);
+    if (config_.kind == ModelKind::ConstantVelocity) throw PredictorError("the constant-velocity baseline has nothing to train");
+    batch_ = options_.batch > 0 ? options_.batch : config_.batch;
+    base_lr_ = options_.learning_rate > 0.0 ? options_.learning_rate : config_.learning_rate;
+    if (batch_ < 2) throw PredictorError("training needs a batch of at least 2 (batch normalisation)");
+    check_data();
+    torch::manual_seed(seed_);
+    net_ = internal::make_net(config_);
+    optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(base_lr_));
+    report_.parameters = net_->parameter_count();
+    if (!options_.init.empty() && !options_.resume) initialise_from(options_.init);
+    if (options_.resume) restore(resume);
+    for (const EpochRecord& r : state_.history)
+      if (r.epoch == state_.best_epoch) report_.best = r.val;
+    const std::size_t n = data_.train.count;
+    steps_per_epoch_ = n / static_cast<std::size_t>(batch_) + ((n % batch_) >= 2 ? 1 : 0);  // a last batch of 1 is dropped
+    const int warmup = options_.warmup_epochs >= 0 ? options_.warmup_epochs : config_.warmup_epochs;
+    warmup_steps_ = static_cast<std::int64_t>(warmup) * static_cast<std::int64_t>(steps_per_epoch_);
+    choose_validation();
+    // Data parallelism: R copies on one intra-op thread each while training; validation gets
+    // the threads back.
+    threads_ = torch::get_num_threads();
+    copies_ = options_.replicas > 0 ? options_.replicas : threads_;
+    replicas_ = std::make_unique<internal::Replicas>(net_, copies_);
+    run_start_ = state_.elapsed;
+  }
+
+  std::string resume_path() const { return options_.out + ".resume"; }
+
+  void check_data() {
+    const FeatureSpec want = FeatureSpec::of(config_, true);
+    for (const Features* f : {&data_.train, &data_.val}) {
+      if (f->spec.history != want.history || f->spec.future != want.future || f->spec.raster_size != want.raster_size ||
+          (want.raster_size > 0 && f->spec.unknown_outside_map != want.unknown_outside_map))
+        throw PredictorError("training data: features (history " + std::to_string(f->spec.history) + ", future " +
+                             std::to_string(f->spec.future) + ", raster " + std::to_string(f->spec.raster_size) +
+                             ") do not fit the model (history " + std::to_string(want.history) + ", future " +
+                             std::to_string(want.future) + ", raster " + std::to_string(want.raster_size) +
+                             (want.unknown_outside_map ? ", unmapped colour" : "") + ")");
+    }
+    if (data_.train.count < 2) throw PredictorError("training data: fewer than 2 training samples");
+    for (const TrainMap& m : data_.maps) {
+      sdfs_.push_back(m.sdf);
+      indexes_.push_back(m.index);
+    }
+    if (config_.offroad_loss)
+      for (std::uint16_t id : data_.train.map_id)
+        if (id >= sdfs_.size() || !sdfs_[id]) throw PredictorError("training data: the off-road loss needs an SDF for every map");
+  }
+
+  void initialise_from(const std::string& path) {
+    const CheckpointFile init = internal::read_checkpoint(path);
+    const ModelConfig from = config_from_text(init.config, path);
+    if (from.kind != config_.kind)
+      throw PredictorError(path + ": a " + std::string(kind_name(from.kind)) + " model cannot initialise a " +
+                           kind_name(config_.kind) + " model");
+    internal::load_module(*net_, init.weights, path);
+  }
+
+  void restore(const CheckpointFile& resume) {
+    internal::load_module(*net_, resume.weights, resume_path());
     try {
       torch::serialize::InputArchive archive;
-      std::istringstream in(resume_file.optimizer);
+      std::istringstream in(resume.optimizer);
       archive.load_from(in);
-      optimizer.load(archive);
+      optimizer_->load(archive);
     } catch (const c10::Error& e) {
-      throw PredictorError(resume_path + ": cannot restore the optimiser: " + e.what_without_backtrace());
+      throw PredictorError(resume_path() + ": cannot restore the optimiser: " + e.what_without_backtrace());
     }
-    report.resumed = true;
+    report_.resumed = true;
   }
-  for (const EpochRecord& r : state.history)
-    if (r.epoch == state.best_epoch) report.best = r.val;
 
-  const std::size_t n = data.train.count;
-  const std::size_t full = n / static_cast<std::size_t>(batch);
-  const std::size_t steps_per_epoch = full + ((n % batch) >= 2 ? 1 : 0);  // a last batch of 1 is dropped
-  const std::int64_t warmup_steps = static_cast<std::int64_t>(warmup) * static_cast<std::int64_t>(steps_per_epoch);
-  std::vector<std::size_t> val_rows;
-  const std::size_t val_n = options.val_limit ? std::min(options.val_limit, data.val.count) : data.val.count;
-  for (std::size_t i = 0; i < val_n; ++i) val_rows.push_back(i * data.val.count / val_n);
-  // A strided subset, fixed for the run.
-  const Features val_subset = val_n < data.val.count ? data.val.subset(val_rows) : Features{data.val.spec};
-  const Features& val = val_n < data.val.count ? val_subset : data.val;
+  // A strided subset of --val-limit samples, fixed for the run.
+  void choose_validation() {
+    const Features& all = data_.val;
+    const std::size_t n = options_.val_limit ? std::min(options_.val_limit, all.count) : all.count;
+    if (n == all.count) {
+      val_ = &all;
+      return;
+    }
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < n; ++i) rows.push_back(i * all.count / n);
+    val_subset_ = all.subset(rows);
+    val_ = &val_subset_;
+  }
 
-  // Data parallelism: R copies on one intra-op thread each while training; validation gets the
-  // threads back.
-  const int threads = torch::get_num_threads();
-  const int copies = options.replicas > 0 ? options.replicas : threads;
-  internal::Replicas replicas(net, copies);
-  const auto training_threads = [&](bool on) { torch::set_num_threads(on && copies > 1 ? 1 : threads); };
-  internal::BatchBuilder val_builder;
-  const double run_start = state.elapsed;
-  std::size_t run_samples = 0;
-  const int first_epoch = state.epochs_done;
-  const std::size_t K = static_cast<std::size_t>(config.hypotheses());
-  std::vector<float> xy, conf;
-  for (int epoch = first_epoch; epoch < options.epochs; ++epoch) {
-    torch::manual_seed(seed * 1000003ull + static_cast<std::uint64_t>(epoch));
-    const std::vector<std::size_t> order = epoch_order(n, seed, epoch);
-    replicas.train(true);
-    training_threads(true);
-    const double epoch_start = now_s();
-    double sum_loss = 0.0, sum_nll = 0.0, sum_off = 0.0, lr = base_lr;
-    std::size_t done = 0;
-    bool stop = false;
-    for (std::size_t s = 0; s < steps_per_epoch; ++s) {
-      if (options.interrupted && options.interrupted()) {
-        stop = true;
+  void set_training_threads(bool on) { torch::set_num_threads(on && copies_ > 1 ? 1 : threads_); }
+
+  // One epoch over the training samples in the epoch's seeded order; sets report_.interrupted
+  // when options.interrupted() asks to stop (the epoch is then not counted).
+  EpochRecord train_epoch(int epoch) {
+    torch::manual_seed(step_seed(static_cast<std::uint64_t>(epoch)));
+    const std::size_t n = data_.train.count;
+    const std::vector<std::size_t> order = epoch_order(n, seed_, epoch);
+    replicas_->train(true);
+    set_training_threads(true);
+    const double epoch_start = seconds();
+    Sums sums;
+    double lr = base_lr_;
+    for (std::size_t s = 0; s < steps_per_epoch_; ++s) {
+      if (options_.interrupted && options_.interrupted()) {
+        report_.interrupted = true;
         break;
       }
-      const std::size_t begin = s * static_cast<std::size_t>(batch);
-      const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(batch), n - begin);
-      lr = learning_rate(base_lr, state.step, warmup_steps);
-      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      optimizer.zero_grad();
-      const internal::StepLoss t = replicas.forward_backward(data.train, order.data() + begin, m, sdfs,
-                                                             seed * 1000003ull + static_cast<std::uint64_t>(state.step));
-      if (options.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net->parameters(), options.clip_norm);
-      optimizer.step();
-      replicas.sync();
-      ++state.step;
-      const double w = static_cast<double>(m);
-      sum_loss += t.total * w;
-      sum_nll += t.nll * w;
-      sum_off += t.offroad * w;
-      done += m;
-      run_samples += m;
-      if (options.progress) {
-        TrainProgress p;
-        p.epoch = epoch + 1;
-        p.epochs = options.epochs;
-        p.done = done;
-        p.total = n;
-        p.loss = sum_loss / static_cast<double>(done);
-        p.nll = sum_nll / static_cast<double>(done);
-        p.offroad = sum_off / static_cast<double>(done);
-        const double el = now_s();
-        p.samples_per_s = static_cast<double>(run_samples) / std::max(1e-9, el);
-        const double left = static_cast<double>(options.epochs - epoch - 1) * static_cast<double>(n) +
-                            static_cast<double>(n - done);
-        p.eta_s = left / std::max(1e-9, p.samples_per_s);
-        options.progress(p);
-      }
+      const std::size_t begin = s * static_cast<std::size_t>(batch_);
+      const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(batch_), n - begin);
+      lr = learning_rate(base_lr_, state_.step, warmup_steps_);
+      step(order.data() + begin, m, lr, sums);
+      if (options_.progress) options_.progress(running(epoch, sums));
     }
-    training_threads(false);
-    if (stop) {
-      report.interrupted = true;
-      break;
-    }
-    // Validation: the model decodes autoregressively, as at inference.
+    set_training_threads(false);
     EpochRecord rec;
     rec.epoch = epoch + 1;
-    rec.train_loss = sum_loss / static_cast<double>(std::max<std::size_t>(done, 1));
-    rec.train_nll = sum_nll / static_cast<double>(std::max<std::size_t>(done, 1));
-    rec.train_offroad = sum_off / static_cast<double>(std::max<std::size_t>(done, 1));
+    rec.train_loss = sums.mean(sums.loss);
+    rec.train_nll = sums.mean(sums.nll);
+    rec.train_offroad = sums.mean(sums.offroad);
     rec.learning_rate = lr;
-    rec.seconds = now_s() - epoch_start;
-    rec.samples_per_s = static_cast<double>(done) / std::max(1e-9, rec.seconds);
-    if (val.count) {
-      internal::run_network(*net, val_builder, val, 256, xy, conf);
-      const std::vector<AgentForecast> fc =
-          internal::forecasts_from(val, xy, conf, K, static_cast<std::size_t>(config.future));
-      std::vector<std::size_t> ks;
-      for (std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{6}})
-        if (k <= K && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
-      if (std::find(ks.begin(), ks.end(), K) == ks.end()) ks.push_back(K);
-      rec.val = evaluate(fc, val, indexes, ks);
-    }
-    state.history.push_back(rec);
-    state.epochs_done = epoch + 1;
-    state.elapsed = run_start + now_s();
-    // The best model: the lowest validation minADE over all K hypotheses (the training loss when
-    // there is no validation set).
-    const double score = val.count ? rec.val.ade(K) : rec.train_loss;
-    const bool improved = std::isfinite(score) && score < state.best_score;
+    rec.seconds = seconds() - epoch_start;
+    rec.samples_per_s = static_cast<double>(sums.done) / std::max(1e-9, rec.seconds);
+    return rec;
+  }
+
+  struct Sums {
+    double loss = 0.0, nll = 0.0, offroad = 0.0;
+    std::size_t done = 0;
+    double mean(double sum) const { return sum / static_cast<double>(std::max<std::size_t>(done, 1)); }
+  };
+
+  void step(const std::size_t* rows, std::size_t m, double lr, Sums& sums) {
+    for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    optimizer_->zero_grad();
+    const internal::StepLoss t =
+        replicas_->forward_backward(data_.train, rows, m, sdfs_, step_seed(static_cast<std::uint64_t>(state_.step)));
+    if (options_.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), options_.clip_norm);
+    optimizer_->step();
+    replicas_->sync();
+    ++state_.step;
+    const double w = static_cast<double>(m);
+    sums.loss += t.total * w;
+    sums.nll += t.nll * w;
+    sums.offroad += t.offroad * w;
+    sums.done += m;
+    run_samples_ += m;
+  }
+
+  TrainProgress running(int epoch, const Sums& sums) const {
+    TrainProgress p;
+    p.epoch = epoch + 1;
+    p.epochs = options_.epochs;
+    p.done = sums.done;
+    p.total = data_.train.count;
+    p.loss = sums.mean(sums.loss);
+    p.nll = sums.mean(sums.nll);
+    p.offroad = sums.mean(sums.offroad);
+    p.samples_per_s = static_cast<double>(run_samples_) / std::max(1e-9, seconds());
+    const double n = static_cast<double>(data_.train.count);
+    const double left = static_cast<double>(options_.epochs - epoch - 1) * n + (n - static_cast<double>(sums.done));
+    p.eta_s = left / std::max(1e-9, p.samples_per_s);
+    return p;
+  }
+
+  // The validation subset decoded as at inference, its metrics at K = 1, 3, 6 and all hypotheses.
+  Metrics validation_metrics() {
+    const std::size_t K = static_cast<std::size_t>(config_.hypotheses());
+    internal::run_network(*net_, val_builder_, *val_, 256, xy_, conf_);
+    const std::vector<AgentForecast> fc = internal::forecasts_from(*val_, xy_, conf_, K, static_cast<std::size_t>(config_.future));
+    std::vector<std::size_t> ks;
+    for (std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{6}, K})
+      if (k <= K && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
+    return evaluate(fc, *val_, indexes_, ks);
+  }
+
+  // Records the epoch, keeps the best model (the lowest validation minADE over all K hypotheses;
+  // the training loss without a validation set), writes OUT.resume and the curves, reports.
+  void finish_epoch(const EpochRecord& rec) {
+    state_.history.push_back(rec);
+    state_.epochs_done = rec.epoch;
+    state_.elapsed = run_start_ + seconds();
+    const double score = val_->count ? rec.val.ade(static_cast<std::size_t>(config_.hypotheses())) : rec.train_loss;
+    const bool improved = std::isfinite(score) && score < state_.best_score;
     if (improved) {
-      state.best_score = score;
-      state.best_epoch = epoch + 1;
-      report.best = rec.val;
-      CheckpointFile best;
-      best.config = to_text(config);
-      best.info = info_json(data, state, config, report.parameters, rec.val);
-      best.weights = internal::save_module(*net);
-      internal::write_checkpoint(options.out, best);
+      state_.best_score = score;
+      state_.best_epoch = rec.epoch;
+      report_.best = rec.val;
+      internal::write_checkpoint(options_.out, checkpoint(rec.val, false));
     }
-    CheckpointFile last;
-    last.config = to_text(config);
-    last.info = info_json(data, state, config, report.parameters, report.best);
-    last.state = state_text(state, seed);
-    last.weights = internal::save_module(*net);
-    {
-      torch::serialize::OutputArchive archive;
-      optimizer.save(archive);
-      std::ostringstream out;
-      archive.save_to(out);
-      last.optimizer = out.str();
-    }
-    internal::write_checkpoint(resume_path, last);
-    if (!options.curves_png.empty()) write_training_curves(state.history, options.curves_png);
-    ++report.epochs_run;
-    if (options.progress) {
+    internal::write_checkpoint(resume_path(), checkpoint(report_.best, true));
+    if (!options_.curves_png.empty()) write_training_curves(state_.history, options_.curves_png);
+    ++report_.epochs_run;
+    if (options_.progress) {
       TrainProgress p;
-      p.epoch = epoch + 1;
-      p.epochs = options.epochs;
-      p.done = p.total = n;
+      p.epoch = rec.epoch;
+      p.epochs = options_.epochs;
+      p.done = p.total = data_.train.count;
       p.loss = rec.train_loss;
       p.nll = rec.train_nll;
       p.offroad = rec.train_offroad;
@@ -475,15 +406,54 @@ TrainReport train(const TrainData& data, const TrainOptions& options) {
       p.epoch_end = true;
       p.val = rec.val;
       p.improved = improved;
-      options.progress(p);
+      options_.progress(p);
     }
-    if (options.max_minutes > 0.0 && now_s() > options.max_minutes * 60.0) break;
   }
-  report.last_epoch = state.epochs_done;
-  report.best_epoch = state.best_epoch;
-  report.history = state.history;
-  report.seconds = now_s();
-  return report;
-}
+
+  // The model as it is now; with `resumable`, the run's state and the optimiser's too.
+  CheckpointFile checkpoint(const Metrics& best, bool resumable) const {
+    CheckpointFile f;
+    f.config = to_text(config_);
+    f.info = info_json(data_, state_, config_, report_.parameters, best);
+    f.weights = internal::save_module(*net_);
+    if (resumable) {
+      f.state = state_text(state_, seed_);
+      torch::serialize::OutputArchive archive;
+      optimizer_->save(archive);
+      std::ostringstream out;
+      archive.save_to(out);
+      f.optimizer = out.str();
+    }
+    return f;
+  }
+
+  const TrainData& data_;
+  const TrainOptions& options_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  ModelConfig config_;
+  std::uint64_t seed_ = 0;
+  RunState state_;
+  TrainReport report_;
+  int batch_ = 0;
+  double base_lr_ = 0.0;
+  std::size_t steps_per_epoch_ = 0;
+  std::int64_t warmup_steps_ = 0;
+  std::vector<const feasibility::SignedDistanceField*> sdfs_;
+  std::vector<const map::GridIndex*> indexes_;
+  std::shared_ptr<internal::NetImpl> net_;
+  std::unique_ptr<torch::optim::Adam> optimizer_;
+  std::unique_ptr<internal::Replicas> replicas_;
+  int threads_ = 1, copies_ = 1;
+  Features val_subset_;
+  const Features* val_ = nullptr;
+  internal::BatchBuilder val_builder_;
+  std::vector<float> xy_, conf_;
+  double run_start_ = 0.0;
+  std::size_t run_samples_ = 0;
+};
+
+}  // namespace
+
+TrainReport train(const TrainData& data, const TrainOptions& options) { return Run(data, options).go(); }
 
 }  // namespace catf::predictor

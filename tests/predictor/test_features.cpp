@@ -100,16 +100,26 @@ TEST(PredictorFeatures, AgentsAtFrameNeedTheirHistory) {
   EXPECT_TRUE(cp::agents_at_frame(rec, 0, 100000, spec).empty());
 }
 
-TEST(PredictorFeatures, RastersAreRenderedOncePerSample) {
-  const catf::dataset::Recording rec = catf::test::road_recording(4);
-  const std::vector<catf::dataset::Recording> recs{rec};
-  const catf::map::DrivableMap map = catf::test::road_map();
-  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+namespace {
+
+// 1 s of history, 1 s of future, a 32 x 32 raster at 1 m/px.
+cp::FeatureSpec raster_spec() {
   cp::FeatureSpec spec;
   spec.history = 10;
   spec.future = 10;
   spec.raster_size = 32;
   spec.raster_resolution = 1.0;
+  return spec;
+}
+
+}  // namespace
+
+TEST(PredictorFeatures, RastersAreRenderedOncePerSample) {
+  const catf::dataset::Recording rec = catf::test::road_recording(4);
+  const std::vector<catf::dataset::Recording> recs{rec};
+  const catf::map::DrivableMap map = catf::test::road_map();
+  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+  const cp::FeatureSpec spec = raster_spec();
   const cp::MapContext context(&map, index, spec);
   cp::Features f{spec};
   cp::append_features(f, recs, {{0, 0, 20}, {0, 1, 30}}, context, 3, 2);
@@ -123,27 +133,24 @@ TEST(PredictorFeatures, RastersAreRenderedOncePerSample) {
   EXPECT_EQ(int(off[0]) + off[1] + off[2], 0);
 }
 
-// unknown_outside_map: the presets set it, older model files (no key) read as 0, and the raster
-// then paints beyond the map's extent (south of the road here) in kUnmappedColour while off-road
-// ground inside the extent stays background.
+// unknown_outside_map: off in the presets and in model files without the key, kept by a model
+// file, carried into the feature spec; the raster then paints beyond the map's extent (south of
+// the road here) in kUnmappedColour while off-road ground inside the extent stays background.
 TEST(PredictorFeatures, BeyondTheMapsExtentHasItsOwnColour) {
-  EXPECT_TRUE(cp::make_config(cp::ModelKind::Catf).unknown_outside_map);
-  EXPECT_TRUE(cp::make_config(cp::ModelKind::CatfLinear, "paper").unknown_outside_map);
-  cp::ModelConfig old = cp::make_config(cp::ModelKind::Catf);
-  std::string text = cp::to_text(old);
-  text.erase(text.find("unknown_outside_map=1\n"), std::string("unknown_outside_map=1\n").size());
+  EXPECT_FALSE(cp::make_config(cp::ModelKind::Catf).unknown_outside_map);
+  cp::ModelConfig on = cp::make_config(cp::ModelKind::Catf);
+  std::string text = cp::to_text(on);
+  text.erase(text.find("unknown_outside_map=0\n"), std::string("unknown_outside_map=0\n").size());
   EXPECT_FALSE(cp::config_from_text(text, "old.catf").unknown_outside_map);
-  EXPECT_TRUE(cp::FeatureSpec::of(old, true).unknown_outside_map);
+  on.unknown_outside_map = true;
+  EXPECT_TRUE(cp::config_from_text(cp::to_text(on), "new.catf").unknown_outside_map);
+  EXPECT_TRUE(cp::FeatureSpec::of(on, true).unknown_outside_map);
 
   const catf::dataset::Recording rec = catf::test::road_recording(2);
   const std::vector<catf::dataset::Recording> recs{rec};
   const catf::map::DrivableMap map = catf::test::road_map();  // extent x -200..400, y -6..200
   const catf::map::GridIndex index = catf::map::GridIndex::build(map);
-  cp::FeatureSpec spec;
-  spec.history = 10;
-  spec.future = 10;
-  spec.raster_size = 32;
-  spec.raster_resolution = 1.0;
+  cp::FeatureSpec spec = raster_spec();
   spec.unknown_outside_map = true;
   cp::Features f{spec};
   cp::append_features(f, recs, {{0, 0, 20}}, cp::MapContext(&map, index, spec), 0, 1);

@@ -73,6 +73,21 @@ double weight_difference(const fs::path& a, const fs::path& b) {  // the largest
 
 bool same_weights(const fs::path& a, const fs::path& b) { return weight_difference(a, b) == 0.0; }
 
+// Trains `o` into DIR/a.catf and DIR/b.catf, then with `other_seed` into DIR/c.catf: the same
+// seed must give the same weights, another seed others.
+void expect_seeded_repeatability(cp::TrainOptions o, const cp::TrainData& data, const fs::path& dir,
+                                 std::uint64_t other_seed) {
+  for (const char* name : {"a.catf", "b.catf"}) {
+    o.out = (dir / name).string();
+    cp::train(data, o);
+  }
+  EXPECT_TRUE(same_weights(dir / "a.catf.resume", dir / "b.catf.resume"));
+  o.seed = other_seed;
+  o.out = (dir / "c.catf").string();
+  cp::train(data, o);
+  EXPECT_FALSE(same_weights(dir / "a.catf.resume", dir / "c.catf.resume"));
+}
+
 }  // namespace
 
 TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
@@ -131,16 +146,7 @@ TEST(PredictorTraining, SameSeedSameModelAndResumeContinuesExactly) {
   o.epochs = 2;
   o.seed = 5;
   const cp::TrainData data = make_data(o.model, w);
-  o.out = (dir / "a.catf").string();
-  cp::train(data, o);
-  o.out = (dir / "b.catf").string();
-  cp::train(data, o);
-  EXPECT_TRUE(same_weights(dir / "a.catf.resume", dir / "b.catf.resume"));
-  // Another seed gives another model.
-  o.out = (dir / "c.catf").string();
-  o.seed = 6;
-  cp::train(data, o);
-  EXPECT_FALSE(same_weights(dir / "a.catf.resume", dir / "c.catf.resume"));
+  expect_seeded_repeatability(o, data, dir, 6);
   // One epoch, an interruption in the second, then --resume: the same as two epochs straight.
   o.seed = 5;
   o.out = (dir / "d.catf").string();
@@ -204,16 +210,7 @@ TEST(PredictorTraining, DataParallelTrainingWithDropoutRepeatsExactly) {
   o.epochs = 2;
   o.seed = 9;
   o.replicas = 2;
-  const cp::TrainData data = make_data(o.model, w);
-  o.out = (dir / "a.catf").string();
-  cp::train(data, o);
-  o.out = (dir / "b.catf").string();
-  cp::train(data, o);
-  EXPECT_TRUE(same_weights(dir / "a.catf.resume", dir / "b.catf.resume"));
-  o.seed = 10;
-  o.out = (dir / "c.catf").string();
-  cp::train(data, o);
-  EXPECT_FALSE(same_weights(dir / "a.catf.resume", dir / "c.catf.resume"));
+  expect_seeded_repeatability(o, make_data(o.model, w), dir, 10);
   fs::remove_all(dir);
 }
 

@@ -81,9 +81,10 @@ struct ModelConfig {
 
   // Outside the map's extent the map says nothing: recordings' maps often end a little past the
   // recorded area, and a raster that shows "not drivable" there reads as the end of the road
-  // (cars braked towards DR_DEU_Merging_MT's map edge). With this, the raster paints outside the
-  // extent in a colour of its own (kUnmappedColour) and the off-road loss is 0 there. The presets
-  // set it; model files written before it existed read as 0.
+  // (models braked towards DR_DEU_Merging_MT's map edge). With this, the raster paints outside
+  // the extent in a colour of its own (kUnmappedColour) and the off-road loss is 0 there. Off in
+  // the presets: on a map as small as MT's, mostly that colour, it did far worse
+  // (docs/experiments/unknown_outside_map.md).
   bool unknown_outside_map = false;
 
   // Training: the fraction of each batch's samples whose history is cut short (the oldest 1 to
