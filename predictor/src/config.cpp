@@ -141,6 +141,8 @@ void validate(const ModelConfig& c) {
   if (c.kind == ModelKind::CatfLinear) require(c.linear_p >= 1 && c.linear_p <= 4096, "linear_p must be 1..4096");
   require(c.dropout >= 0.0 && c.dropout < 1.0, "dropout must be in [0, 1)");
   require(c.partial_history >= 0.0 && c.partial_history <= 1.0, "partial_history must be in [0, 1]");
+  require(c.map_crop >= 0.0 && c.map_crop <= 1.0, "map_crop must be in [0, 1]");
+  require(c.map_crop == 0.0 || (c.unknown_outside_map && c.raster_size > 0), "map_crop needs unknown_outside_map=1 and a raster");
   require(!c.offroad_loss || is_transformer(c.kind), "offroad_loss is for the transformer kinds (catf, catf_l, tf)");
   require(c.offroad_margin >= -10.0 && c.offroad_margin <= 10.0, "offroad_margin must be within 10 m");
   require(c.mtp_hidden >= 1, "mtp_hidden must be positive");
@@ -215,6 +217,7 @@ const std::vector<Field>& fields() {
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
       CATF_DOUBLE_FIELD(partial_history),
+      CATF_DOUBLE_FIELD(map_crop),
       Field{"offroad_loss", [](const ModelConfig& c) { return std::string(c.offroad_loss ? "1" : "0"); },
             [](ModelConfig& c, const std::string& v) {
               if (v != "0" && v != "1") throw PredictorError("model configuration: offroad_loss must be 0 or 1");

@@ -114,6 +114,44 @@ void BatchBuilder::cut_histories(double fraction, std::uint64_t seed, std::int64
   }
 }
 
+namespace {
+
+// An agent's box in the raster (the target's green, the others' blue, faded towards the road's
+// grey): green or blue above red. The map's colours (greys, the olive divider, the unmapped
+// purple, black) are not.
+bool agent_pixel(float r, float g, float b) { return g > r + 10.0f / 255.0f || b > r + 10.0f / 255.0f; }
+
+double uniform(std::uint64_t& state) { return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+void BatchBuilder::crop_maps(double fraction, std::uint64_t seed, std::int64_t rows, double resolution) {
+  if (!(fraction > 0.0) || !raster_f_.defined()) return;
+  const std::int64_t S = raster_f_.size(2);
+  const std::size_t plane = static_cast<std::size_t>(S * S);
+  const float fill[3] = {kUnmappedColour.r / 255.0f, kUnmappedColour.g / 255.0f, kUnmappedColour.b / 255.0f};
+  // The agent sits at (S/4, S/2) (dataset::RasterOptions' default placement), forward along +u.
+  const double u0 = 0.25 * static_cast<double>(S), v0 = 0.5 * static_cast<double>(S);
+  for (std::int64_t i = 0; i < rows; ++i) {
+    std::uint64_t state = seed ^ (static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull);
+    if (uniform(state) >= fraction) continue;
+    const double phi = 2.0 * M_PI * uniform(state), a = 4.0 + 56.0 * uniform(state), b = 4.0 + 56.0 * uniform(state);
+    // The rectangle's centre relative to the agent, in its own axes: the agent inside it.
+    const double ca = a * (2.0 * uniform(state) - 1.0), cb = b * (2.0 * uniform(state) - 1.0);
+    const double c = std::cos(phi), s = std::sin(phi);
+    float* px = raster_f_.data_ptr<float>() + static_cast<std::size_t>(i) * 3 * plane;
+    for (std::int64_t v = 0; v < S; ++v)
+      for (std::int64_t u = 0; u < S; ++u) {
+        const double fwd = (static_cast<double>(u) - u0) * resolution, left = (v0 - static_cast<double>(v)) * resolution;
+        const double pa = c * fwd + s * left - ca, pb = -s * fwd + c * left - cb;
+        if (std::fabs(pa) <= a && std::fabs(pb) <= b) continue;
+        const std::size_t k = static_cast<std::size_t>(v * S + u);
+        if (agent_pixel(px[k], px[plane + k], px[2 * plane + k])) continue;
+        for (int ch = 0; ch < 3; ++ch) px[static_cast<std::size_t>(ch) * plane + k] = fill[ch];
+      }
+  }
+}
+
 // ---------------------------------------------------------------- base
 
 NetImpl::NetImpl(const ModelConfig& config) : config_(config) {

@@ -32,6 +32,11 @@ class BatchBuilder {
   // Training augmentation: in about `fraction` of the rows, the oldest 1..history states are
   // blanked (zeros, observed 0), as for an agent seen for a shorter time; drawn from `seed`.
   void cut_histories(double fraction, std::uint64_t seed, std::int64_t rows);
+  // Training augmentation: in about `fraction` of the rows' rasters, everything outside a random
+  // rectangle around the agent (4-60 m half-sides, any orientation: as a small map's extent
+  // looks) is painted kUnmappedColour, agents excepted, so that a model learns that the map's
+  // end is not the road's. Drawn from `seed`; `resolution` in metres per pixel.
+  void crop_maps(double fraction, std::uint64_t seed, std::int64_t rows, double resolution);
 
  private:
   std::vector<float> history_, future_, avail_, pose_;

@@ -45,6 +45,8 @@ StepLoss Replicas::forward_backward(const Features& features, const std::size_t*
       const Batch b = builders_[r].build(features, rows + begin, end - begin, true);
       builders_[r].cut_histories(net.config().partial_history, seed * 0xBF58476D1CE4E5B9ull + r,
                                  static_cast<std::int64_t>(end - begin));
+      builders_[r].crop_maps(net.config().map_crop, seed * 0x94D049BB133111EBull + r, static_cast<std::int64_t>(end - begin),
+                             net.config().raster_resolution);
       const LossTerms t = compute_loss(net, b, sdfs);
       const double w = static_cast<double>(end - begin) / static_cast<double>(n);
       (t.total * w).backward();

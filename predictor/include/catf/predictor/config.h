@@ -86,6 +86,10 @@ struct ModelConfig {
   // the presets: on a map as small as MT's, mostly that colour, it did far worse
   // (docs/experiments/unknown_outside_map.md).
   bool unknown_outside_map = false;
+  // Training: the share of samples whose raster is cropped to a random rectangle around the
+  // agent, the rest painted as beyond the map (needs unknown_outside_map; see
+  // BatchBuilder::crop_maps), so that large unknown areas are not new at inference.
+  double map_crop = 0.0;
 
   // Training: the fraction of each batch's samples whose history is cut short (the oldest 1 to
   // history states blanked, as for an agent that just appeared), so that the model predicts
