@@ -112,9 +112,13 @@ void require_finite(const Doubles& a, const char* name) {
 
 py::array_t<bool> bool_array(const std::vector<py::ssize_t>& shape) { return py::array_t<bool>(shape); }
 
+void make_read_only(const py::array& a) {
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+}
+
 py::array read_only_view(const double* data, const std::vector<py::ssize_t>& shape, const py::handle& owner) {
   py::array a(py::dtype::of<double>(), shape, {}, data, owner);
-  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  make_read_only(a);
   return a;
 }
 

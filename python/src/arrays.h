@@ -44,6 +44,8 @@ static_assert(sizeof(map::Point) == 2 * sizeof(double), "catf::map::Point must b
 py::array_t<bool> bool_array(const std::vector<py::ssize_t>& shape);
 inline std::uint8_t* bytes_of(py::array_t<bool>& a) { return reinterpret_cast<std::uint8_t*>(a.mutable_data()); }
 
+// Clears the array's writeable flag.
+void make_read_only(const py::array& a);
 // A read-only array over memory owned by `owner` (kept alive by the array).
 py::array read_only_view(const double* data, const std::vector<py::ssize_t>& shape, const py::handle& owner);
 

@@ -38,13 +38,13 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
   py::array_t<double> new_conf({n, K});
   py::array_t<std::int64_t> order({n, K});
   feasibility::FilterReport report;
+  double* c = new_conf.mutable_data();
+  std::int64_t* o = order.mutable_data();
   {
     py::gil_scoped_release release;
     feasibility::CheckOptions check;
     check.threads = threads;
     const std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, p.view(), check);
-    double* c = new_conf.mutable_data();
-    std::int64_t* o = order.mutable_data();
     std::fill(c, c + n * K, 0.0);
     std::fill(o, o + n * K, -1);
     feasibility::AgentFilter kept;

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 
+#include "arrays.h"
 #include "bindings.h"
 #include "catf/dataset/readers.h"
 
@@ -51,23 +52,29 @@ py::dict scene_dict(const dataset::Recording& r) {
   return d;
 }
 
-// The rows, filled with the GIL released.
+// Where the rows go: the arrays' buffers, filled with the GIL released.
+struct Columns {
+  double* floats[7];  // kFloatFields
+  std::int64_t* frame;
+  std::int32_t *scene, *track, *track_scene;
+  std::int16_t *type, *track_type;
+};
+
 void fill(const std::vector<dataset::Recording>& recs, const std::vector<std::vector<std::int16_t>>& types,
-          double* const* floats, std::int64_t* frame, std::int32_t* scene, std::int32_t* track, std::int16_t* type,
-          std::int32_t* track_scene, std::int16_t* track_type) {
+          const Columns& c) {
   std::size_t row = 0, global = 0;
   for (std::size_t r = 0; r < recs.size(); ++r) {
     for (const dataset::Track& t : recs[r].tracks) {
-      track_scene[global] = static_cast<std::int32_t>(r);
-      track_type[global] = types[r].empty() ? 0 : types[r][t.type];
+      c.track_scene[global] = static_cast<std::int32_t>(r);
+      c.track_type[global] = types[r].empty() ? 0 : types[r][t.type];
       for (std::size_t i = 0; i < t.states.size(); ++i) {
         if (!t.present[i]) continue;
         const dataset::AgentState& s = t.states[i];
-        for (int f = 0; f < 7; ++f) floats[f][row] = field_of(s, f);
-        frame[row] = recs[r].first_frame_id + t.first_frame + static_cast<std::int64_t>(i);
-        scene[row] = static_cast<std::int32_t>(r);
-        track[row] = static_cast<std::int32_t>(global);
-        type[row] = types[r].empty() ? 0 : types[r][s.type];
+        for (int f = 0; f < 7; ++f) c.floats[f][row] = field_of(s, f);
+        c.frame[row] = recs[r].first_frame_id + t.first_frame + static_cast<std::int64_t>(i);
+        c.scene[row] = static_cast<std::int32_t>(r);
+        c.track[row] = static_cast<std::int32_t>(global);
+        c.type[row] = types[r].empty() ? 0 : types[r][s.type];
         ++row;
       }
       ++global;
@@ -92,19 +99,24 @@ Tracks make_tracks(std::string path, std::vector<dataset::Recording> recordings)
   }
   const auto types = merge_types(t.recordings, t.type_names);
   const auto n = static_cast<py::ssize_t>(t.rows);
-  double* floats[7];
+  Columns columns;
   for (int f = 0; f < 7; ++f) {
     py::array_t<double> a(n);
-    floats[f] = a.mutable_data();
+    columns.floats[f] = a.mutable_data();
     t.fields[kFloatFields[f]] = a;
   }
   py::array_t<std::int64_t> frame(n);
   py::array_t<std::int32_t> scene(n), track(n), track_scene(static_cast<py::ssize_t>(tracks));
   py::array_t<std::int16_t> type(n), track_type(static_cast<py::ssize_t>(tracks));
+  columns.frame = frame.mutable_data();
+  columns.scene = scene.mutable_data();
+  columns.track = track.mutable_data();
+  columns.track_scene = track_scene.mutable_data();
+  columns.type = type.mutable_data();
+  columns.track_type = track_type.mutable_data();
   {
     py::gil_scoped_release release;
-    fill(t.recordings, types, floats, frame.mutable_data(), scene.mutable_data(), track.mutable_data(),
-         type.mutable_data(), track_scene.mutable_data(), track_type.mutable_data());
+    fill(t.recordings, types, columns);
   }
   t.fields["frame_id"] = frame;
   t.fields["scene"] = scene;
@@ -112,6 +124,10 @@ Tracks make_tracks(std::string path, std::vector<dataset::Recording> recordings)
   t.fields["type"] = type;
   t.track_scene = track_scene;
   t.track_type = track_type;
+  // Read-only: Predictor.predict reads the recordings, which editing these would not change.
+  for (const auto& item : t.fields) make_read_only(py::reinterpret_borrow<py::array>(item.second));
+  make_read_only(track_scene);
+  make_read_only(track_type);
   return t;
 }
 

@@ -16,6 +16,7 @@ def check_consistent(tracks):
     assert tracks.track.max() < len(tracks.track_ids) and tracks.scene.max() < len(tracks.scenes)
     assert tracks.type.max() < len(tracks.type_names)
     assert np.array_equal(tracks.track_scene[tracks.track], tracks.scene)
+    assert not tracks.x.flags.writeable  # what predict reads is the C++ copy: no edits that would not count
 
 
 def test_interaction_csv_values(town):
