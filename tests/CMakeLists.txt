@@ -87,7 +87,7 @@ endif()
 if(TARGET catf_python)
   set(CATF_PYTHON_TEST_ENV "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CATF_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
       "CATF_BUILD_DIR=${CMAKE_BINARY_DIR};CATF_BIN_DIR=${CMAKE_BINARY_DIR}/bin;CATF_SHARED_DATA=${CATF_SHARED_DATA}"
-      "MPLBACKEND=Agg")
+      "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")  # no __pycache__ in the source tree
   file(GLOB CATF_PYTHON_TESTS CONFIGURE_DEPENDS python/test_*.py)
   foreach(test_file ${CATF_PYTHON_TESTS})
     get_filename_component(name ${test_file} NAME_WE)

@@ -51,6 +51,15 @@ def test_load_map_errors_carry_the_cpp_message(tmp_path):
     assert issubclass(catf.MapError, catf.Error) and issubclass(catf.Error, RuntimeError)
 
 
+def test_loader_warnings_are_python_warnings(tmp_path):
+    degrees = tmp_path / "degrees.geojson"  # looks like longitude/latitude, given no origin
+    degrees.write_text('{"type":"FeatureCollection","features":[{"type":"Feature","properties":{},"geometry":'
+                       '{"type":"Polygon","coordinates":[[[8.0,49.0],[8.001,49.0],[8.001,49.001],[8.0,49.0]]]}}]}')
+    with pytest.warns(UserWarning, match="longitude/latitude"):
+        m = catf.load_map(str(degrees))
+    assert len(m.warnings) == 1
+
+
 def test_drivable_matches_catf_query(demo_index, tmp_path):
     xy = uniform_points(demo_index.extent, 3000)
     points = tmp_path / "points.csv"
