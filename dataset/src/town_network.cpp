@@ -247,86 +247,155 @@ void finish_lane(Lane& lane) {
   if (n >= 3) lane.kappa[0] = lane.kappa[1], lane.kappa[n - 1] = lane.kappa[n - 2];
 }
 
-Network build_network(const TownOptions& o, Rng& rng) {
+namespace {
+
+// ---- the grid: nodes, edges, arms, node types and sizes (every random draw happens here) ------
+
+// The grid before it becomes roads: jittered nodes and the edges between grid neighbours.
+struct Grid {
+  int columns = 0, rows = 0;
+  int art_row = 0, art_col = 0;  // the arterials: two lanes each way
+  std::vector<Node> nodes;
+  std::vector<Edge> edges;
+
+  int id(int x, int y) const { return y * columns + x; }
+  bool interior(int n) const {
+    const Node& v = nodes[static_cast<std::size_t>(n)];
+    return v.gx > 0 && v.gx < columns - 1 && v.gy > 0 && v.gy < rows - 1;
+  }
+};
+
+void check_grid_options(const TownOptions& o) {
   if (o.columns < 2 || o.rows < 2 || o.columns > 20 || o.rows > 20) throw DataError("town: columns and rows must be 2..20");
   if (!(o.block >= 100.0 && o.block <= 1000.0)) throw DataError("town: block must be 100..1000 m");
-  Network net;
-  const int C = o.columns, R = o.rows;
-  std::vector<Node> nodes;
-  for (int y = 0; y < R; ++y)
-    for (int x = 0; x < C; ++x) {
+}
+
+// Nodes a block apart, each moved up to a tenth of a block along each axis.
+void place_nodes(Grid& g, double block, Rng& rng) {
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.columns; ++x) {
       Node n;
       n.gx = x, n.gy = y;
-      n.c = V2(x * o.block + rng.uniform(-0.1, 0.1) * o.block, y * o.block + rng.uniform(-0.1, 0.1) * o.block);
-      nodes.push_back(n);
+      // One expression as before: the order of its two draws is the compiler's, and the town depends on it.
+      n.c = V2(x * block + rng.uniform(-0.1, 0.1) * block, y * block + rng.uniform(-0.1, 0.1) * block);
+      g.nodes.push_back(n);
     }
-  const auto id = [C](int x, int y) { return y * C + x; };
-  const int art_row = R / 2, art_col = C / 2;  // the arterials: two lanes each way
-  std::vector<Edge> edges;
-  for (int y = 0; y < R; ++y)
-    for (int x = 0; x < C; ++x) {
-      if (x + 1 < C) edges.push_back(Edge{id(x, y), id(x + 1, y), y == art_row ? 2 : 1, 0.0, false});
-      if (y + 1 < R) edges.push_back(Edge{id(x, y), id(x, y + 1), x == art_col ? 2 : 1, 0.0, false});
+}
+
+void add_grid_edges(Grid& g) {
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.columns; ++x) {
+      if (x + 1 < g.columns) g.edges.push_back(Edge{g.id(x, y), g.id(x + 1, y), y == g.art_row ? 2 : 1, 0.0, false});
+      if (y + 1 < g.rows) g.edges.push_back(Edge{g.id(x, y), g.id(x, y + 1), x == g.art_col ? 2 : 1, 0.0, false});
     }
-  const auto interior = [&](int n) {
-    const Node& v = nodes[static_cast<std::size_t>(n)];
-    return v.gx > 0 && v.gx < C - 1 && v.gy > 0 && v.gy < R - 1;
-  };
-  std::vector<int> degree(nodes.size(), 0);
-  for (const Edge& e : edges) ++degree[static_cast<std::size_t>(e.a)], ++degree[static_cast<std::size_t>(e.b)];
-  // Remove some one-lane edges between interior nodes (4-way -> T), keeping every degree >= 3.
-  for (Edge& e : edges) {
-    if (e.lanes > 1 || !interior(e.a) || !interior(e.b)) continue;
+}
+
+// Remove some one-lane edges between interior nodes (4-way -> T), keeping every degree >= 3.
+void remove_some_edges(Grid& g, Rng& rng) {
+  std::vector<int> degree(g.nodes.size(), 0);
+  for (const Edge& e : g.edges) ++degree[static_cast<std::size_t>(e.a)], ++degree[static_cast<std::size_t>(e.b)];
+  for (Edge& e : g.edges) {
+    if (e.lanes > 1 || !g.interior(e.a) || !g.interior(e.b)) continue;
     if (degree[static_cast<std::size_t>(e.a)] < 4 || degree[static_cast<std::size_t>(e.b)] < 4 || !rng.chance(0.3)) continue;
     e.removed = true;
-    if (!connected(nodes, edges)) {
+    if (!connected(g.nodes, g.edges)) {
       e.removed = false;
       continue;
     }
     --degree[static_cast<std::size_t>(e.a)], --degree[static_cast<std::size_t>(e.b)];
   }
-  for (Edge& e : edges)
-    if (!e.removed && e.lanes == 1 && rng.chance(0.35)) e.bow = (rng.chance(0.5) ? 1.0 : -1.0) * rng.uniform(0.17, 0.33);
+}
 
-  // Arms: roads to neighbours, and border stubs out of the town on some border non-corner nodes.
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    const Edge& e = edges[k];
+// Some one-lane roads bow out to one side.
+void bow_some_edges(Grid& g, Rng& rng) {
+  for (Edge& e : g.edges)
+    if (!e.removed && e.lanes == 1 && rng.chance(0.35)) e.bow = (rng.chance(0.5) ? 1.0 : -1.0) * rng.uniform(0.17, 0.33);
+}
+
+Grid make_grid(const TownOptions& o, Rng& rng) {
+  Grid g;
+  g.columns = o.columns, g.rows = o.rows;
+  g.art_row = o.rows / 2, g.art_col = o.columns / 2;
+  place_nodes(g, o.block, rng);
+  add_grid_edges(g);
+  remove_some_edges(g, rng);
+  bow_some_edges(g, rng);
+  return g;
+}
+
+// Arms: roads to neighbours (here), and border stubs out of the town on some border non-corner
+// nodes (add_stub_arms).
+void add_road_arms(Grid& g) {
+  for (std::size_t k = 0; k < g.edges.size(); ++k) {
+    const Edge& e = g.edges[k];
     if (e.removed) continue;
-    Node& a = nodes[static_cast<std::size_t>(e.a)];
-    Node& b = nodes[static_cast<std::size_t>(e.b)];
+    Node& a = g.nodes[static_cast<std::size_t>(e.a)];
+    Node& b = g.nodes[static_cast<std::size_t>(e.b)];
     const V2 ab = (b.c - a.c).normalized();
     // A bow turns both ends the same way relative to the road, so the road bulges to one side.
     a.arms.push_back(Arm{rot(ab, e.bow), e.lanes, static_cast<int>(k), -1, 0.0});
     b.arms.push_back(Arm{rot(V2(-ab), -e.bow), e.lanes, static_cast<int>(k), -1, 0.0});
   }
-  std::vector<int> stub_candidates;
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
-    const Node& v = nodes[n];
-    const bool border = v.gx == 0 || v.gx == C - 1 || v.gy == 0 || v.gy == R - 1;
-    const bool corner = (v.gx == 0 || v.gx == C - 1) && (v.gy == 0 || v.gy == R - 1);
-    if (border && !corner) stub_candidates.push_back(static_cast<int>(n));
+}
+
+std::vector<int> stub_candidates(const Grid& g) {
+  std::vector<int> candidates;
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) {
+    const Node& v = g.nodes[n];
+    const bool border = v.gx == 0 || v.gx == g.columns - 1 || v.gy == 0 || v.gy == g.rows - 1;
+    const bool corner = (v.gx == 0 || v.gx == g.columns - 1) && (v.gy == 0 || v.gy == g.rows - 1);
+    if (border && !corner) candidates.push_back(static_cast<int>(n));
   }
-  std::vector<char> stub(nodes.size(), 0);
+  return candidates;
+}
+
+// Per node: 1 where a border stub leaves it.
+std::vector<char> choose_stubs(const Grid& g, Rng& rng) {
+  const std::vector<int> candidates = stub_candidates(g);
+  std::vector<char> stub(g.nodes.size(), 0);
   int stubs = 0;
-  for (int n : stub_candidates)
+  for (int n : candidates)
     if (rng.chance(0.5)) stub[static_cast<std::size_t>(n)] = 1, ++stubs;
   // At least two ways in and out, and at least one border T junction left.
-  for (std::size_t i = 0; stubs < 2 && i < stub_candidates.size(); ++i)
-    if (!stub[static_cast<std::size_t>(stub_candidates[i])]) stub[static_cast<std::size_t>(stub_candidates[i])] = 1, ++stubs;
-  if (stubs == static_cast<int>(stub_candidates.size()) && stubs > 2) stub[static_cast<std::size_t>(stub_candidates.back())] = 0, --stubs;
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
+  for (std::size_t i = 0; stubs < 2 && i < candidates.size(); ++i)
+    if (!stub[static_cast<std::size_t>(candidates[i])]) stub[static_cast<std::size_t>(candidates[i])] = 1, ++stubs;
+  if (stubs == static_cast<int>(candidates.size()) && stubs > 2) stub[static_cast<std::size_t>(candidates.back())] = 0, --stubs;
+  return stub;
+}
+
+void add_stub_arms(Grid& g, const std::vector<char>& stub) {
+  for (std::size_t n = 0; n < g.nodes.size(); ++n) {
     if (!stub[n]) continue;
-    Node& v = nodes[n];
-    const V2 out = v.gx == 0 ? V2(-1, 0) : v.gx == C - 1 ? V2(1, 0) : v.gy == 0 ? V2(0, -1) : V2(0, 1);
-    const int lanes = (out.y() == 0 && v.gy == art_row) || (out.x() == 0 && v.gx == art_col) ? 2 : 1;
+    Node& v = g.nodes[n];
+    const V2 out = v.gx == 0 ? V2(-1, 0) : v.gx == g.columns - 1 ? V2(1, 0) : v.gy == 0 ? V2(0, -1) : V2(0, 1);
+    const int lanes = (out.y() == 0 && v.gy == g.art_row) || (out.x() == 0 && v.gx == g.art_col) ? 2 : 1;
     v.arms.push_back(Arm{out, lanes, -1, -1, 0.0});
   }
+}
+
+// Arms counter-clockwise; the number of arms makes a node a curve, a T or a 4-way.
+void sort_arms_and_type_nodes(std::vector<Node>& nodes) {
   for (Node& v : nodes) {
     for (Arm& a : v.arms) a.angle = std::atan2(a.u.y(), a.u.x());
     std::sort(v.arms.begin(), v.arms.end(), [](const Arm& a, const Arm& b) { return a.angle < b.angle; });
     v.type = v.arms.size() == 2 ? NodeType::Curve : v.arms.size() == 3 ? NodeType::T : NodeType::Four;
   }
-  // Roundabouts on some 3- and 4-arm nodes, not next to each other; keep a 4-way and a T.
+}
+
+// Whether v may become a roundabout: the last 4-way and the last T stay, and no two roundabouts
+// are grid neighbours.
+bool may_become_roundabout(const std::vector<Node>& nodes, const Node& v) {
+  int fours = 0, ts = 0;
+  for (const Node& w : nodes) fours += w.type == NodeType::Four, ts += w.type == NodeType::T;
+  if ((v.type == NodeType::Four && fours <= 1) || (v.type == NodeType::T && ts <= 1)) return false;
+  bool near = false;
+  for (const Node& w : nodes)
+    if (w.type == NodeType::Roundabout && std::abs(w.gx - v.gx) + std::abs(w.gy - v.gy) <= 1) near = true;
+  return !near;
+}
+
+// Roundabouts on some 3- and 4-arm nodes, not next to each other; keep a 4-way and a T.
+void choose_roundabouts(std::vector<Node>& nodes, Rng& rng) {
   std::vector<int> candidates;
   for (std::size_t n = 0; n < nodes.size(); ++n)
     if (nodes[n].arms.size() >= 3) candidates.push_back(static_cast<int>(n));
@@ -336,240 +405,356 @@ Network build_network(const TownOptions& o, Rng& rng) {
   for (int n : candidates) {
     if (made >= want) break;
     Node& v = nodes[static_cast<std::size_t>(n)];
-    int fours = 0, ts = 0;
-    for (const Node& w : nodes) fours += w.type == NodeType::Four, ts += w.type == NodeType::T;
-    if ((v.type == NodeType::Four && fours <= 1) || (v.type == NodeType::T && ts <= 1)) continue;
-    bool near = false;
-    for (const Node& w : nodes)
-      if (w.type == NodeType::Roundabout && std::abs(w.gx - v.gx) + std::abs(w.gy - v.gy) <= 1) near = true;
-    if (near) continue;
+    if (!may_become_roundabout(nodes, v)) continue;
     v.type = NodeType::Roundabout;
     ++made;
   }
-  for (Node& v : nodes) {
-    double min_gap = 2.0 * M_PI;
-    int max_lanes = 1;
-    for (std::size_t i = 0; i < v.arms.size(); ++i) {
-      const double next = i + 1 < v.arms.size() ? v.arms[i + 1].angle : v.arms[0].angle + 2.0 * M_PI;
-      min_gap = std::min(min_gap, next - v.arms[i].angle);
-      max_lanes = std::max(max_lanes, v.arms[i].lanes);
-    }
-    const double half = max_lanes * kLaneWidth;
-    v.min_gap = min_gap;
-    switch (v.type) {
-      case NodeType::Curve: v.d = 28.0; break;
-      case NodeType::Roundabout:
-        v.r_island = rng.uniform(7.0, 10.0);
-        v.d = v.r_island + 6.0 + 7.0;
-        break;
-      default:
-        // Sharper angles between arms get a roomier junction, so turns stay drivable.
-        v.d = half / std::tan(std::min(min_gap, 0.6 * M_PI) / 2.0) + 2.5 + (min_gap < 1.4 ? 3.0 : 0.0);
-        v.stop = rng.chance(0.4);
-        break;
-    }
-  }
+}
 
-  Builder b{net, {}};
+// The distance from a node's centre to its ports, from its type and its arms; a roundabout draws
+// its island's radius and a junction its stop sign.
+void size_node(Node& v, Rng& rng) {
+  double min_gap = 2.0 * M_PI;
+  int max_lanes = 1;
+  for (std::size_t i = 0; i < v.arms.size(); ++i) {
+    const double next = i + 1 < v.arms.size() ? v.arms[i + 1].angle : v.arms[0].angle + 2.0 * M_PI;
+    min_gap = std::min(min_gap, next - v.arms[i].angle);
+    max_lanes = std::max(max_lanes, v.arms[i].lanes);
+  }
+  const double half = max_lanes * kLaneWidth;
+  v.min_gap = min_gap;
+  switch (v.type) {
+    case NodeType::Curve: v.d = 28.0; break;
+    case NodeType::Roundabout:
+      v.r_island = rng.uniform(7.0, 10.0);
+      v.d = v.r_island + 6.0 + 7.0;
+      break;
+    default:
+      // Sharper angles between arms get a roomier junction, so turns stay drivable.
+      v.d = half / std::tan(std::min(min_gap, 0.6 * M_PI) / 2.0) + 2.5 + (min_gap < 1.4 ? 3.0 : 0.0);
+      v.stop = rng.chance(0.4);
+      break;
+  }
+}
+
+// ---- roads: ports, the roads between nodes, the border stubs --------------------------------
+
+double road_speed_limit(int lanes) { return lanes > 1 ? 16.7 : 13.9; }
+
+// One port per arm, where the node ends and its road begins.
+void add_ports(Builder& b, std::vector<Node>& nodes) {
   for (std::size_t n = 0; n < nodes.size(); ++n)
     for (Arm& a : nodes[n].arms) {
       a.port = static_cast<int>(b.ports.size());
       b.ports.push_back(Port{static_cast<int>(n), nodes[n].c + nodes[n].d * a.u, a.u, a.lanes, {}, {}});
     }
-  const auto port_of = [&](int node, int edge) {
-    for (const Arm& a : nodes[static_cast<std::size_t>(node)].arms)
-      if (a.edge == edge) return a.port;
-    return -1;
-  };
-  TownStats& st = net.stats;
-  // Roads between nodes.
-  for (std::size_t k = 0; k < edges.size(); ++k) {
-    const Edge& e = edges[k];
+}
+
+int port_of(const std::vector<Node>& nodes, int node, int edge) {
+  for (const Arm& a : nodes[static_cast<std::size_t>(node)].arms)
+    if (a.edge == edge) return a.port;
+  return -1;
+}
+
+// Roads between nodes.
+void build_roads(Builder& b, const Grid& g, TownStats& st) {
+  for (std::size_t k = 0; k < g.edges.size(); ++k) {
+    const Edge& e = g.edges[k];
     if (e.removed) continue;
-    Port& pa = b.ports[static_cast<std::size_t>(port_of(e.a, static_cast<int>(k)))];
-    Port& pb = b.ports[static_cast<std::size_t>(port_of(e.b, static_cast<int>(k)))];
+    Port& pa = b.ports[static_cast<std::size_t>(port_of(g.nodes, e.a, static_cast<int>(k)))];
+    Port& pb = b.ports[static_cast<std::size_t>(port_of(g.nodes, e.b, static_cast<int>(k)))];
     const double len = (pb.e - pa.e).norm();
-    const Builder::PieceLanes pl = b.add_piece(pa.e, pa.u, pb.e, -pb.u, e.lanes, len / 3.0, len / 3.0, e.lanes > 1 ? 16.7 : 13.9);
+    const Builder::PieceLanes pl = b.add_piece(pa.e, pa.u, pb.e, -pb.u, e.lanes, len / 3.0, len / 3.0, road_speed_limit(e.lanes));
     pa.out = pl.fwd, pa.in = pl.bwd, pb.in = pl.fwd, pb.out = pl.bwd;
     st.curved_roads += e.bow != 0.0;
     st.two_lane_roads += e.lanes > 1;
   }
-  // Border stubs: their outer ends are where traffic appears and disappears.
+}
+
+// Border stubs: their outer ends are where traffic appears and disappears.
+void build_border_stubs(Builder& b, const std::vector<Node>& nodes, TownStats& st) {
   const double stub_len = 70.0;
-  for (Node& v : nodes)
+  for (const Node& v : nodes)
     for (const Arm& a : v.arms) {
       if (a.edge >= 0) continue;
       Port& p = b.ports[static_cast<std::size_t>(a.port)];
       const V2 end = p.e + stub_len * p.u;
-      const Builder::PieceLanes pl = b.add_piece(p.e, p.u, end, p.u, a.lanes, stub_len / 3.0, stub_len / 3.0, a.lanes > 1 ? 16.7 : 13.9);
+      const Builder::PieceLanes pl = b.add_piece(p.e, p.u, end, p.u, a.lanes, stub_len / 3.0, stub_len / 3.0, road_speed_limit(a.lanes));
       p.out = pl.fwd, p.in = pl.bwd;
-      for (int l : pl.fwd) net.lanes[static_cast<std::size_t>(l)].sink = true;
-      for (int l : pl.bwd) net.lanes[static_cast<std::size_t>(l)].source = true, net.sources.push_back(l);
+      for (int l : pl.fwd) b.net.lanes[static_cast<std::size_t>(l)].sink = true;
+      for (int l : pl.bwd) b.net.lanes[static_cast<std::size_t>(l)].source = true, b.net.sources.push_back(l);
       ++st.border_roads;
     }
-  // Nodes.
+}
+
+// ---- nodes: curves, roundabouts, junctions ---------------------------------------------------
+
+// A curve: one piece from road to road, its lanes linked to the roads' lanes one to one.
+void build_curve(Builder& b, const Node& v, const std::vector<Port*>& ps) {
+  Port& p = *ps[0];
+  Port& q = *ps[1];
+  if (p.n != q.n) throw DataError("town: a curve joins roads with different lane counts");
+  const Builder::PieceLanes pl = b.add_piece(p.e, -p.u, q.e, q.u, p.n, 0.55 * v.d, 0.55 * v.d, 13.9);
+  for (int k = 0; k < p.n; ++k) {
+    b.link(p.in[static_cast<std::size_t>(k)], pl.fwd[static_cast<std::size_t>(k)], 1.0);
+    b.link(pl.fwd[static_cast<std::size_t>(k)], q.out[static_cast<std::size_t>(k)], 1.0);
+    b.link(q.in[static_cast<std::size_t>(k)], pl.bwd[static_cast<std::size_t>(k)], 1.0);
+    b.link(pl.bwd[static_cast<std::size_t>(k)], p.out[static_cast<std::size_t>(k)], 1.0);
+  }
+}
+
+// Where a roundabout's arm meets the ring: its exit point before the arm, its entry point after.
+struct RingEvent {
+  double angle;
+  int slot;
+  bool entry;
+};
+
+// Events on the ring, counter-clockwise: exit of arm i at angle_i - alpha, entry at angle_i + alpha.
+std::vector<RingEvent> ring_events(const std::vector<Port*>& ps, double alpha) {
+  std::vector<RingEvent> events;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const double a = std::atan2(ps[i]->u.y(), ps[i]->u.x());
+    events.push_back(RingEvent{a - alpha, static_cast<int>(i), false});
+    events.push_back(RingEvent{a + alpha, static_cast<int>(i), true});
+  }
+  return events;
+}
+
+// The aprons from the roads' ends to the ring.
+void add_aprons(Builder& b, const Node& v, const std::vector<Port*>& ps, double r_c) {
+  for (const Port* p : ps) {
+    const V2 r = right_of(p->u);
+    const double w = p->n * kLaneWidth;
+    const V2 inner = v.c + r_c * p->u;
+    b.add_polygon({p->e - w * r, p->e + w * r, inner + w * r, inner - w * r});
+  }
+}
+
+V2 ring_point(const V2& c, double r, double a) { return V2(c.x() + r * std::cos(a), c.y() + r * std::sin(a)); }
+
+// The ring's lanes: one arc from each event to the next.
+std::vector<int> add_ring_arcs(Builder& b, const V2& c, double r_c, int r_index, const std::vector<RingEvent>& events) {
+  std::vector<int> arcs;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const double a0 = events[e].angle, a1 = events[(e + 1) % events.size()].angle + (e + 1 == events.size() ? 2.0 * M_PI : 0.0);
+    Lane arc;
+    arc.kind = LaneKind::RingArc;
+    arc.roundabout = r_index;
+    const int segs = std::max(2, static_cast<int>(std::ceil(r_c * (a1 - a0) / 1.0)));
+    for (int s = 0; s <= segs; ++s) arc.pts.push_back(ring_point(c, r_c, a0 + (a1 - a0) * s / segs));
+    arcs.push_back(b.add_lane(std::move(arc)));
+  }
+  return arcs;
+}
+
+// Every incoming lane of port p yields, then enters the ring at point, onto arc_out.
+void add_ring_entries(Builder& b, const Port& p, int slot, const V2& point, const V2& tangent, int arc_out, int r_index) {
+  for (int k = 0; k < p.n; ++k) {
+    const int in = p.in[static_cast<std::size_t>(k)];
+    Lane& lin = b.net.lanes[static_cast<std::size_t>(in)];
+    const V2 p0 = lin.pts.back(), d0 = (lin.pts.back() - lin.pts[lin.pts.size() - 2]).normalized();
+    const int entry = b.connector_points(p0, d0, point, tangent, LaneKind::Entry, 0.5);
+    Lane& le = b.net.lanes[static_cast<std::size_t>(entry)];
+    le.roundabout = r_index;
+    le.from_port = slot;
+    b.lane_polygon(le.pts);
+    b.net.lanes[static_cast<std::size_t>(in)].end_control = Control::Yield;
+    b.net.lanes[static_cast<std::size_t>(in)].control_id = r_index;
+    b.link(in, entry, 1.0);
+    b.link(entry, arc_out, 1.0);
+  }
+}
+
+// The ring leaves at point into port p's rightmost outgoing lane; the ring goes on too.
+void add_ring_exit(Builder& b, const Port& p, int slot, const V2& point, const V2& tangent, int arc_in, int arc_out,
+                   int r_index) {
+  const int out = p.out[0];
+  const Lane& lout = b.net.lanes[static_cast<std::size_t>(out)];
+  const int exit = b.connector_points(point, tangent, lout.pts.front(), (lout.pts[1] - lout.pts[0]).normalized(),
+                                      LaneKind::Exit, 0.5);
+  Lane& lx = b.net.lanes[static_cast<std::size_t>(exit)];
+  lx.roundabout = r_index;
+  lx.exit_port = slot;
+  b.lane_polygon(lx.pts);
+  b.link(arc_in, arc_out, 1.0);
+  b.link(arc_in, exit, 1.0);
+  b.link(exit, out, 1.0);
+}
+
+void build_roundabout(Builder& b, int n, const Node& v, const std::vector<Port*>& ps) {
+  const int r_index = static_cast<int>(b.net.roundabouts.size());
+  Roundabout rb;
+  rb.node = n;
+  rb.centre = v.c;
+  const double r_i = v.r_island, r_o = r_i + 6.0, r_c = r_i + 3.0;
+  rb.r_ring = r_c;
+  b.add_polygon(circle(v.c, r_o, 72, true), {circle(v.c, r_i, 48, false)});
+  // The entry and exit points sit this far either side of each arm (less between close arms).
+  const double alpha = std::min(0.49, 0.4 * v.min_gap);
+  const std::vector<RingEvent> events = ring_events(ps, alpha);
+  add_aprons(b, v, ps, r_c);
+  const std::vector<int> arcs = add_ring_arcs(b, v.c, r_c, r_index, events);
+  rb.entry_arc_before.assign(ps.size(), -1);
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const int arc_in = arcs[(e + events.size() - 1) % events.size()], arc_out = arcs[e];
+    const RingEvent& ev = events[e];
+    const Port& p = *ps[static_cast<std::size_t>(ev.slot)];
+    const V2 point = ring_point(v.c, r_c, ev.angle), tangent(-std::sin(ev.angle), std::cos(ev.angle));
+    if (ev.entry) {
+      rb.entry_arc_before[static_cast<std::size_t>(ev.slot)] = arc_in;
+      b.link(arc_in, arc_out, 1.0);
+      add_ring_entries(b, p, ev.slot, point, tangent, arc_out, r_index);
+    } else {
+      add_ring_exit(b, p, ev.slot, point, tangent, arc_in, arc_out, r_index);
+    }
+  }
+  b.net.roundabouts.push_back(rb);
+}
+
+// The corners of the roads' ends, each port's full width.
+std::vector<V2> port_corners(const std::vector<Port*>& ps) {
+  std::vector<V2> corners;
+  for (const Port* p : ps) {
+    const V2 r = right_of(p->u);
+    corners.push_back(p->e + p->n * kLaneWidth * r);
+    corners.push_back(p->e - p->n * kLaneWidth * r);
+  }
+  return corners;
+}
+
+// -1 right, 0 straight, +1 left, from the direction into the junction at `from` to the way out at `to`.
+int turn_between(const Port& from, const Port& to) {
+  const V2 d_in = -from.u;
+  const double ang = std::atan2(cross(d_in, to.u), d_in.dot(to.u));
+  return std::fabs(ang) < 0.6 ? 0 : ang > 0 ? 1 : -1;
+}
+
+// The lane of `to` that lane k of `from` turns into, or -1: straight on keeps the lane, a right
+// turn goes from and to the rightmost lane, a left turn from and to the leftmost.
+int turn_target_lane(int turn, int k, const Port& from, const Port& to) {
+  int target = -1;
+  if (turn == 0 && k < to.n) target = k;
+  if (turn == -1 && k == 0) target = 0;
+  if (turn == 1 && k == from.n - 1) target = to.n - 1;
+  return target;
+}
+
+// The junction's area covers every connector with half a lane either side.
+void add_lane_corners(const Lane& lane, std::vector<V2>& corners) {
+  for (std::size_t q = 0; q < lane.pts.size(); ++q) {
+    const V2 t = (lane.pts[std::min(q + 1, lane.pts.size() - 1)] - lane.pts[q > 0 ? q - 1 : 0]).normalized();
+    corners.push_back(lane.pts[q] + 0.5 * kLaneWidth * right_of(t));
+    corners.push_back(lane.pts[q] - 0.5 * kLaneWidth * right_of(t));
+  }
+}
+
+// The connectors for every turn of junction j_index, in port and lane order; their area joins corners.
+std::vector<int> add_turn_connectors(Builder& b, int j_index, bool stop, const std::vector<Port*>& ps,
+                                     std::vector<V2>& corners) {
+  std::vector<int> conns;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const Port& pi = *ps[i];
+    for (int k = 0; k < pi.n; ++k) {
+      const int in = pi.in[static_cast<std::size_t>(k)];
+      b.net.lanes[static_cast<std::size_t>(in)].end_control = stop ? Control::StopJunction : Control::Junction;
+      b.net.lanes[static_cast<std::size_t>(in)].control_id = j_index;
+      for (std::size_t j = 0; j < ps.size(); ++j) {
+        if (j == i) continue;
+        const Port& pj = *ps[j];
+        const int turn = turn_between(pi, pj);
+        const int to = turn_target_lane(turn, k, pi, pj);
+        if (to < 0) continue;
+        const int c = b.connector(in, pj.out[static_cast<std::size_t>(to)], LaneKind::Connector);
+        Lane& lc = b.net.lanes[static_cast<std::size_t>(c)];
+        lc.junction = j_index;
+        lc.from_port = static_cast<int>(i);
+        lc.turn = turn;
+        b.link(in, c, turn == 0 ? 2.0 : 1.0);
+        b.link(c, pj.out[static_cast<std::size_t>(to)], 1.0);
+        conns.push_back(c);
+        add_lane_corners(lc, corners);
+      }
+    }
+  }
+  return conns;
+}
+
+// Connectors from different lanes whose centrelines come within 3 m of each other conflict.
+void mark_conflicts(Network& net, const std::vector<int>& conns) {
+  for (std::size_t x = 0; x < conns.size(); ++x)
+    for (std::size_t y = x + 1; y < conns.size(); ++y) {
+      Lane& a = net.lanes[static_cast<std::size_t>(conns[x])];
+      Lane& c = net.lanes[static_cast<std::size_t>(conns[y])];
+      if (a.prev == c.prev) continue;  // the same lane: following handles it
+      bool close = false;
+      for (std::size_t p = 0; p < a.pts.size() && !close; ++p)
+        for (std::size_t q = 0; q < c.pts.size() && !close; ++q) close = (a.pts[p] - c.pts[q]).squaredNorm() < 9.0;
+      if (close) a.conflicts.push_back(conns[y]), c.conflicts.push_back(conns[x]);
+    }
+}
+
+// A junction: its area is the convex hull of the roads' ends; connectors for each turn.
+void build_junction(Builder& b, int n, const Node& v, const std::vector<Port*>& ps) {
+  const int j_index = static_cast<int>(b.net.junctions.size());
+  b.net.junctions.push_back(Junction{n, v.stop, static_cast<int>(ps.size())});
+  std::vector<V2> corners = port_corners(ps);
+  const std::vector<int> conns = add_turn_connectors(b, j_index, v.stop, ps, corners);
+  b.add_polygon(convex_hull(corners));
+  mark_conflicts(b.net, conns);
+}
+
+void build_nodes(Builder& b, const std::vector<Node>& nodes, TownStats& st) {
   for (std::size_t n = 0; n < nodes.size(); ++n) {
-    Node& v = nodes[n];
+    const Node& v = nodes[n];
     std::vector<Port*> ps;
     for (const Arm& a : v.arms) ps.push_back(&b.ports[static_cast<std::size_t>(a.port)]);
     if (v.type == NodeType::Curve) {
-      Port& p = *ps[0];
-      Port& q = *ps[1];
-      if (p.n != q.n) throw DataError("town: a curve joins roads with different lane counts");
-      const Builder::PieceLanes pl = b.add_piece(p.e, -p.u, q.e, q.u, p.n, 0.55 * v.d, 0.55 * v.d, 13.9);
-      for (int k = 0; k < p.n; ++k) {
-        b.link(p.in[static_cast<std::size_t>(k)], pl.fwd[static_cast<std::size_t>(k)], 1.0);
-        b.link(pl.fwd[static_cast<std::size_t>(k)], q.out[static_cast<std::size_t>(k)], 1.0);
-        b.link(q.in[static_cast<std::size_t>(k)], pl.bwd[static_cast<std::size_t>(k)], 1.0);
-        b.link(pl.bwd[static_cast<std::size_t>(k)], p.out[static_cast<std::size_t>(k)], 1.0);
-      }
+      build_curve(b, v, ps);
       ++st.curves;
       continue;
     }
     ++st.intersections;
     if (v.type == NodeType::Roundabout) {
-      const int r_index = static_cast<int>(net.roundabouts.size());
-      Roundabout rb;
-      rb.node = static_cast<int>(n);
-      rb.centre = v.c;
-      const double r_i = v.r_island, r_o = r_i + 6.0, r_c = r_i + 3.0;
-      rb.r_ring = r_c;
-      b.add_polygon(circle(v.c, r_o, 72, true), {circle(v.c, r_i, 48, false)});
-      // The entry and exit points sit this far either side of each arm (less between close arms).
-      const double alpha = std::min(0.49, 0.4 * v.min_gap);
-      // Events on the ring, counter-clockwise: exit of arm i at angle_i - alpha, entry at angle_i + alpha.
-      struct Event {
-        double angle;
-        int slot;
-        bool entry;
-      };
-      std::vector<Event> events;
-      for (std::size_t i = 0; i < ps.size(); ++i) {
-        const double a = std::atan2(ps[i]->u.y(), ps[i]->u.x());
-        events.push_back(Event{a - alpha, static_cast<int>(i), false});
-        events.push_back(Event{a + alpha, static_cast<int>(i), true});
-        // The apron from the road's end to the ring.
-        const V2 r = right_of(ps[i]->u);
-        const double w = ps[i]->n * kLaneWidth;
-        const V2 inner = v.c + r_c * ps[i]->u;
-        b.add_polygon({ps[i]->e - w * r, ps[i]->e + w * r, inner + w * r, inner - w * r});
-      }
-      const auto ring_point = [&](double a) { return V2(v.c.x() + r_c * std::cos(a), v.c.y() + r_c * std::sin(a)); };
-      std::vector<int> arcs;
-      for (std::size_t e = 0; e < events.size(); ++e) {
-        const double a0 = events[e].angle, a1 = events[(e + 1) % events.size()].angle + (e + 1 == events.size() ? 2.0 * M_PI : 0.0);
-        Lane arc;
-        arc.kind = LaneKind::RingArc;
-        arc.roundabout = r_index;
-        const int segs = std::max(2, static_cast<int>(std::ceil(r_c * (a1 - a0) / 1.0)));
-        for (int s = 0; s <= segs; ++s) arc.pts.push_back(ring_point(a0 + (a1 - a0) * s / segs));
-        arcs.push_back(b.add_lane(std::move(arc)));
-      }
-      rb.entry_arc_before.assign(ps.size(), -1);
-      for (std::size_t e = 0; e < events.size(); ++e) {
-        const int arc_in = arcs[(e + events.size() - 1) % events.size()], arc_out = arcs[e];
-        const Event& ev = events[e];
-        const Port& p = *ps[static_cast<std::size_t>(ev.slot)];
-        const V2 point = ring_point(ev.angle), tangent(-std::sin(ev.angle), std::cos(ev.angle));
-        if (ev.entry) {
-          rb.entry_arc_before[static_cast<std::size_t>(ev.slot)] = arc_in;
-          b.link(arc_in, arc_out, 1.0);
-          for (int k = 0; k < p.n; ++k) {
-            const int in = p.in[static_cast<std::size_t>(k)];
-            Lane& lin = net.lanes[static_cast<std::size_t>(in)];
-            const V2 p0 = lin.pts.back(), d0 = (lin.pts.back() - lin.pts[lin.pts.size() - 2]).normalized();
-            const int entry = b.connector_points(p0, d0, point, tangent, LaneKind::Entry, 0.5);
-            Lane& le = net.lanes[static_cast<std::size_t>(entry)];
-            le.roundabout = r_index;
-            le.from_port = ev.slot;
-            b.lane_polygon(le.pts);
-            net.lanes[static_cast<std::size_t>(in)].end_control = Control::Yield;
-            net.lanes[static_cast<std::size_t>(in)].control_id = r_index;
-            b.link(in, entry, 1.0);
-            b.link(entry, arc_out, 1.0);
-          }
-        } else {
-          const int out = p.out[0];
-          const Lane& lout = net.lanes[static_cast<std::size_t>(out)];
-          const int exit = b.connector_points(point, tangent, lout.pts.front(), (lout.pts[1] - lout.pts[0]).normalized(),
-                                              LaneKind::Exit, 0.5);
-          Lane& lx = net.lanes[static_cast<std::size_t>(exit)];
-          lx.roundabout = r_index;
-          lx.exit_port = ev.slot;
-          b.lane_polygon(lx.pts);
-          b.link(arc_in, arc_out, 1.0);
-          b.link(arc_in, exit, 1.0);
-          b.link(exit, out, 1.0);
-        }
-      }
-      net.roundabouts.push_back(rb);
+      build_roundabout(b, static_cast<int>(n), v, ps);
       ++st.roundabouts;
       continue;
     }
-    // A junction: its area is the convex hull of the roads' ends; connectors for each turn.
-    const int j_index = static_cast<int>(net.junctions.size());
-    net.junctions.push_back(Junction{static_cast<int>(n), v.stop, static_cast<int>(ps.size())});
-    std::vector<V2> corners;
-    for (const Port* p : ps) {
-      const V2 r = right_of(p->u);
-      corners.push_back(p->e + p->n * kLaneWidth * r);
-      corners.push_back(p->e - p->n * kLaneWidth * r);
-    }
-    std::vector<int> conns;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      const Port& pi = *ps[i];
-      for (int k = 0; k < pi.n; ++k) {
-        const int in = pi.in[static_cast<std::size_t>(k)];
-        net.lanes[static_cast<std::size_t>(in)].end_control = v.stop ? Control::StopJunction : Control::Junction;
-        net.lanes[static_cast<std::size_t>(in)].control_id = j_index;
-        for (std::size_t j = 0; j < ps.size(); ++j) {
-          if (j == i) continue;
-          const Port& pj = *ps[j];
-          const V2 d_in = -pi.u;
-          const double ang = std::atan2(cross(d_in, pj.u), d_in.dot(pj.u));
-          const int turn = std::fabs(ang) < 0.6 ? 0 : ang > 0 ? 1 : -1;
-          int to = -1;
-          if (turn == 0 && k < pj.n) to = k;
-          if (turn == -1 && k == 0) to = 0;
-          if (turn == 1 && k == pi.n - 1) to = pj.n - 1;
-          if (to < 0) continue;
-          const int c = b.connector(in, pj.out[static_cast<std::size_t>(to)], LaneKind::Connector);
-          Lane& lc = net.lanes[static_cast<std::size_t>(c)];
-          lc.junction = j_index;
-          lc.from_port = static_cast<int>(i);
-          lc.turn = turn;
-          b.link(in, c, turn == 0 ? 2.0 : 1.0);
-          b.link(c, pj.out[static_cast<std::size_t>(to)], 1.0);
-          conns.push_back(c);
-          // The junction's area covers every connector with half a lane either side.
-          for (std::size_t q = 0; q < lc.pts.size(); ++q) {
-            const V2 t = (lc.pts[std::min(q + 1, lc.pts.size() - 1)] - lc.pts[q > 0 ? q - 1 : 0]).normalized();
-            corners.push_back(lc.pts[q] + 0.5 * kLaneWidth * right_of(t));
-            corners.push_back(lc.pts[q] - 0.5 * kLaneWidth * right_of(t));
-          }
-        }
-      }
-    }
-    b.add_polygon(convex_hull(corners));
-    // Connectors from different lanes whose centrelines come within 3 m of each other conflict.
-    for (std::size_t x = 0; x < conns.size(); ++x)
-      for (std::size_t y = x + 1; y < conns.size(); ++y) {
-        Lane& a = net.lanes[static_cast<std::size_t>(conns[x])];
-        Lane& c = net.lanes[static_cast<std::size_t>(conns[y])];
-        if (a.prev == c.prev) continue;  // the same lane: following handles it
-        bool close = false;
-        for (std::size_t p = 0; p < a.pts.size() && !close; ++p)
-          for (std::size_t q = 0; q < c.pts.size() && !close; ++q) close = (a.pts[p] - c.pts[q]).squaredNorm() < 9.0;
-        if (close) a.conflicts.push_back(conns[y]), c.conflicts.push_back(conns[x]);
-      }
+    build_junction(b, static_cast<int>(n), v, ps);
     ps.size() == 3 ? ++st.t_junctions : ++st.four_way;
     st.stop_controlled += v.stop;
   }
+}
+
+void check_lanes_and_count(Network& net) {
+  TownStats& st = net.stats;
   for (const Lane& l : net.lanes) {
     if (l.next.empty() && !l.sink) throw DataError("town: internal error: a lane leads nowhere");
     st.lane_km += l.length / 1000.0;
   }
   st.lanes = net.lanes.size();
+}
+
+}  // namespace
+
+// The grid's phases draw from rng in a fixed order (a town is reproducible from its seed); the
+// roads and nodes built from it draw nothing.
+Network build_network(const TownOptions& o, Rng& rng) {
+  check_grid_options(o);
+  Grid g = make_grid(o, rng);
+  add_road_arms(g);
+  add_stub_arms(g, choose_stubs(g, rng));
+  sort_arms_and_type_nodes(g.nodes);
+  choose_roundabouts(g.nodes, rng);
+  for (Node& v : g.nodes) size_node(v, rng);
+
+  Network net;
+  Builder b{net, {}};
+  add_ports(b, g.nodes);
+  build_roads(b, g, net.stats);
+  build_border_stubs(b, g.nodes, net.stats);
+  build_nodes(b, g.nodes, net.stats);
+  check_lanes_and_count(net);
   return net;
 }
 
