@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import SOURCE
 
@@ -27,6 +28,7 @@ def test_offroad_and_filter(tmp_path):
 
 
 def test_plot_predictions(town, tmp_path):
+    pytest.importorskip("matplotlib", reason="the plotting example needs python3-matplotlib (scripts/setup.sh)")
     map_path, tracks_path = town
     png = tmp_path / "predictions.png"
     out = run("plot_predictions.py", "--map", map_path, "--tracks", tracks_path, "--frame", 60, "--agent", 3,
