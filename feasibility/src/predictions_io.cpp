@@ -100,6 +100,16 @@ void check_confidences(const std::string& file, AgentPrediction& a, const ReadOp
   for (double& c : a.confidences) c /= sum;
 }
 
+// Formats with one row per agent (l5kit's wide CSV, the agents' positions): fails where an agent
+// was given on an earlier line. subject() names it; it is only built on failure.
+template <class Name>
+void check_first_row(std::unordered_map<std::string, std::size_t>& seen, const std::string& key, const CsvReader& reader,
+                     const std::string& field, const Name& subject) {
+  if (auto [it, fresh] = seen.try_emplace(key, reader.line()); !fresh)
+    fail(reader.name(), reader.line(), field,
+         "duplicate agent: " + subject() + " is already given at line " + std::to_string(it->second));
+}
+
 enum class Kind { Long, L5kit, Unknown };
 
 Kind header_kind(const std::vector<std::string_view>& header) {
@@ -115,6 +125,71 @@ Kind header_kind(const std::vector<std::string_view>& header) {
            ") nor l5kit's wide format (timestamp,track_id,conf_0,...,coord_x00,coord_y00,...)");
 }
 
+// ---- shared by the long format and the ground truth -----------------------------------------
+
+// Numbers the (scene, agent) pairs of a file's rows in order of first appearance; a new pair
+// appends an agent (scene_id, agent_id and the line it is first seen at).
+template <class Agent>
+class AgentTable {
+ public:
+  explicit AgentTable(std::vector<Agent>& agents) : agents_(agents) {}
+
+  std::uint32_t index(std::string_view scene, std::string_view agent, const CsvReader& reader) {
+    key_ = agent_key(scene, agent);
+    auto [it, fresh] = ids_.try_emplace(key_, static_cast<std::uint32_t>(agents_.size()));
+    if (fresh) {
+      if (agents_.size() >= UINT32_MAX) fail(reader.name(), reader.line(), "too many agents");
+      Agent a;
+      a.scene_id = std::string(scene);
+      a.agent_id = std::string(agent);
+      a.line = reader.line();
+      agents_.push_back(std::move(a));
+    }
+    return it->second;
+  }
+
+ private:
+  std::vector<Agent>& agents_;
+  std::unordered_map<std::string, std::uint32_t> ids_;
+  std::string key_;
+};
+
+// Rows grouped by agent (a counting sort, so file order is kept within an agent): agent a's rows
+// are rows[start[a], start[a + 1]).
+template <class Row>
+struct RowsByAgent {
+  std::vector<Row> rows;
+  std::vector<std::size_t> start;
+};
+
+template <class Row>
+RowsByAgent<Row> group_by_agent(std::vector<Row>& rows, std::size_t agents) {
+  RowsByAgent<Row> g;
+  g.start.assign(agents + 1, 0);
+  for (const Row& r : rows) ++g.start[r.agent + 1];
+  for (std::size_t a = 0; a < agents; ++a) g.start[a + 1] += g.start[a];
+  g.rows.resize(rows.size());
+  std::vector<std::size_t> fill(g.start.begin(), g.start.end() - 1);
+  for (const Row& r : rows) g.rows[fill[r.agent]++] = r;
+  rows.clear();
+  rows.shrink_to_fit();
+  return g;
+}
+
+// Row r of a series sorted by step that begins at first must be step (r - first) + 1: steps run
+// 1..H, once each. series() names the series (an agent's mode, an agent) in the error; it is only
+// built on failure.
+template <class Row, class Name>
+void check_step(const std::string& file, const Row* first, const Row* r, const Name& series) {
+  const std::size_t expected = static_cast<std::size_t>(r - first) + 1;
+  if (r != first && r->step == (r - 1)->step)
+    fail(file, r->line, "step",
+         "duplicate row: " + series() + " step " + std::to_string(r->step) + " is already given at line " +
+             std::to_string((r - 1)->line));
+  if (static_cast<std::size_t>(r->step) != expected)
+    fail(file, r->line, "step", series() + " has no step " + std::to_string(expected) + " (steps run 1..H, once each)");
+}
+
 // ---- long format ----------------------------------------------------------------------------
 
 struct LongRow {
@@ -125,32 +200,20 @@ struct LongRow {
   std::size_t line;
 };
 
-Predictions parse_long(CsvReader& reader, const std::vector<std::string_view>& header, const ReadOptions& options) {
+// Every row after the header, in file order; the agents are appended as they first appear.
+std::vector<LongRow> read_long_rows(CsvReader& reader, const std::vector<std::string_view>& header,
+                                    std::vector<AgentPrediction>& agents) {
   const std::string& name = reader.name();
   const std::vector<std::size_t> at = require_columns(
       header, {"scene_id", "agent_id", "mode", "confidence", "step", "x", "y"}, name, kLongHeader);
   const std::size_t ncols = header.size();
-  Predictions p;
-  p.format = PredictionFormat::Long;
-  p.source = name;
-  std::unordered_map<std::string, std::uint32_t> ids;
+  AgentTable<AgentPrediction> table(agents);
   std::vector<LongRow> rows;
   std::vector<std::string_view> f;
-  std::string key;
   while (reader.next(f)) {
     check_field_count(reader, f, ncols);
-    key = agent_key(f[at[0]], f[at[1]]);
-    auto [it, fresh] = ids.try_emplace(key, static_cast<std::uint32_t>(p.agents.size()));
-    if (fresh) {
-      if (p.agents.size() >= UINT32_MAX) fail(name, reader.line(), "too many agents");
-      AgentPrediction a;
-      a.scene_id = std::string(f[at[0]]);
-      a.agent_id = std::string(f[at[1]]);
-      a.line = reader.line();
-      p.agents.push_back(std::move(a));
-    }
     LongRow row;
-    row.agent = it->second;
+    row.agent = table.index(f[at[0]], f[at[1]], reader);
     row.mode = static_cast<std::int32_t>(integer_field(reader, f[at[2]], "mode", 0, INT32_MAX));
     row.confidence = finite_field(reader, f[at[3]], "confidence");
     if (row.confidence < 0.0) fail(name, reader.line(), "confidence", "'" + std::string(f[at[3]]) + "' is negative");
@@ -160,70 +223,69 @@ Predictions parse_long(CsvReader& reader, const std::vector<std::string_view>& h
     row.line = reader.line();
     rows.push_back(row);
   }
-  if (rows.empty()) fail(name, 1, "no predictions after the header");
+  return rows;
+}
 
-  // Group the rows by agent (counting sort keeps file order within an agent), then by mode, step.
-  std::vector<std::size_t> start(p.agents.size() + 1, 0);
-  for (const LongRow& r : rows) ++start[r.agent + 1];
-  for (std::size_t a = 0; a < p.agents.size(); ++a) start[a + 1] += start[a];
-  std::vector<LongRow> grouped(rows.size());
-  {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (const LongRow& r : rows) grouped[fill[r.agent]++] = r;
+// One mode's rows [first, last), sorted by step: steps 1..H, each with the mode's confidence.
+void add_long_mode(const std::string& name, const std::string& subject, const LongRow* first, const LongRow* last,
+                   std::vector<Point>& waypoints) {
+  for (const LongRow* r = first; r != last; ++r) {
+    check_step(name, first, r, [&] { return subject + " mode " + std::to_string(r->mode); });
+    if (r->confidence != first->confidence)
+      fail(name, r->line, "confidence",
+           number_text(r->confidence) + " differs from " + number_text(first->confidence) + " given for " + subject +
+               " mode " + std::to_string(r->mode) + " at line " + std::to_string(first->line));
+    waypoints.push_back({r->x, r->y});
   }
-  rows.clear();
-  rows.shrink_to_fit();
+}
 
-  std::size_t total = 0;
-  for (std::size_t a = 0; a < p.agents.size(); ++a) total += start[a + 1] - start[a];
-  p.waypoints.reserve(total);
+// One agent's rows [first, last), sorted by mode and step: its hypotheses, one H for all of them.
+void add_long_agent(const std::string& name, AgentPrediction& agent, const LongRow* first, const LongRow* last,
+                    const ReadOptions& options, std::vector<Point>& waypoints) {
+  const std::string subject = who(agent.scene_id, agent.agent_id);
+  agent.offset = waypoints.size();
+  std::size_t steps = 0, steps_line = 0;
+  int steps_mode = 0;
+  for (const LongRow* g = first; g != last;) {
+    const LongRow* end = g;
+    while (end != last && end->mode == g->mode) ++end;
+    add_long_mode(name, subject, g, end, waypoints);
+    const std::size_t h = static_cast<std::size_t>(end - g);
+    if (agent.modes.empty()) {
+      steps = h;
+      steps_line = g->line;
+      steps_mode = g->mode;
+    } else if (h != steps) {
+      fail(name, (end - 1)->line, "step",
+           subject + " mode " + std::to_string(g->mode) + " has " + std::to_string(h) + " steps but mode " +
+               std::to_string(steps_mode) + " (line " + std::to_string(steps_line) + ") has " +
+               std::to_string(steps) + " (one H per agent)");
+    }
+    agent.modes.push_back(g->mode);
+    agent.confidences.push_back(g->confidence);
+    g = end;
+  }
+  agent.steps = steps;
+  check_confidences(name, agent, options, "confidence", subject);
+}
+
+Predictions parse_long(CsvReader& reader, const std::vector<std::string_view>& header, const ReadOptions& options) {
+  const std::string& name = reader.name();
+  Predictions p;
+  p.format = PredictionFormat::Long;
+  p.source = name;
+  std::vector<LongRow> rows = read_long_rows(reader, header, p.agents);
+  if (rows.empty()) fail(name, 1, "no predictions after the header");
+  // Group the rows by agent, then sort each agent's by mode, step.
+  RowsByAgent<LongRow> grouped = group_by_agent(rows, p.agents.size());
+  p.waypoints.reserve(grouped.rows.size());
   for (std::size_t a = 0; a < p.agents.size(); ++a) {
-    AgentPrediction& agent = p.agents[a];
-    const std::string subject = who(agent.scene_id, agent.agent_id);
-    LongRow* first = grouped.data() + start[a];
-    LongRow* last = grouped.data() + start[a + 1];
+    LongRow* first = grouped.rows.data() + grouped.start[a];
+    LongRow* last = grouped.rows.data() + grouped.start[a + 1];
     std::stable_sort(first, last, [](const LongRow& u, const LongRow& v) {
       return u.mode != v.mode ? u.mode < v.mode : u.step < v.step;
     });
-    agent.offset = p.waypoints.size();
-    std::size_t steps = 0, steps_line = 0;
-    int steps_mode = 0;
-    for (LongRow* g = first; g != last;) {
-      LongRow* end = g;
-      while (end != last && end->mode == g->mode) ++end;
-      for (LongRow* r = g; r != end; ++r) {
-        const std::size_t expected = static_cast<std::size_t>(r - g) + 1;
-        if (r != g && r->step == (r - 1)->step)
-          fail(name, r->line, "step",
-               "duplicate row: " + subject + " mode " + std::to_string(r->mode) + " step " + std::to_string(r->step) +
-                   " is already given at line " + std::to_string((r - 1)->line));
-        if (static_cast<std::size_t>(r->step) != expected)
-          fail(name, r->line, "step",
-               subject + " mode " + std::to_string(r->mode) + " has no step " + std::to_string(expected) +
-                   " (steps run 1..H, once each)");
-        if (r->confidence != g->confidence)
-          fail(name, r->line, "confidence",
-               number_text(r->confidence) + " differs from " + number_text(g->confidence) + " given for " + subject +
-                   " mode " + std::to_string(r->mode) + " at line " + std::to_string(g->line));
-        p.waypoints.push_back({r->x, r->y});
-      }
-      const std::size_t h = static_cast<std::size_t>(end - g);
-      if (agent.modes.empty()) {
-        steps = h;
-        steps_line = g->line;
-        steps_mode = g->mode;
-      } else if (h != steps) {
-        fail(name, (end - 1)->line, "step",
-             subject + " mode " + std::to_string(g->mode) + " has " + std::to_string(h) + " steps but mode " +
-                 std::to_string(steps_mode) + " (line " + std::to_string(steps_line) + ") has " +
-                 std::to_string(steps) + " (one H per agent)");
-      }
-      agent.modes.push_back(g->mode);
-      agent.confidences.push_back(g->confidence);
-      g = end;
-    }
-    agent.steps = steps;
-    check_confidences(name, agent, options, "confidence", subject);
+    add_long_agent(name, p.agents[a], first, last, options, p.waypoints);
   }
   return p;
 }
@@ -234,77 +296,128 @@ std::string coord_name(char axis, std::size_t k, std::size_t t) {
   return std::string("coord_") + axis + std::to_string(k) + std::to_string(t);
 }
 
-Predictions parse_l5kit(CsvReader& reader, const std::vector<std::string_view>& header, const ReadOptions& options) {
-  const std::string& name = reader.name();
-  const std::size_t ts = column(header, "timestamp"), tr = column(header, "track_id");
-  std::size_t modes = 0;
-  while (column(header, "conf_" + std::to_string(modes)) != npos) ++modes;
+// Where each value of a wide row is: K modes of H steps; x and y of mode k, step t at k * H + t.
+struct L5kitColumns {
+  std::size_t timestamp = npos, track_id = npos;
+  std::size_t modes = 0, steps = 0;
+  std::vector<std::size_t> conf, x, y;
+  std::vector<std::string> conf_name;
+};
+
+// K from conf_0..conf_{K-1}, H from the number of coord_x columns; each checked.
+void count_modes_and_steps(const std::vector<std::string_view>& header, const std::string& name, L5kitColumns& c) {
+  while (column(header, "conf_" + std::to_string(c.modes)) != npos) ++c.modes;
   std::size_t conf_columns = 0, x_columns = 0;
   for (std::string_view h : header) {
     if (h.substr(0, 5) == "conf_") ++conf_columns;
     if (h.substr(0, 7) == "coord_x") ++x_columns;
   }
-  if (conf_columns != modes)
+  if (conf_columns != c.modes)
     fail(name, 1, "conf_ columns must be conf_0..conf_{K-1}; found " + std::to_string(conf_columns) +
-                      " conf_ columns but only conf_0..conf_" + std::to_string(modes - 1));
-  if (modes > 10)
-    fail(name, 1, std::to_string(modes) + " modes: l5kit's column names coord_x{k}{t} are ambiguous beyond 10 modes");
-  if (x_columns == 0 || x_columns % modes != 0)
-    fail(name, 1, std::to_string(x_columns) + " coord_x columns for " + std::to_string(modes) +
+                      " conf_ columns but only conf_0..conf_" + std::to_string(c.modes - 1));
+  if (c.modes > 10)
+    fail(name, 1, std::to_string(c.modes) + " modes: l5kit's column names coord_x{k}{t} are ambiguous beyond 10 modes");
+  if (x_columns == 0 || x_columns % c.modes != 0)
+    fail(name, 1, std::to_string(x_columns) + " coord_x columns for " + std::to_string(c.modes) +
                       " modes: expected K x H of them");
-  const std::size_t steps = x_columns / modes;
-  std::vector<std::size_t> xcol(modes * steps), ycol(modes * steps);
+  c.steps = x_columns / c.modes;
+}
+
+L5kitColumns l5kit_columns(const std::vector<std::string_view>& header, const std::string& name) {
+  L5kitColumns c;
+  c.timestamp = column(header, "timestamp");
+  c.track_id = column(header, "track_id");
+  count_modes_and_steps(header, name, c);
+  const std::size_t modes = c.modes, steps = c.steps;
+  c.x.resize(modes * steps);
+  c.y.resize(modes * steps);
   for (std::size_t k = 0; k < modes; ++k)
     for (std::size_t t = 0; t < steps; ++t) {
-      xcol[k * steps + t] = column(header, coord_name('x', k, t));
-      ycol[k * steps + t] = column(header, coord_name('y', k, t));
-      if (xcol[k * steps + t] == npos) fail(name, 1, "header lacks column '" + coord_name('x', k, t) + "'");
-      if (ycol[k * steps + t] == npos) fail(name, 1, "header lacks column '" + coord_name('y', k, t) + "'");
+      c.x[k * steps + t] = column(header, coord_name('x', k, t));
+      c.y[k * steps + t] = column(header, coord_name('y', k, t));
+      if (c.x[k * steps + t] == npos) fail(name, 1, "header lacks column '" + coord_name('x', k, t) + "'");
+      if (c.y[k * steps + t] == npos) fail(name, 1, "header lacks column '" + coord_name('y', k, t) + "'");
     }
-  std::unordered_map<std::string, Point> positions;
-  if (!options.absolute) {
-    if (options.positions.empty())
-      throw FeasibilityError(name +
-                             ": l5kit coordinates are offsets from each agent's current position: give the agents' "
-                             "positions (--agents FILE) or read the coordinates as absolute (--absolute)");
-    positions.reserve(options.positions.size());
-    for (const AgentPosition& a : options.positions) positions[agent_key(a.scene_id, a.agent_id)] = a.position;
+  for (std::size_t k = 0; k < modes; ++k) {
+    c.conf_name.push_back("conf_" + std::to_string(k));
+    c.conf.push_back(column(header, c.conf_name[k]));
   }
+  return c;
+}
 
+// The agents' positions by agent key; required unless the coordinates are absolute.
+std::unordered_map<std::string, Point> positions_by_agent(const ReadOptions& options, const std::string& name) {
+  std::unordered_map<std::string, Point> positions;
+  if (options.absolute) return positions;
+  if (options.positions.empty())
+    throw FeasibilityError(name +
+                           ": l5kit coordinates are offsets from each agent's current position: give the agents' "
+                           "positions (--agents FILE) or read the coordinates as absolute (--absolute)");
+  positions.reserve(options.positions.size());
+  for (const AgentPosition& a : options.positions) positions[agent_key(a.scene_id, a.agent_id)] = a.position;
+  return positions;
+}
+
+// A row's confidences (finite, not negative) and coordinates (finite).
+void read_l5kit_values(const CsvReader& reader, const std::vector<std::string_view>& f, const L5kitColumns& c,
+                       std::vector<double>& conf, std::vector<Point>& coords) {
+  for (std::size_t k = 0; k < c.modes; ++k) {
+    conf[k] = finite_field(reader, f[c.conf[k]], c.conf_name[k]);
+    if (conf[k] < 0.0) fail(reader.name(), reader.line(), c.conf_name[k], "'" + std::string(f[c.conf[k]]) + "' is negative");
+  }
+  for (std::size_t i = 0; i < c.modes * c.steps; ++i) {
+    coords[i].x = finite_field(reader, f[c.x[i]], coord_name('x', i / c.steps, i % c.steps));
+    coords[i].y = finite_field(reader, f[c.y[i]], coord_name('y', i / c.steps, i % c.steps));
+  }
+}
+
+// Appends agent a with its hypotheses. Confidences are checked over all modes; then
+// write_pred_csv's padding (confidence 0, every coordinate 0) is dropped.
+void add_l5kit_agent(Predictions& p, AgentPrediction a, const std::vector<double>& conf, const std::vector<Point>& coords,
+                     std::size_t steps, const ReadOptions& options, const std::string& subject) {
+  a.confidences = conf;
+  check_confidences(p.source, a, options, "conf_0", subject);
+  const std::vector<double> checked = a.confidences;
+  a.confidences.clear();
+  a.steps = steps;
+  a.offset = p.waypoints.size();
+  for (std::size_t k = 0; k < conf.size(); ++k) {
+    bool zero = checked[k] == 0.0;
+    for (std::size_t t = 0; zero && t < steps; ++t) zero = coords[k * steps + t].x == 0.0 && coords[k * steps + t].y == 0.0;
+    if (zero) continue;
+    a.modes.push_back(static_cast<int>(k));
+    a.confidences.push_back(checked[k]);
+    for (std::size_t t = 0; t < steps; ++t) {
+      const Point& c = coords[k * steps + t];
+      p.waypoints.push_back(a.has_origin ? Point{a.origin.x + c.x, a.origin.y + c.y} : c);
+    }
+  }
+  p.agents.push_back(std::move(a));
+}
+
+Predictions parse_l5kit(CsvReader& reader, const std::vector<std::string_view>& header, const ReadOptions& options) {
+  const std::string& name = reader.name();
+  const L5kitColumns c = l5kit_columns(header, name);
+  const std::unordered_map<std::string, Point> positions = positions_by_agent(options, name);
   Predictions p;
   p.format = PredictionFormat::L5kit;
   p.source = name;
-  p.l5kit_modes = modes;
+  p.l5kit_modes = c.modes;
   p.l5kit_absolute = options.absolute;
   std::unordered_map<std::string, std::size_t> seen;
   std::vector<std::string_view> f;
-  std::vector<double> conf(modes);
-  std::vector<std::size_t> conf_col(modes);
-  std::vector<std::string> conf_field(modes);
-  for (std::size_t k = 0; k < modes; ++k) {
-    conf_field[k] = "conf_" + std::to_string(k);
-    conf_col[k] = column(header, conf_field[k]);
-  }
-  std::vector<Point> coords(modes * steps);
+  std::vector<double> conf(c.modes);
+  std::vector<Point> coords(c.modes * c.steps);
   while (reader.next(f)) {
     check_field_count(reader, f, header.size());
     AgentPrediction a;
-    a.scene_id = std::string(f[ts]);
-    a.agent_id = std::string(f[tr]);
+    a.scene_id = std::string(f[c.timestamp]);
+    a.agent_id = std::string(f[c.track_id]);
     a.line = reader.line();
     const std::string key = agent_key(a.scene_id, a.agent_id);
     const std::string subject = who(a.scene_id, a.agent_id, "timestamp", "track_id");
-    if (auto [it, fresh] = seen.try_emplace(key, reader.line()); !fresh)
-      fail(name, reader.line(), "track_id",
-           "duplicate agent: " + subject + " is already given at line " + std::to_string(it->second));
-    for (std::size_t k = 0; k < modes; ++k) {
-      conf[k] = finite_field(reader, f[conf_col[k]], conf_field[k]);
-      if (conf[k] < 0.0) fail(name, reader.line(), conf_field[k], "'" + std::string(f[conf_col[k]]) + "' is negative");
-    }
-    for (std::size_t i = 0; i < modes * steps; ++i) {
-      coords[i].x = finite_field(reader, f[xcol[i]], coord_name('x', i / steps, i % steps));
-      coords[i].y = finite_field(reader, f[ycol[i]], coord_name('y', i / steps, i % steps));
-    }
+    check_first_row(seen, key, reader, "track_id", [&] { return subject; });
+    read_l5kit_values(reader, f, c, conf, coords);
     if (!options.absolute) {
       auto it = positions.find(key);
       if (it == positions.end())
@@ -312,25 +425,7 @@ Predictions parse_l5kit(CsvReader& reader, const std::vector<std::string_view>& 
       a.origin = it->second;
       a.has_origin = true;
     }
-    // Confidences are checked over all modes; then write_pred_csv's padding is dropped.
-    a.confidences = conf;
-    check_confidences(name, a, options, "conf_0", subject);
-    const std::vector<double> checked = a.confidences;
-    a.confidences.clear();
-    a.steps = steps;
-    a.offset = p.waypoints.size();
-    for (std::size_t k = 0; k < modes; ++k) {
-      bool zero = checked[k] == 0.0;
-      for (std::size_t t = 0; zero && t < steps; ++t) zero = coords[k * steps + t].x == 0.0 && coords[k * steps + t].y == 0.0;
-      if (zero) continue;
-      a.modes.push_back(static_cast<int>(k));
-      a.confidences.push_back(checked[k]);
-      for (std::size_t t = 0; t < steps; ++t) {
-        const Point& c = coords[k * steps + t];
-        p.waypoints.push_back(a.has_origin ? Point{a.origin.x + c.x, a.origin.y + c.y} : c);
-      }
-    }
-    p.agents.push_back(std::move(a));
+    add_l5kit_agent(p, std::move(a), conf, coords, c.steps, options, subject);
   }
   if (p.agents.empty()) fail(name, 1, "no predictions after the header");
   return p;
@@ -403,10 +498,8 @@ std::vector<AgentPosition> parse_agent_positions(const std::string& text, const 
     AgentPosition a;
     a.scene_id = std::string(f[sc]);
     a.agent_id = std::string(f[ag]);
-    if (auto [it, fresh] = seen.try_emplace(agent_key(a.scene_id, a.agent_id), reader.line()); !fresh)
-      fail(name, reader.line(), std::string(header[ag]),
-           "duplicate agent: " + who(a.scene_id, a.agent_id, "timestamp", "track_id") + " is already given at line " +
-               std::to_string(it->second));
+    check_first_row(seen, agent_key(a.scene_id, a.agent_id), reader, std::string(header[ag]),
+                    [&] { return who(a.scene_id, a.agent_id, "timestamp", "track_id"); });
     a.position.x = finite_field(reader, f[xc], "x");
     a.position.y = finite_field(reader, f[yc], "y");
     out.push_back(std::move(a));
@@ -422,38 +515,28 @@ std::vector<AgentPosition> read_agent_positions(const std::string& path) {
 
 namespace {
 
-GroundTruth parse_ground_truth_text(std::string text, const std::string& name) {
-  CsvReader reader(std::move(text), name);
-  std::vector<std::string_view> header;
-  if (!reader.next(header)) fail(name, 1, "empty file, expected a header scene_id,agent_id,step,x,y[,avail]");
+struct TruthRow {
+  std::uint32_t agent;
+  std::int32_t step;
+  double x, y;
+  std::uint8_t avail;
+  std::size_t line;
+};
+
+// Every row after the header, in file order; the agents are appended as they first appear.
+std::vector<TruthRow> read_truth_rows(CsvReader& reader, const std::vector<std::string_view>& header, GroundTruth& gt) {
+  const std::string& name = reader.name();
   const std::vector<std::size_t> at =
       require_columns(header, {"scene_id", "agent_id", "step", "x", "y"}, name, "scene_id,agent_id,step,x,y[,avail]");
   const std::size_t av = column(header, "avail");
-  GroundTruth gt;
-  gt.source = name;
   gt.has_avail = av != npos;
-  struct Row {
-    std::uint32_t agent;
-    std::int32_t step;
-    double x, y;
-    std::uint8_t avail;
-    std::size_t line;
-  };
-  std::vector<Row> rows;
-  std::unordered_map<std::string, std::uint32_t> ids;
+  AgentTable<AgentTruth> table(gt.agents);
+  std::vector<TruthRow> rows;
   std::vector<std::string_view> f;
   while (reader.next(f)) {
     check_field_count(reader, f, header.size());
-    auto [it, fresh] = ids.try_emplace(agent_key(f[at[0]], f[at[1]]), static_cast<std::uint32_t>(gt.agents.size()));
-    if (fresh) {
-      AgentTruth a;
-      a.scene_id = std::string(f[at[0]]);
-      a.agent_id = std::string(f[at[1]]);
-      a.line = reader.line();
-      gt.agents.push_back(std::move(a));
-    }
-    Row r;
-    r.agent = it->second;
+    TruthRow r;
+    r.agent = table.index(f[at[0]], f[at[1]], reader);
     r.step = static_cast<std::int32_t>(integer_field(reader, f[at[2]], "step", 1, INT32_MAX));
     r.x = finite_field(reader, f[at[3]], "x");
     r.y = finite_field(reader, f[at[4]], "y");
@@ -466,31 +549,36 @@ GroundTruth parse_ground_truth_text(std::string text, const std::string& name) {
     r.line = reader.line();
     rows.push_back(r);
   }
+  return rows;
+}
+
+// One agent's rows [first, last), sorted by step: steps 1..H.
+void add_truth_agent(const std::string& name, AgentTruth& a, const TruthRow* first, const TruthRow* last, GroundTruth& gt) {
+  a.offset = gt.waypoints.size();
+  for (const TruthRow* r = first; r != last; ++r) {
+    check_step(name, first, r, [&] { return who(a.scene_id, a.agent_id); });
+    gt.waypoints.push_back({r->x, r->y});
+    gt.avail.push_back(r->avail);
+  }
+  a.steps = static_cast<std::size_t>(last - first);
+}
+
+GroundTruth parse_ground_truth_text(std::string text, const std::string& name) {
+  CsvReader reader(std::move(text), name);
+  std::vector<std::string_view> header;
+  if (!reader.next(header)) fail(name, 1, "empty file, expected a header scene_id,agent_id,step,x,y[,avail]");
+  GroundTruth gt;
+  gt.source = name;
+  std::vector<TruthRow> rows = read_truth_rows(reader, header, gt);
   if (rows.empty()) fail(name, 1, "no ground truth after the header");
-  std::stable_sort(rows.begin(), rows.end(), [](const Row& u, const Row& v) {
-    return u.agent != v.agent ? u.agent < v.agent : u.step < v.step;
-  });
-  gt.waypoints.reserve(rows.size());
-  gt.avail.reserve(rows.size());
-  for (std::size_t i = 0; i < rows.size();) {
-    std::size_t end = i;
-    while (end < rows.size() && rows[end].agent == rows[i].agent) ++end;
-    AgentTruth& a = gt.agents[rows[i].agent];
-    a.offset = gt.waypoints.size();
-    for (std::size_t j = i; j < end; ++j) {
-      const std::size_t expected = j - i + 1;
-      if (j > i && rows[j].step == rows[j - 1].step)
-        fail(name, rows[j].line, "step",
-             "duplicate row: " + who(a.scene_id, a.agent_id) + " step " + std::to_string(rows[j].step) +
-                 " is already given at line " + std::to_string(rows[j - 1].line));
-      if (static_cast<std::size_t>(rows[j].step) != expected)
-        fail(name, rows[j].line, "step",
-             who(a.scene_id, a.agent_id) + " has no step " + std::to_string(expected) + " (steps run 1..H, once each)");
-      gt.waypoints.push_back({rows[j].x, rows[j].y});
-      gt.avail.push_back(rows[j].avail);
-    }
-    a.steps = end - i;
-    i = end;
+  RowsByAgent<TruthRow> grouped = group_by_agent(rows, gt.agents.size());
+  gt.waypoints.reserve(grouped.rows.size());
+  gt.avail.reserve(grouped.rows.size());
+  for (std::size_t a = 0; a < gt.agents.size(); ++a) {
+    TruthRow* first = grouped.rows.data() + grouped.start[a];
+    TruthRow* last = grouped.rows.data() + grouped.start[a + 1];
+    std::stable_sort(first, last, [](const TruthRow& u, const TruthRow& v) { return u.step < v.step; });
+    add_truth_agent(name, gt.agents[a], first, last, gt);
   }
   return gt;
 }
@@ -507,39 +595,43 @@ GroundTruth read_ground_truth(const std::string& path) {
 
 // ---- writers --------------------------------------------------------------------------------
 
-std::string format_predictions(const Predictions& p) {
+namespace {
+
+// The long format: one row per waypoint.
+std::string format_long(const Predictions& p) {
   std::string out;
-  if (p.format == PredictionFormat::Long) {
-    out.reserve(p.waypoints.size() * 48 + 64);
-    out += kLongHeader;
-    out += '\n';
-    std::string prefix;
-    for (const AgentPrediction& a : p.agents) {
-      for (std::size_t k = 0; k < a.hypotheses(); ++k) {
-        prefix.clear();
-        append_field(prefix, a.scene_id);
-        prefix += ',';
-        append_field(prefix, a.agent_id);
-        prefix += ',';
-        prefix += std::to_string(a.modes.size() > k ? a.modes[k] : static_cast<int>(k));
-        prefix += ',';
-        append_number(prefix, a.confidences[k]);
-        prefix += ',';
-        const Point* w = p.waypoints.data() + a.offset + k * a.steps;
-        for (std::size_t t = 0; t < a.steps; ++t) {
-          out += prefix;
-          out += std::to_string(t + 1);
-          out += ',';
-          append_number(out, w[t].x);
-          out += ',';
-          append_number(out, w[t].y);
-          out += '\n';
-        }
+  out.reserve(p.waypoints.size() * 48 + 64);
+  out += kLongHeader;
+  out += '\n';
+  std::string prefix;
+  for (const AgentPrediction& a : p.agents) {
+    for (std::size_t k = 0; k < a.hypotheses(); ++k) {
+      prefix.clear();
+      append_field(prefix, a.scene_id);
+      prefix += ',';
+      append_field(prefix, a.agent_id);
+      prefix += ',';
+      prefix += std::to_string(a.modes.size() > k ? a.modes[k] : static_cast<int>(k));
+      prefix += ',';
+      append_number(prefix, a.confidences[k]);
+      prefix += ',';
+      const Point* w = p.waypoints.data() + a.offset + k * a.steps;
+      for (std::size_t t = 0; t < a.steps; ++t) {
+        out += prefix;
+        out += std::to_string(t + 1);
+        out += ',';
+        append_number(out, w[t].x);
+        out += ',';
+        append_number(out, w[t].y);
+        out += '\n';
       }
     }
-    return out;
   }
-  // l5kit wide: one row per agent, every agent with the same H and K columns.
+  return out;
+}
+
+// The K and H of every row of l5kit's wide format, checking that the agents fit it.
+std::pair<std::size_t, std::size_t> l5kit_shape(const Predictions& p) {
   std::size_t modes = p.l5kit_modes, steps = 0;
   for (const AgentPrediction& a : p.agents) {
     modes = std::max(modes, a.hypotheses());
@@ -553,41 +645,58 @@ std::string format_predictions(const Predictions& p) {
   }
   if (modes > 10) throw FeasibilityError("cannot write l5kit's wide format with more than 10 modes");
   if (modes == 0) modes = 1;
+  return {modes, steps};
+}
+
+// One agent's row, padded to `modes` hypotheses with confidence 0 and zero coordinates.
+void append_l5kit_row(std::string& out, const Predictions& p, const AgentPrediction& a, std::size_t modes,
+                      std::size_t steps) {
+  append_field(out, a.scene_id);
+  out += ',';
+  append_field(out, a.agent_id);
+  for (std::size_t k = 0; k < modes; ++k) {
+    out += ',';
+    append_number(out, k < a.hypotheses() ? a.confidences[k] : 0.0);
+  }
+  for (std::size_t k = 0; k < modes; ++k) {
+    const Point* w = k < a.hypotheses() ? p.waypoints.data() + a.offset + k * a.steps : nullptr;
+    for (std::size_t t = 0; t < steps; ++t) {
+      double x = 0.0, y = 0.0;
+      if (w) {
+        x = w[t].x;
+        y = w[t].y;
+        if (!p.l5kit_absolute) {
+          x -= a.origin.x;
+          y -= a.origin.y;
+        }
+      }
+      out += ',';
+      append_number(out, x);
+      out += ',';
+      append_number(out, y);
+    }
+  }
+  out += '\n';
+}
+
+// l5kit wide: one row per agent, every agent with the same H and K columns.
+std::string format_l5kit(const Predictions& p) {
+  const auto [modes, steps] = l5kit_shape(p);
+  std::string out;
   out.reserve(p.agents.size() * (modes * steps * 2 * 12 + 64) + 64);
   out += "timestamp,track_id";
   for (std::size_t k = 0; k < modes; ++k) out += ",conf_" + std::to_string(k);
   for (std::size_t k = 0; k < modes; ++k)
     for (std::size_t t = 0; t < steps; ++t) out += "," + coord_name('x', k, t) + "," + coord_name('y', k, t);
   out += '\n';
-  for (const AgentPrediction& a : p.agents) {
-    append_field(out, a.scene_id);
-    out += ',';
-    append_field(out, a.agent_id);
-    for (std::size_t k = 0; k < modes; ++k) {
-      out += ',';
-      append_number(out, k < a.hypotheses() ? a.confidences[k] : 0.0);
-    }
-    for (std::size_t k = 0; k < modes; ++k) {
-      const Point* w = k < a.hypotheses() ? p.waypoints.data() + a.offset + k * a.steps : nullptr;
-      for (std::size_t t = 0; t < steps; ++t) {
-        double x = 0.0, y = 0.0;
-        if (w) {
-          x = w[t].x;
-          y = w[t].y;
-          if (!p.l5kit_absolute) {
-            x -= a.origin.x;
-            y -= a.origin.y;
-          }
-        }
-        out += ',';
-        append_number(out, x);
-        out += ',';
-        append_number(out, y);
-      }
-    }
-    out += '\n';
-  }
+  for (const AgentPrediction& a : p.agents) append_l5kit_row(out, p, a, modes, steps);
   return out;
+}
+
+}  // namespace
+
+std::string format_predictions(const Predictions& p) {
+  return p.format == PredictionFormat::Long ? format_long(p) : format_l5kit(p);
 }
 
 Predictions first_steps(const Predictions& p, std::size_t steps) {
