@@ -178,7 +178,9 @@ std::vector<CommandHelp> make_table() {
                       {"--tracks-format F", "as for dataset stats"},
                       {"--filter", "reweight the hypotheses by feasibility before writing"}},
                      kFilter,
-                     {{"--batch N", "agents per network batch (default 256)"},
+                     {{"--future S", "write only the first S seconds of the model's horizon"},
+                      {"--history S", "refused unless it is the model's history (a check for scripts)"},
+                      {"--batch N", "agents per network batch (default 256)"},
                       {"--threads N", "libtorch threads"},
                       {"--json", "one line: agents, hypotheses, off-road rates before and after the filter, ..."}}}),
                "catf predict --map map.osm --tracks tracks.csv --frame 100 --out pred.csv --filter", true});
