@@ -32,9 +32,8 @@ std::string duration(double s) {
   return buf;
 }
 
-}  // namespace
-
-int cmd_train(const std::vector<std::string>& argv) {
+// catf train's flags, beside the map and data flags.
+Args parse_train_flags(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--kind", "--preset", "--epochs", "--batch", "--lr", "--warmup-epochs", "--seed", "--threads",
@@ -47,10 +46,14 @@ int cmd_train(const std::vector<std::string>& argv) {
   for (const char* f : {"--resume", "--json", "--quiet", "--offroad-loss", "--no-offroad-loss"}) switches.insert(f);
   std::map<std::string, int> multi = kRecordingFlags;
   multi["--set"] = 1;
-  const Args args(argv, valued, switches, multi);
+  Args args(argv, valued, switches, multi);
   if (args.has("--offroad-loss") && args.has("--no-offroad-loss"))
     throw UsageError("give at most one of --offroad-loss and --no-offroad-loss");
+  return args;
+}
 
+// How to train (not what): epochs, batch, learning rate, seed, limits, files.
+predictor::TrainOptions run_options(const Args& args) {
   predictor::TrainOptions options;
   options.out = args.get("--out", "model.catf");
   options.resume = args.has("--resume");
@@ -74,101 +77,141 @@ int cmd_train(const std::vector<std::string>& argv) {
   options.curves_png = args.get("--curves", options.out + ".png");
   options.replicas = static_cast<int>(args.integer("--replicas", 0));
   if (options.replicas < 0 || options.replicas > 64) throw UsageError("--replicas must be 0..64 (0: one per thread)");
+  return options;
+}
 
-  // The configuration: a preset of a kind and overrides, or the interrupted run's.
+// The settings of the loss and of dropout, which a fine-tuning run may change too.
+void apply_loss_flags(const Args& args, predictor::ModelConfig& config) {
+  config.dropout = args.number("--dropout", config.dropout);
+  config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
+  if (args.has("--offroad-loss")) config.offroad_loss = true;
+  if (args.has("--no-offroad-loss")) config.offroad_loss = false;
+}
+
+// A resumed run: the interrupted run's configuration, which no flag may change.
+predictor::ModelConfig resumed_config(const Args& args, const predictor::TrainOptions& options) {
+  predictor::ModelConfig config = predictor::read_model_info(options.out + ".resume").config;
+  for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk", "--activation",
+                        "--offroad-margin", "--offroad-loss", "--no-offroad-loss", "--decoder", "--backbone", "--dropout"})
+    if (args.has(f)) throw UsageError(std::string(f) + " cannot change a resumed run (its model file decides)");
+  return config;
+}
+
+// Fine-tuning a pretrained model: its architecture decides; the loss settings may change.
+predictor::ModelConfig init_config(const Args& args, const std::string& init) {
+  predictor::ModelConfig config = predictor::read_model_info(init).config;
+  for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk",
+                        "--activation", "--decoder", "--backbone"})
+    if (args.has(f)) throw UsageError(std::string(f) + " cannot change an --init model's architecture");
+  apply_loss_flags(args, config);
+  predictor::validate(config);
+  return config;
+}
+
+// A new run: a preset of a kind and the flags' overrides.
+predictor::ModelConfig new_config(const Args& args) {
+  predictor::ModelConfig config;
+  try {
+    config = predictor::make_config(predictor::parse_kind(args.get("--kind", "catf")), args.get("--preset", "cpu"));
+  } catch (const predictor::PredictorError& e) {
+    throw UsageError(e.what());
+  }
+  config.history = seconds_flag(args, "--history", config.history, config.dt);
+  config.future = seconds_flag(args, "--future", config.future, config.dt);
+  config.decoder_chunk = std::min(config.decoder_chunk, config.future);
+  config.decoder_passes = static_cast<int>(args.integer("--decoder-passes", config.decoder_passes));
+  config.decoder_chunk = static_cast<int>(args.integer("--decoder-chunk", config.decoder_chunk));
+  config.activation = args.get("--activation", config.activation);
+  config.decoder = args.get("--decoder", config.decoder);
+  config.backbone = args.get("--backbone", config.backbone);
+  apply_loss_flags(args, config);
+  predictor::validate(config);
+  return config;
+}
+
+// --set KEY=VALUE: any configuration field (docs/design.md lists them), after everything else.
+void apply_set_flags(const Args& args, bool resume, predictor::ModelConfig& config) {
+  if (!args.has("--set")) return;
+  if (resume) throw UsageError("--set cannot change a resumed run (its model file decides)");
+  std::string text = predictor::to_text(config);
+  for (const std::string& kv : args.all("--set")) {
+    if (kv.find('=') == std::string::npos) throw UsageError("--set wants KEY=VALUE, got '" + kv + "'");
+    text += kv + "\n";
+  }
+  try {
+    config = predictor::config_from_text(text, "--set");
+  } catch (const predictor::PredictorError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+// The configuration: a preset of a kind and overrides, or the interrupted run's, or the --init
+// model's; then --set.
+predictor::ModelConfig model_config(const Args& args, predictor::TrainOptions& options) {
   predictor::ModelConfig config;
   if (options.resume) {
-    config = predictor::read_model_info(options.out + ".resume").config;
-    for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk", "--activation",
-                          "--offroad-margin", "--offroad-loss", "--no-offroad-loss", "--decoder", "--backbone", "--dropout"})
-      if (args.has(f)) throw UsageError(std::string(f) + " cannot change a resumed run (its model file decides)");
+    config = resumed_config(args, options);
   } else if (args.has("--init")) {
-    // Fine-tuning a pretrained model: its architecture decides; the loss settings may change.
     options.init = args.get("--init", "");
-    config = predictor::read_model_info(options.init).config;
-    for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk",
-                          "--activation", "--decoder", "--backbone"})
-      if (args.has(f)) throw UsageError(std::string(f) + " cannot change an --init model's architecture");
-    config.dropout = args.number("--dropout", config.dropout);
-    config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
-    if (args.has("--offroad-loss")) config.offroad_loss = true;
-    if (args.has("--no-offroad-loss")) config.offroad_loss = false;
-    predictor::validate(config);
+    config = init_config(args, options.init);
   } else {
-    try {
-      config = predictor::make_config(predictor::parse_kind(args.get("--kind", "catf")), args.get("--preset", "cpu"));
-    } catch (const predictor::PredictorError& e) {
-      throw UsageError(e.what());
-    }
-    config.history = seconds_flag(args, "--history", config.history, config.dt);
-    config.future = seconds_flag(args, "--future", config.future, config.dt);
-    config.decoder_chunk = std::min(config.decoder_chunk, config.future);
-    config.decoder_passes = static_cast<int>(args.integer("--decoder-passes", config.decoder_passes));
-    config.decoder_chunk = static_cast<int>(args.integer("--decoder-chunk", config.decoder_chunk));
-    config.activation = args.get("--activation", config.activation);
-    config.decoder = args.get("--decoder", config.decoder);
-    config.backbone = args.get("--backbone", config.backbone);
-    config.dropout = args.number("--dropout", config.dropout);
-    config.offroad_margin = args.number("--offroad-margin", config.offroad_margin);
-    if (args.has("--offroad-loss")) config.offroad_loss = true;
-    if (args.has("--no-offroad-loss")) config.offroad_loss = false;
-    predictor::validate(config);
+    config = new_config(args);
   }
-  // --set KEY=VALUE: any configuration field (docs/design.md lists them), after everything else.
-  if (args.has("--set")) {
-    if (options.resume) throw UsageError("--set cannot change a resumed run (its model file decides)");
-    std::string text = predictor::to_text(config);
-    for (const std::string& kv : args.all("--set")) {
-      if (kv.find('=') == std::string::npos) throw UsageError("--set wants KEY=VALUE, got '" + kv + "'");
-      text += kv + "\n";
-    }
-    try {
-      config = predictor::config_from_text(text, "--set");
-    } catch (const predictor::PredictorError& e) {
-      throw UsageError(e.what());
-    }
-  }
-  options.model = config;
-  predictor::tune_allocator();
-  const int threads = predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  apply_set_flags(args, options.resume, config);
+  return config;
+}
 
-  // The data.
+// What training reads: the features, and per map its index and (with the off-road loss) its
+// signed distance field, owned here. Moving it keeps the maps' addresses: they live on the heap.
+struct TrainingInputs {
+  LoadedData loaded;
+  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs;
+  predictor::TrainData data;
+  double prepare_s = 0.0;
+};
+
+TrainingInputs load_training_inputs(const Args& args, const predictor::ModelConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
-  LoadedData loaded = load_data(args, predictor::FeatureSpec::of(config, true));
-  predictor::TrainData data;
-  data.description = loaded.description;
-  data.train = loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples));
-  data.val = loaded.features(dataset::Split::Val);
-  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs;
-  if (config.offroad_loss) sdfs = loaded.sdfs(config.unknown_outside_map);
-  const std::vector<const map::GridIndex*> indexes = loaded.indexes();
-  for (std::size_t m = 0; m < indexes.size(); ++m) data.maps.push_back({indexes[m], sdfs.empty() ? nullptr : sdfs[m].get()});
-  const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const bool quiet = args.has("--quiet");
-  if (!quiet)
-    std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s\n",
-                 predictor::kind_name(config.kind), config.preset.c_str(), data.train.count, data.val.count,
-                 (data.train.bytes() + data.val.bytes()) / 1e6, prep_s, threads,
-                 predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
-  if (data.train.count < 2) loaded.no_samples("train");
+  TrainingInputs in{load_data(args, predictor::FeatureSpec::of(config, true)), {}, {}, 0.0};
+  in.data.description = in.loaded.description;
+  in.data.train = in.loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples));
+  in.data.val = in.loaded.features(dataset::Split::Val);
+  if (config.offroad_loss) in.sdfs = in.loaded.sdfs(config.unknown_outside_map);
+  const std::vector<const map::GridIndex*> indexes = in.loaded.indexes();
+  for (std::size_t m = 0; m < indexes.size(); ++m)
+    in.data.maps.push_back({indexes[m], in.sdfs.empty() ? nullptr : in.sdfs[m].get()});
+  in.prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return in;
+}
 
-  // Progress on stderr: a bar redrawn in place on a terminal, a line per epoch otherwise.
-  const bool tty = ::isatty(2);
-  auto last_draw = std::chrono::steady_clock::now() - std::chrono::seconds(10);
-  options.progress = [&](const predictor::TrainProgress& p) {
-    if (quiet) return;
+// Progress on stderr: a bar redrawn in place on a terminal, a line per epoch otherwise.
+class ProgressPrinter {
+ public:
+  ProgressPrinter(bool quiet, std::size_t hypotheses) : quiet_(quiet), hypotheses_(hypotheses) {}
+
+  void operator()(const predictor::TrainProgress& p) {
+    if (quiet_) return;
     if (p.epoch_end) {
-      const std::size_t K = static_cast<std::size_t>(config.hypotheses());
-      std::fprintf(stderr, "%sepoch %d/%d  loss %.4g  L_c %.4g  L_o %.3g  val minADE_1 %.3f minADE_%zu %.3f minFDE_%zu %.3f r_o,1 %.4f  %.0f samples/s%s\n",
-                   tty ? "\r\033[K" : "", p.epoch, p.epochs, p.loss, p.nll, p.offroad, p.val.ade(1), K, p.val.ade(K), K,
-                   p.val.fde(K), p.val.offroad(1), p.samples_per_s, p.improved ? "  (best, saved)" : "");
+      epoch_line(p);
       return;
     }
     const auto now = std::chrono::steady_clock::now();
-    if (!tty || now - last_draw < std::chrono::milliseconds(250)) return;
-    last_draw = now;
+    if (!tty_ || now - last_draw_ < std::chrono::milliseconds(250)) return;
+    last_draw_ = now;
+    bar(p);
+  }
+
+ private:
+  void epoch_line(const predictor::TrainProgress& p) const {
+    const std::size_t K = hypotheses_;
+    std::fprintf(stderr, "%sepoch %d/%d  loss %.4g  L_c %.4g  L_o %.3g  val minADE_1 %.3f minADE_%zu %.3f minFDE_%zu %.3f r_o,1 %.4f  %.0f samples/s%s\n",
+                 tty_ ? "\r\033[K" : "", p.epoch, p.epochs, p.loss, p.nll, p.offroad, p.val.ade(1), K, p.val.ade(K), K,
+                 p.val.fde(K), p.val.offroad(1), p.samples_per_s, p.improved ? "  (best, saved)" : "");
+  }
+
+  static void bar(const predictor::TrainProgress& p) {
     const int width = 24;
     const int filled = static_cast<int>(width * p.done / std::max<std::size_t>(p.total, 1));
     std::string bar(static_cast<std::size_t>(filled), '#');
@@ -176,7 +219,17 @@ int cmd_train(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "\r\033[Kepoch %d/%d [%s] %3.0f%%  loss %.4g  %.0f samples/s  ETA %s", p.epoch, p.epochs,
                  bar.c_str(), 100.0 * p.done / std::max<std::size_t>(p.total, 1), p.loss, p.samples_per_s,
                  duration(p.eta_s).c_str());
-  };
+  }
+
+  const bool quiet_;
+  const std::size_t hypotheses_;
+  const bool tty_ = ::isatty(2);
+  std::chrono::steady_clock::time_point last_draw_ = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+};
+
+// train() with SIGINT and SIGTERM asking it to stop after saving the last finished epoch; the
+// previous handlers come back however it ends.
+predictor::TrainReport train_until_done_or_interrupted(const predictor::TrainData& data, predictor::TrainOptions& options) {
   g_interrupted = 0;
   auto previous = std::signal(SIGINT, on_signal);
   auto previous_term = std::signal(SIGTERM, on_signal);
@@ -191,11 +244,20 @@ int cmd_train(const std::vector<std::string>& argv) {
   }
   std::signal(SIGINT, previous);
   std::signal(SIGTERM, previous_term);
-  if (report.interrupted) {
-    std::fprintf(stderr, "\ntrain: interrupted; %d epochs are saved in %s.resume: run again with --resume\n",
-                 report.last_epoch, options.out.c_str());
-    return 130;
-  }
+  return report;
+}
+
+void print_data_line(const predictor::ModelConfig& config, const TrainingInputs& in, int threads) {
+  std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s\n",
+               predictor::kind_name(config.kind), config.preset.c_str(), in.data.train.count, in.data.val.count,
+               (in.data.train.bytes() + in.data.val.bytes()) / 1e6, in.prepare_s, threads,
+               predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
+}
+
+// The last line on stderr (unless quiet) and, with --json, the summary on stdout.
+void print_summary(const Args& args, bool quiet, const predictor::TrainOptions& options,
+                   const predictor::ModelConfig& config, const TrainingInputs& in, int threads,
+                   const predictor::TrainReport& report) {
   if (!quiet)
     std::fprintf(stderr, "train: best epoch %d of %d, model %s, curves %s, %.1f s\n", report.best_epoch,
                  report.last_epoch, options.out.c_str(), options.curves_png.c_str(), report.seconds);
@@ -203,9 +265,34 @@ int cmd_train(const std::vector<std::string>& argv) {
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":\"%s\",\"train_samples\":%zu,\"val_samples\":%zu,"
                 "\"threads\":%d,\"prepare_s\":%.3f,\"report\":%s}\n",
                 json_string(options.out).c_str(), predictor::kind_name(config.kind), config.preset.c_str(),
-                data.train.count, data.val.count, threads, prep_s, report.json().c_str());
+                in.data.train.count, in.data.val.count, threads, in.prepare_s, report.json().c_str());
+}
+
+}  // namespace
+
+int cmd_train(const std::vector<std::string>& argv) {
+  const Args args = parse_train_flags(argv);
+  predictor::TrainOptions options = run_options(args);
+  const predictor::ModelConfig config = model_config(args, options);
+  options.model = config;
+  predictor::tune_allocator();
+  const int threads = predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+
+  TrainingInputs in = load_training_inputs(args, config);
+  const bool quiet = args.has("--quiet");
+  if (!quiet) print_data_line(config, in, threads);
+  if (in.data.train.count < 2) in.loaded.no_samples("train");
+
+  ProgressPrinter progress(quiet, static_cast<std::size_t>(config.hypotheses()));
+  options.progress = [&progress](const predictor::TrainProgress& p) { progress(p); };
+  const predictor::TrainReport report = train_until_done_or_interrupted(in.data, options);
+  if (report.interrupted) {
+    std::fprintf(stderr, "\ntrain: interrupted; %d epochs are saved in %s.resume: run again with --resume\n",
+                 report.last_epoch, options.out.c_str());
+    return 130;
+  }
+  print_summary(args, quiet, options, config, in, threads, report);
   return 0;
 }
 
 }  // namespace catf::cli
-
