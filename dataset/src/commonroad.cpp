@@ -136,85 +136,106 @@ ObstacleState read_state(const Ctx& ctx, pugi::xml_node node, const std::string&
   return out;
 }
 
-}  // namespace
+struct Obstacle {
+  std::string id, type;
+  double length, width;
+  std::vector<ObstacleState> states;
+  pugi::xml_node node;
+};
 
-Recording parse_commonroad(const std::string& text, const std::string& name) {
-  pugi::xml_document doc;
-  const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size());
+pugi::xml_node commonroad_root(const pugi::xml_document& doc, const pugi::xml_parse_result& parsed, const std::string& text,
+                               const std::string& name) {
   if (!parsed)
     throw DataError(name + ":" + std::to_string(detail::line_of(text, static_cast<std::size_t>(std::max<std::ptrdiff_t>(parsed.offset, 0)))) +
                     ": malformed XML (" + parsed.description() + ")");
   const pugi::xml_node root = doc.child("commonRoad");
   if (!root) throw DataError(name + ": no <commonRoad> root element");
-  const Ctx ctx{text, name};
+  return root;
+}
 
+// The recording's name (the benchmark id, else the file's stem) and its time step.
+Recording empty_recording(const Ctx& ctx, pugi::xml_node root) {
   Recording rec;
-  rec.source = name;
+  rec.source = ctx.name;
   rec.format = "commonroad";
-  rec.scene_id = root.attribute("benchmarkID") ? root.attribute("benchmarkID").value() : catf::file_stem(name);
-  if (rec.scene_id.empty()) rec.scene_id = catf::file_stem(name);
+  rec.scene_id = root.attribute("benchmarkID") ? root.attribute("benchmarkID").value() : catf::file_stem(ctx.name);
+  if (rec.scene_id.empty()) rec.scene_id = catf::file_stem(ctx.name);
   rec.dt = 0.1;
   if (const pugi::xml_attribute a = root.attribute("timeStepSize")) {
     double dt = 0.0;
     if (!detail::parse_finite(detail::trim(a.value()), dt) || dt <= 0.0) ctx.fail(root, std::string("timeStepSize '") + a.value() + "' is not a positive number");
     rec.dt = dt;
   }
+  return rec;
+}
 
-  struct Obstacle {
-    std::string id, type;
-    double length, width;
-    std::vector<ObstacleState> states;
-    pugi::xml_node node;
-  };
-  std::vector<Obstacle> obstacles;
-  for (pugi::xml_node node : root.children()) {
-    const std::string tag = node.name();
-    if (tag != "dynamicObstacle" && tag != "obstacle") continue;
-    if (tag == "obstacle" && std::string(detail::trim(node.child_value("role"))) != "dynamic") continue;
-    Obstacle ob;
-    ob.node = node;
-    ob.id = node.attribute("id").value();
-    if (ob.id.empty()) ctx.fail(node, "<" + tag + "> without an id");
-    const std::string where = tag + " " + ob.id;
-    ob.type = std::string(detail::trim(node.child_value("type")));
-    if (ob.type.empty()) ob.type = "unknown";
-    const pugi::xml_node shape = node.child("shape");
-    if (!shape) ctx.fail(node, where + " has no <shape>");
-    if (const pugi::xml_node r = shape.child("rectangle")) {
-      if (!r.child("length") || !r.child("width")) ctx.fail(r, where + ": <rectangle> needs <length> and <width>");
-      ob.length = ctx.number(r.child("length"), where + " shape");
-      ob.width = ctx.number(r.child("width"), where + " shape");
-    } else if (const pugi::xml_node c = shape.child("circle")) {
-      if (!c.child("radius")) ctx.fail(c, where + ": <circle> needs <radius>");
-      ob.length = ob.width = 2.0 * ctx.number(c.child("radius"), where + " shape");
-    } else if (const pugi::xml_node p = shape.child("polygon")) {
-      double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
-      for (pugi::xml_node pt : p.children("point")) {
-        const double x = ctx.number(pt.child("x"), where + " shape"), y = ctx.number(pt.child("y"), where + " shape");
-        lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
-      }
-      if (!(hi_x >= lo_x)) ctx.fail(p, where + ": <polygon> has no points");
-      ob.length = hi_x - lo_x;
-      ob.width = hi_y - lo_y;
-    } else {
-      ctx.fail(shape, where + ": <shape> has no rectangle, circle or polygon");
+// <dynamicObstacle> (2020a), or <obstacle> with role dynamic (2018b).
+bool is_dynamic_obstacle(pugi::xml_node node) {
+  const std::string tag = node.name();
+  if (tag != "dynamicObstacle" && tag != "obstacle") return false;
+  return tag != "obstacle" || std::string(detail::trim(node.child_value("role"))) == "dynamic";
+}
+
+// The extent from the <shape>: a rectangle's, a circle's diameter, a polygon's bounding box.
+void read_extent(const Ctx& ctx, pugi::xml_node shape, const std::string& where, Obstacle& ob) {
+  if (const pugi::xml_node r = shape.child("rectangle")) {
+    if (!r.child("length") || !r.child("width")) ctx.fail(r, where + ": <rectangle> needs <length> and <width>");
+    ob.length = ctx.number(r.child("length"), where + " shape");
+    ob.width = ctx.number(r.child("width"), where + " shape");
+  } else if (const pugi::xml_node c = shape.child("circle")) {
+    if (!c.child("radius")) ctx.fail(c, where + ": <circle> needs <radius>");
+    ob.length = ob.width = 2.0 * ctx.number(c.child("radius"), where + " shape");
+  } else if (const pugi::xml_node p = shape.child("polygon")) {
+    double lo_x = INFINITY, hi_x = -INFINITY, lo_y = INFINITY, hi_y = -INFINITY;
+    for (pugi::xml_node pt : p.children("point")) {
+      const double x = ctx.number(pt.child("x"), where + " shape"), y = ctx.number(pt.child("y"), where + " shape");
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
     }
-    if (ob.length < 0 || ob.width < 0) ctx.fail(shape, where + ": negative extent");
-    if (const pugi::xml_node init = node.child("initialState")) ob.states.push_back(read_state(ctx, init, where + " initial state"));
-    std::size_t k = 0;
-    for (pugi::xml_node st : node.child("trajectory").children("state"))
-      ob.states.push_back(read_state(ctx, st, where + " trajectory state " + std::to_string(k++)));
-    if (ob.states.empty()) ctx.fail(node, where + " has neither an initial state nor a trajectory");
-    std::stable_sort(ob.states.begin(), ob.states.end(), [](const ObstacleState& a, const ObstacleState& b) { return a.time < b.time; });
-    for (std::size_t i = 1; i < ob.states.size(); ++i)
-      if (ob.states[i].time == ob.states[i - 1].time)
-        ctx.fail(node, where + " has time step " + std::to_string(ob.states[i].time) + " twice");
-    obstacles.push_back(std::move(ob));
+    if (!(hi_x >= lo_x)) ctx.fail(p, where + ": <polygon> has no points");
+    ob.length = hi_x - lo_x;
+    ob.width = hi_y - lo_y;
+  } else {
+    ctx.fail(shape, where + ": <shape> has no rectangle, circle or polygon");
   }
-  if (obstacles.empty()) throw DataError(name + ": no dynamic obstacles (<dynamicObstacle> or <obstacle> with role dynamic)");
+  if (ob.length < 0 || ob.width < 0) ctx.fail(shape, where + ": negative extent");
+}
+
+// The initial state and the trajectory's states, sorted by time step, each step once.
+std::vector<ObstacleState> read_states(const Ctx& ctx, pugi::xml_node node, const std::string& where) {
+  std::vector<ObstacleState> states;
+  if (const pugi::xml_node init = node.child("initialState")) states.push_back(read_state(ctx, init, where + " initial state"));
+  std::size_t k = 0;
+  for (pugi::xml_node st : node.child("trajectory").children("state"))
+    states.push_back(read_state(ctx, st, where + " trajectory state " + std::to_string(k++)));
+  if (states.empty()) ctx.fail(node, where + " has neither an initial state nor a trajectory");
+  std::stable_sort(states.begin(), states.end(), [](const ObstacleState& a, const ObstacleState& b) { return a.time < b.time; });
+  for (std::size_t i = 1; i < states.size(); ++i)
+    if (states[i].time == states[i - 1].time)
+      ctx.fail(node, where + " has time step " + std::to_string(states[i].time) + " twice");
+  return states;
+}
+
+Obstacle read_obstacle(const Ctx& ctx, pugi::xml_node node) {
+  const std::string tag = node.name();
+  Obstacle ob;
+  ob.node = node;
+  ob.id = node.attribute("id").value();
+  if (ob.id.empty()) ctx.fail(node, "<" + tag + "> without an id");
+  const std::string where = tag + " " + ob.id;
+  ob.type = std::string(detail::trim(node.child_value("type")));
+  if (ob.type.empty()) ob.type = "unknown";
+  const pugi::xml_node shape = node.child("shape");
+  if (!shape) ctx.fail(node, where + " has no <shape>");
+  read_extent(ctx, shape, where, ob);
+  ob.states = read_states(ctx, node, where);
+  return ob;
+}
+
+// The frames span every obstacle's time steps; each obstacle becomes a track.
+void add_tracks(std::vector<Obstacle>& obstacles, Recording& rec) {
   std::int64_t lo = INT64_MAX, hi = INT64_MIN;
   for (const Obstacle& ob : obstacles) lo = std::min(lo, ob.states.front().time), hi = std::max(hi, ob.states.back().time);
-  if (hi - lo >= (std::int64_t{1} << 31)) throw DataError(name + ": time steps span more than 2^31 steps");
+  if (hi - lo >= (std::int64_t{1} << 31)) throw DataError(rec.source + ": time steps span more than 2^31 steps");
   rec.first_frame_id = lo;
   rec.frame_count = hi - lo + 1;
   for (Obstacle& ob : obstacles) {
@@ -229,6 +250,21 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
     }
     rec.tracks.push_back(assemble_track(ob.id, obs, rec.dt));
   }
+}
+
+}  // namespace
+
+Recording parse_commonroad(const std::string& text, const std::string& name) {
+  pugi::xml_document doc;
+  const pugi::xml_parse_result parsed = doc.load_buffer(text.data(), text.size());
+  const pugi::xml_node root = commonroad_root(doc, parsed, text, name);
+  const Ctx ctx{text, name};
+  Recording rec = empty_recording(ctx, root);
+  std::vector<Obstacle> obstacles;
+  for (pugi::xml_node node : root.children())
+    if (is_dynamic_obstacle(node)) obstacles.push_back(read_obstacle(ctx, node));
+  if (obstacles.empty()) throw DataError(name + ": no dynamic obstacles (<dynamicObstacle> or <obstacle> with role dynamic)");
+  add_tracks(obstacles, rec);
   finish_track_types(rec);
   rec.index_frames();
   return rec;
