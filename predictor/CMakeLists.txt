@@ -1,6 +1,7 @@
 # catf::predictor — CATF / CATF_l and the baselines in libtorch (Debian's libtorch-dev, CPU):
 # features, training, inference, model files. libtorch is private: the public headers
 # (include/catf/predictor) include none of it, so users of the installed package need no torch.
+find_package(nlohmann_json REQUIRED)
 find_package(Torch REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 # The test suite (created in tests/) links libtorch too: make Torch's imported targets visible there.
@@ -23,7 +24,7 @@ target_include_directories(catf_predictor
 target_include_directories(catf_predictor SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(catf_predictor
   PUBLIC catf::dataset catf::feasibility catf::map
-  PRIVATE ${TORCH_LIBRARIES} opencv_core opencv_imgproc)
+  PRIVATE ${TORCH_LIBRARIES} opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_options(catf_predictor PRIVATE -Wall -Wextra)
 
 # <torch/torch.h> costs about 20 s per translation unit: the torch sources share one

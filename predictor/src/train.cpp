@@ -2,6 +2,7 @@
 #include "catf/predictor/train.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,8 @@
 #include <map>
 #include <numeric>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "catf/common/csv.h"
 #include "catf/common/random.h"
@@ -44,14 +47,6 @@ std::string list(const std::vector<double>& v) {
   return s;
 }
 
-std::vector<double> parse_list(const std::string& s) {
-  std::vector<double> v;
-  std::istringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) v.push_back(std::strtod(item.c_str(), nullptr));
-  return v;
-}
-
 std::string record_text(const EpochRecord& r) {
   std::vector<double> ks(r.val.ks.begin(), r.val.ks.end());
   return "epoch=" + std::to_string(r.epoch) + " loss=" + num(r.train_loss) + " nll=" + num(r.train_nll) +
@@ -62,7 +57,56 @@ std::string record_text(const EpochRecord& r) {
          " rate=" + list(r.val.offroad_rate);
 }
 
-EpochRecord parse_record(const std::string& line) {
+// The resume file's state is text this program wrote: a value that does not parse means the file
+// is damaged (its checksum passed, so by hand), and is refused naming the key. Absent keys keep
+// their defaults (files from before a key existed).
+class StateReader {
+ public:
+  explicit StateReader(const std::string& name) : name_(name) {}
+
+  double number(const std::map<std::string, std::string>& kv, const std::string& key, double fallback = 0.0) const {
+    const auto it = kv.find(key);
+    if (it == kv.end()) return fallback;
+    double v = 0.0;
+    if (!csv::parse_double(it->second, v)) bad(key, it->second);
+    return v;
+  }
+  long long integer(const std::map<std::string, std::string>& kv, const std::string& key) const {
+    const auto it = kv.find(key);
+    if (it == kv.end()) return 0;
+    long long v = 0;
+    if (!csv::parse_int(it->second, v) || v < 0) bad(key, it->second);
+    return v;
+  }
+  std::uint64_t unsigned_integer(const std::map<std::string, std::string>& kv, const std::string& key) const {
+    const std::string& text = kv.at(key);
+    std::uint64_t v = 0;
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) bad(key, text);
+    return v;
+  }
+  std::vector<double> list(const std::map<std::string, std::string>& kv, const std::string& key) const {
+    std::vector<double> v;
+    const auto it = kv.find(key);
+    if (it == kv.end() || it->second.empty()) return v;
+    std::istringstream in(it->second);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      double x = 0.0;
+      if (!csv::parse_double(item, x)) bad(key, it->second);
+      v.push_back(x);
+    }
+    return v;
+  }
+
+ private:
+  [[noreturn]] void bad(const std::string& key, const std::string& value) const {
+    throw PredictorError(name_ + ": the training state's '" + key + "' is not a number: '" + value + "'");
+  }
+  std::string name_;
+};
+
+EpochRecord parse_record(const std::string& line, const StateReader& read) {
   std::map<std::string, std::string> kv;
   std::istringstream in(line);
   std::string tok;
@@ -71,21 +115,21 @@ EpochRecord parse_record(const std::string& line) {
     if (eq != std::string::npos) kv[tok.substr(0, eq)] = tok.substr(eq + 1);
   }
   EpochRecord r;
-  r.epoch = std::atoi(kv["epoch"].c_str());
-  r.train_loss = std::strtod(kv["loss"].c_str(), nullptr);
-  r.train_nll = std::strtod(kv["nll"].c_str(), nullptr);
-  r.train_offroad = std::strtod(kv["offroad"].c_str(), nullptr);
-  r.learning_rate = std::strtod(kv["lr"].c_str(), nullptr);
-  r.samples_per_s = std::strtod(kv["sps"].c_str(), nullptr);
-  r.seconds = std::strtod(kv["seconds"].c_str(), nullptr);
-  r.val.samples = std::strtoull(kv["val_samples"].c_str(), nullptr, 10);
-  r.val.nll = std::strtod(kv["val_nll"].c_str(), nullptr);
-  r.val.offroad_exact = std::strtod(kv["val_exact"].c_str(), nullptr);
-  r.val.offroad_count = std::strtod(kv["val_count"].c_str(), nullptr);
-  for (double k : parse_list(kv["ks"])) r.val.ks.push_back(static_cast<std::size_t>(k));
-  r.val.min_ade = parse_list(kv["ade"]);
-  r.val.min_fde = parse_list(kv["fde"]);
-  r.val.offroad_rate = parse_list(kv["rate"]);
+  r.epoch = static_cast<int>(read.integer(kv, "epoch"));
+  r.train_loss = read.number(kv, "loss");
+  r.train_nll = read.number(kv, "nll");
+  r.train_offroad = read.number(kv, "offroad");
+  r.learning_rate = read.number(kv, "lr");
+  r.samples_per_s = read.number(kv, "sps");
+  r.seconds = read.number(kv, "seconds");
+  r.val.samples = static_cast<std::size_t>(read.integer(kv, "val_samples"));
+  r.val.nll = read.number(kv, "val_nll");
+  r.val.offroad_exact = read.number(kv, "val_exact");
+  r.val.offroad_count = read.number(kv, "val_count");
+  for (double k : read.list(kv, "ks")) r.val.ks.push_back(static_cast<std::size_t>(k));
+  r.val.min_ade = read.list(kv, "ade");
+  r.val.min_fde = read.list(kv, "fde");
+  r.val.offroad_rate = read.list(kv, "rate");
   r.val.min_ade.resize(r.val.ks.size());
   r.val.min_fde.resize(r.val.ks.size());
   r.val.offroad_rate.resize(r.val.ks.size());
@@ -110,38 +154,34 @@ std::string state_text(const RunState& s, std::uint64_t seed) {
 }
 
 RunState parse_state(const std::string& text, const std::string& name, std::uint64_t* seed) {
+  const StateReader read(name);
   RunState s;
+  std::map<std::string, std::string> kv;
   std::istringstream in(text);
   std::string line;
-  bool any = false;
   while (std::getline(in, line)) {
     if (line.rfind("record ", 0) == 0) {
-      s.history.push_back(parse_record(line.substr(7)));
+      s.history.push_back(parse_record(line.substr(7), read));
       continue;
     }
     const std::size_t eq = line.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string k = line.substr(0, eq), v = line.substr(eq + 1);
-    any = true;
-    if (k == "epochs_done") s.epochs_done = std::atoi(v.c_str());
-    else if (k == "step") s.step = std::atoll(v.c_str());
-    else if (k == "best_epoch") s.best_epoch = std::atoi(v.c_str());
-    else if (k == "best_score") s.best_score = std::strtod(v.c_str(), nullptr);
-    else if (k == "elapsed") s.elapsed = std::strtod(v.c_str(), nullptr);
-    else if (k == "seed" && seed) *seed = std::strtoull(v.c_str(), nullptr, 10);
+    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
   }
-  if (!any) throw PredictorError(name + ": not a resume file (no training state; use the .resume file)");
+  if (kv.empty()) throw PredictorError(name + ": not a resume file (no training state; use the .resume file)");
+  s.epochs_done = static_cast<int>(read.integer(kv, "epochs_done"));
+  s.step = static_cast<std::int64_t>(read.integer(kv, "step"));
+  s.best_epoch = static_cast<int>(read.integer(kv, "best_epoch"));
+  s.best_score = read.number(kv, "best_score", std::numeric_limits<double>::infinity());
+  s.elapsed = read.number(kv, "elapsed");
+  if (seed && kv.count("seed")) *seed = read.unsigned_integer(kv, "seed");
   return s;
 }
 
 std::string info_json(const TrainData& data, const RunState& s, const ModelConfig& c, std::size_t parameters,
                       const Metrics& best) {
-  std::string d;
-  for (char ch : data.description) {
-    if (ch == '"' || ch == '\\') d += '\\';
-    d += ch;
-  }
-  return "{\"data\":\"" + d + "\",\"train_samples\":" + std::to_string(data.train.count) +
+  // The description names files: nlohmann escapes it (quotes, backslashes, control characters).
+  return "{\"data\":" + nlohmann::json(data.description).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+         ",\"train_samples\":" + std::to_string(data.train.count) +
          ",\"val_samples\":" + std::to_string(data.val.count) + ",\"best_epoch\":" + std::to_string(s.best_epoch) +
          ",\"epochs\":" + std::to_string(s.epochs_done) + ",\"parameters\":" + std::to_string(parameters) +
          ",\"seconds\":" + num(s.elapsed) + ",\"config\":" + to_json(c) + ",\"val\":" + best.json() + "}";

@@ -1,6 +1,8 @@
 // train(): model files, determinism, resume, interruption, corrupted files, the off-road loss.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,7 @@
 #include "test_support.h"
 
 namespace cp = catf::predictor;
+namespace ci = catf::predictor::internal;
 namespace fs = std::filesystem;
 
 namespace {
@@ -55,7 +58,6 @@ std::string read_bytes(const fs::path& p) {
 // torch archives name module types with a per-process counter.) After the same number of epochs,
 // equal weights also mean the optimiser's state was carried over a resume.
 double weight_difference(const fs::path& a, const fs::path& b) {  // the largest, infinite if shapes differ
-  namespace ci = catf::predictor::internal;
   const auto x = ci::read_checkpoint(a.string()), y = ci::read_checkpoint(b.string());
   auto nx = ci::make_net(cp::config_from_text(x.config, a.string()));
   auto ny = ci::make_net(cp::config_from_text(y.config, b.string()));
@@ -104,7 +106,9 @@ TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
     ends += p.epoch_end;
     EXPECT_LE(p.done, p.total);
   };
-  const cp::TrainReport r = cp::train(make_data(o.model, w), o);
+  cp::TrainData data = make_data(o.model, w);
+  data.description = "arcs \"quoted\" C:\\maps\ttab\x01";  // names with characters JSON must escape
+  const cp::TrainReport r = cp::train(data, o);
   EXPECT_EQ(r.epochs_run, 2);
   EXPECT_EQ(r.history.size(), 2u);
   EXPECT_EQ(ends, 2);
@@ -118,7 +122,9 @@ TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
   const cp::Predictor a = cp::Predictor::load(o.out), b = cp::Predictor::load(o.out);
   EXPECT_EQ(a.config().kind, cp::ModelKind::Catf);
   EXPECT_EQ(a.config().d_model, 16);
-  EXPECT_NE(a.info().trained.find("\"data\":\"arcs\""), std::string::npos);
+  const nlohmann::json info = nlohmann::json::parse(a.info().trained);
+  EXPECT_EQ(info["data"].get<std::string>(), data.description);
+  EXPECT_EQ(info["train_samples"].get<std::size_t>(), data.train.count);
   const cp::Features f = catf::test::arc_features(a.feature_spec(), 5, 9);
   const auto fa = a.predict(f), fb = b.predict(f);
   ASSERT_EQ(fa.size(), 5u);
@@ -278,6 +284,18 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   expect_error(version, "version 7");
   EXPECT_THROW(cp::Predictor::load((dir / "missing.catf").string()), cp::PredictorError);
   EXPECT_NO_THROW(cp::Predictor::load(o.out));
+  // A resume file whose training state was edited (its checksum made to match) is refused
+  // naming the value, not read as 0.
+  ci::CheckpointFile resume = ci::decode_checkpoint(read_bytes(o.out + ".resume"), "m.catf.resume");
+  const std::size_t at = resume.state.find("step=");
+  ASSERT_NE(at, std::string::npos);
+  resume.state.insert(at + 5, "x");
+  catf::test::write_text(o.out + ".resume", ci::encode_checkpoint(resume));
+  cp::TrainOptions again = o;
+  again.resume = true;
+  again.epochs = 2;
+  catf::test::expect_error<cp::PredictorError>([&] { cp::train(make_data(o.model, w, 16), again); },
+                                               {"m.catf.resume", "'step'"});
   fs::remove_all(dir);
 }
 
