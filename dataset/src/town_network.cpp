@@ -315,7 +315,9 @@ void bow_some_edges(Grid& g, Rng& rng) {
 Grid make_grid(const TownOptions& o, Rng& rng) {
   Grid g;
   g.columns = o.columns, g.rows = o.rows;
-  g.art_row = o.rows / 2, g.art_col = o.columns / 2;
+  // An arterial runs through the middle, never along the border: on a border row its corner
+  // would join a two-lane road to a one-lane one in a curve. Grids 2 wide have none that way.
+  g.art_row = o.rows >= 3 ? o.rows / 2 : -1, g.art_col = o.columns >= 3 ? o.columns / 2 : -1;
   place_nodes(g, o.block, rng);
   add_grid_edges(g);
   remove_some_edges(g, rng);

@@ -70,6 +70,20 @@ TEST(Town, NetworkHasEveryKindOfRoad) {
   }
 }
 
+// Every grid size and seed builds (grids 2 wide once put an arterial on the border, whose
+// corner curve joined roads of different lane counts).
+TEST(Town, SmallAndNarrowGridsBuild) {
+  for (const auto& [columns, rows] : std::vector<std::pair<int, int>>{{2, 2}, {2, 4}, {3, 2}, {6, 2}, {3, 3}, {5, 4}})
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      TownOptions o = short_run(seed, 2.0);
+      o.columns = columns, o.rows = rows;
+      for (double block : {110.0, 400.0}) {
+        o.block = block;
+        EXPECT_NO_THROW(generate_town(o)) << columns << "x" << rows << " block " << block << " seed " << seed;
+      }
+    }
+}
+
 TEST(Town, TracksAreDrivableByTheMapCore) {
   const Town& town = default_town();
   const auto dir = catf::test::temp_dir("town_drivable");
