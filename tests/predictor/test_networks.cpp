@@ -27,6 +27,16 @@ ci::Batch make_batch(const cp::Features& f, ci::BatchBuilder& builder, std::size
 
 double max_abs_diff(const Tensor& a, const Tensor& b) { return (a - b).abs().max().item<double>(); }
 
+// A transformer of configuration c, initialised from `seed`, in evaluation mode (null if c is
+// not a transformer).
+std::shared_ptr<ci::NetImpl> eval_transformer(const cp::ModelConfig& c, std::uint64_t seed, ci::TransformerNetImpl*& net) {
+  torch::manual_seed(seed);
+  auto base = ci::make_net(c);
+  net = dynamic_cast<ci::TransformerNetImpl*>(base.get());
+  if (net) net->eval();
+  return base;
+}
+
 }  // namespace
 
 TEST(PredictorLosses, NllMatchesHandComputationAndL5kit) {
@@ -116,11 +126,9 @@ TEST(PredictorNetworks, DecoderIsCausalAndIncrementalMatchesParallel) {
   c.decoder = "autoregressive";
   c.future = 12;
   c.decoder_chunk = 2;  // J = 6 tokens
-  torch::manual_seed(5);
-  auto base = ci::make_net(c);
-  auto* net = dynamic_cast<ci::TransformerNetImpl*>(base.get());
+  ci::TransformerNetImpl* net = nullptr;
+  const auto base = eval_transformer(c, 5, net);
   ASSERT_NE(net, nullptr);
-  net->eval();
   torch::NoGradGuard no_grad;
   const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 3, 2);
   ci::BatchBuilder builder;
@@ -145,11 +153,9 @@ TEST(PredictorNetworks, DecoderIsCausalAndIncrementalMatchesParallel) {
 TEST(PredictorNetworks, QueryDecoderStartsFromConstantVelocityAndModesInteract) {
   cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
   ASSERT_EQ(c.decoder, "queries");  // the cpu preset's
-  torch::manual_seed(4);
-  auto base = ci::make_net(c);
-  auto* net = dynamic_cast<ci::TransformerNetImpl*>(base.get());
+  ci::TransformerNetImpl* net = nullptr;
+  const auto base = eval_transformer(c, 4, net);
   ASSERT_NE(net, nullptr);
-  net->eval();
   torch::NoGradGuard no_grad;
   const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 3, 2);
   ci::BatchBuilder builder;
