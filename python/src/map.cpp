@@ -102,27 +102,27 @@ void bind_map_class(py::module_& m) {
       });
 }
 
-// Queries [0, n) by query(begin, count) and returns the first point that is not finite, or n
-// (the index answers those "not drivable"; catf query refuses them). On one thread it goes in
-// chunks that stay in cache, checking each right after its query: a second pass over a big
-// array from memory would cost a third of the query.
+// Queries [0, n) by query(begin, count) with the GIL released, then refuses the first point that
+// is not finite (the index answers those "not drivable"; catf query refuses them). On one thread
+// it goes in chunks that stay in cache, checking each right after its query: a second pass over a
+// big array from memory would cost a third of the query.
 template <class Query, class FirstBad>
-std::size_t query_checked(std::size_t n, unsigned threads, const Query& query, const FirstBad& first_bad) {
+void query_finite(std::size_t n, unsigned threads, const Query& query, const FirstBad& first_bad, const char* name) {
   constexpr std::size_t kChunk = 1 << 13;  // 128 KiB of points
-  if (threads != 1) {
-    query(0, n);
-    return first_bad(0, n);
+  std::size_t bad = n;
+  {
+    py::gil_scoped_release release;
+    if (threads != 1) {
+      query(0, n);
+      bad = first_bad(0, n);
+    } else {
+      for (std::size_t begin = 0; begin < n && bad == n; begin += kChunk) {
+        const std::size_t count = std::min(kChunk, n - begin);
+        query(begin, count);
+        if (const std::size_t b = first_bad(begin, count); b != begin + count) bad = b;
+      }
+    }
   }
-  for (std::size_t begin = 0; begin < n; begin += kChunk) {
-    const std::size_t count = std::min(kChunk, n - begin);
-    query(begin, count);
-    const std::size_t bad = first_bad(begin, count);
-    if (bad != begin + count) return bad;
-  }
-  return n;
-}
-
-void reject(std::size_t bad, std::size_t n, const char* name) {
   if (bad != n)
     throw py::value_error(std::string(name) + ": point " + std::to_string(bad) +
                           " is not finite (nan or inf): catf needs finite coordinates");
@@ -133,31 +133,20 @@ py::object answer(py::array_t<bool>& out) {
   return std::move(out);
 }
 
+// drivable_parallel on one thread is the plain batch query, so both paths call it.
 py::object drivable_xy(const GridIndex& index, const py::handle& points, unsigned threads) {
   const Doubles xy = as_doubles(points, "points");
   if (xy.ndim() < 1 || xy.shape(xy.ndim() - 1) != 2)
     throw py::value_error("points must have shape (N, 2) (or (..., 2)), got " + shape_text(xy) +
                           "; give x and y as two arrays for separate coordinates");
   py::array_t<bool> out = bool_array(std::vector<py::ssize_t>(xy.shape(), xy.shape() + xy.ndim() - 1));
-  const std::size_t n = static_cast<std::size_t>(xy.size() / 2);
   const map::Point* p = as_points(xy);
   std::uint8_t* o = bytes_of(out);
-  std::size_t bad;
-  {
-    py::gil_scoped_release release;
-    bad = query_checked(
-        n, threads,
-        [&](std::size_t begin, std::size_t count) {
-          if (threads == 1)
-            index.drivable(p + begin, count, o + begin);
-          else
-            index.drivable_parallel(p + begin, count, o + begin, threads);
-        },
-        [&](std::size_t begin, std::size_t count) {
-          return begin + first_non_finite(&p[begin].x, 2 * count) / 2;
-        });
-  }
-  reject(bad, n, "points");
+  query_finite(
+      static_cast<std::size_t>(xy.size() / 2), threads,
+      [&](std::size_t begin, std::size_t count) { index.drivable_parallel(p + begin, count, o + begin, threads); },
+      [&](std::size_t begin, std::size_t count) { return begin + first_non_finite(&p[begin].x, 2 * count) / 2; },
+      "points");
   return answer(out);
 }
 
@@ -166,25 +155,17 @@ py::object drivable_x_y(const GridIndex& index, const py::handle& x_in, const py
   if (shape_text(x) != shape_text(y))
     throw py::value_error("x and y must have the same shape, got " + shape_text(x) + " and " + shape_text(y));
   py::array_t<bool> out = bool_array(std::vector<py::ssize_t>(x.shape(), x.shape() + x.ndim()));
-  const std::size_t n = static_cast<std::size_t>(x.size());
   const double *xs = x.data(), *ys = y.data();
   std::uint8_t* o = bytes_of(out);
-  std::size_t bad;
-  {
-    py::gil_scoped_release release;
-    bad = query_checked(
-        n, threads,
-        [&](std::size_t begin, std::size_t count) {
-          if (threads == 1)
-            index.drivable(xs + begin, ys + begin, count, o + begin);
-          else
-            index.drivable_parallel(xs + begin, ys + begin, count, o + begin, threads);
-        },
-        [&](std::size_t begin, std::size_t count) {
-          return begin + std::min(first_non_finite(xs + begin, count), first_non_finite(ys + begin, count));
-        });
-  }
-  reject(bad, n, "x, y");
+  query_finite(
+      static_cast<std::size_t>(x.size()), threads,
+      [&](std::size_t begin, std::size_t count) {
+        index.drivable_parallel(xs + begin, ys + begin, count, o + begin, threads);
+      },
+      [&](std::size_t begin, std::size_t count) {
+        return begin + std::min(first_non_finite(xs + begin, count), first_non_finite(ys + begin, count));
+      },
+      "x, y");
   return answer(out);
 }
 
