@@ -85,10 +85,11 @@ std::shared_ptr<const MapLayer> MapLayer::build(const map::DrivableMap* map, con
   if (!(options.resolution > 0.0) || !std::isfinite(options.resolution)) throw DataError("map layer: resolution must be positive");
   auto impl = std::make_unique<Impl>();
   impl->options = options;
-  const map::GridStats& stats = index.stats();
-  map::Box box = map ? map->extent() : (stats.map_extent.empty() ? stats.extent : stats.map_extent);
-  if (box.empty()) throw DataError("map layer: the map has an empty extent");
-  const map::Box mapped = box;  // the map's own extent: beyond it, the unmapped colour
+  // The map's extent as the index records it (the box of its polygons), as the off-road checks
+  // use it: beyond it, the unmapped colour.
+  const map::Box mapped = index.stats().map_extent;
+  if (mapped.empty()) throw DataError("map layer: the map has an empty extent");
+  map::Box box = mapped;
   const double margin = std::max(0.0, options.margin);
   box.min_x -= margin, box.min_y -= margin, box.max_x += margin, box.max_y += margin;
   double res = options.resolution;

@@ -65,7 +65,7 @@ SignedDistanceField SignedDistanceField::build(const map::GridIndex& index, cons
   const double min_x = e.min_x - options.padding, min_y = e.min_y - options.padding;
   f.x0_ = min_x + 0.5 * r;
   f.y0_ = min_y + 0.5 * r;
-  if (options.free_outside_map) f.free_outside_ = index.stats().map_extent.empty() ? e : index.stats().map_extent;
+  if (options.free_outside_map) f.free_outside_ = index.stats().map_extent;
 
   // Rasterise: the exact answer at every cell centre, in blocks of rows.
   cv::Mat drivable(static_cast<int>(ny), static_cast<int>(nx), CV_8UC1);
