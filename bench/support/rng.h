@@ -1,9 +1,12 @@
-// A small seeded generator (SplitMix64): the same stream on every platform and standard library,
-// unlike std::uniform_real_distribution, so generated maps and workloads are reproducible.
+// A small seeded generator over catf's SplitMix64 stream (one 64-bit state, unlike catf::Rng's
+// xoshiro): the same stream on every platform and standard library, so generated maps and
+// workloads stay as they were measured.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+
+#include "catf/common/random.h"
 
 namespace catf::bench {
 
@@ -11,13 +14,8 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed) : state_(seed) {}
 
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  std::uint64_t next() { return splitmix64(state_); }
+  double uniform() { return splitmix64_uniform(state_); }  // [0, 1)
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // [lo, hi] inclusive.
   int integer(int lo, int hi) { return lo + static_cast<int>(next() % static_cast<std::uint64_t>(hi - lo + 1)); }

@@ -107,8 +107,7 @@ void BatchBuilder::cut_histories(double fraction, std::uint64_t seed, std::int64
   if (T < 2) return;
   for (std::int64_t i = 0; i < rows; ++i) {
     std::uint64_t state = seed ^ (static_cast<std::uint64_t>(i) * 0xD1B54A32D192ED03ull);
-    const std::uint64_t r = splitmix64(state);
-    if (static_cast<double>(r >> 11) * 0x1.0p-53 >= fraction) continue;
+    if (splitmix64_uniform(state) >= fraction) continue;
     const std::size_t cut = 1 + static_cast<std::size_t>(splitmix64(state) % (T - 1));  // 1..T-1 oldest states
     std::fill_n(history_.data() + static_cast<std::size_t>(i) * hs, cut * kStateSize, 0.0f);
   }
@@ -121,8 +120,6 @@ namespace {
 // purple, black) are not.
 bool agent_pixel(float r, float g, float b) { return g > r + 10.0f / 255.0f || b > r + 10.0f / 255.0f; }
 
-double uniform(std::uint64_t& state) { return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53; }
-
 }  // namespace
 
 void BatchBuilder::crop_maps(double fraction, std::uint64_t seed, std::int64_t rows, double resolution) {
@@ -134,10 +131,14 @@ void BatchBuilder::crop_maps(double fraction, std::uint64_t seed, std::int64_t r
   const double u0 = 0.25 * static_cast<double>(S), v0 = 0.5 * static_cast<double>(S);
   for (std::int64_t i = 0; i < rows; ++i) {
     std::uint64_t state = seed ^ (static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull);
-    if (uniform(state) >= fraction) continue;
-    const double phi = 2.0 * M_PI * uniform(state), a = 4.0 + 56.0 * uniform(state), b = 4.0 + 56.0 * uniform(state);
-    // The rectangle's centre relative to the agent, in its own axes: the agent inside it.
-    const double ca = a * (2.0 * uniform(state) - 1.0), cb = b * (2.0 * uniform(state) - 1.0);
+    if (splitmix64_uniform(state) >= fraction) continue;
+    // The rectangle: its orientation, half-sides, and centre relative to the agent in its own
+    // axes (the agent inside it); drawn in this order.
+    const double phi = 2.0 * M_PI * splitmix64_uniform(state);
+    const double a = 4.0 + 56.0 * splitmix64_uniform(state);
+    const double b = 4.0 + 56.0 * splitmix64_uniform(state);
+    const double ca = a * (2.0 * splitmix64_uniform(state) - 1.0);
+    const double cb = b * (2.0 * splitmix64_uniform(state) - 1.0);
     const double c = std::cos(phi), s = std::sin(phi);
     float* px = raster_f_.data_ptr<float>() + static_cast<std::size_t>(i) * 3 * plane;
     for (std::int64_t v = 0; v < S; ++v)

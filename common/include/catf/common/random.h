@@ -18,6 +18,9 @@ inline std::uint64_t splitmix64(std::uint64_t& state) {
   return z ^ (z >> 31);
 }
 
+// The next SplitMix64 number of `state` as a double in [0, 1) (its top 53 bits, as Rng::uniform).
+inline double splitmix64_uniform(std::uint64_t& state) { return static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53; }
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) {
