@@ -58,8 +58,7 @@ void Features::reserve(std::size_t n) {
 }
 
 void Features::append(const Features& o, std::uint16_t map_offset) {
-  if (o.spec.history != spec.history || o.spec.future != spec.future || o.spec.raster_size != spec.raster_size ||
-      o.spec.unknown_outside_map != spec.unknown_outside_map)
+  if (!o.spec.same_layout(spec))
     throw PredictorError("features: cannot append features of another spec");
   count += o.count;
   history.insert(history.end(), o.history.begin(), o.history.end());

@@ -26,6 +26,9 @@ void run_network(NetImpl& net, BatchBuilder& builder, const Features& f, std::si
   if (f.spec.raster_size != (uses_raster(c.kind) ? c.raster_size : 0) ||
       (f.spec.raster_size > 0 && f.spec.raster_resolution != c.raster_resolution))
     throw PredictorError("features: raster size or resolution differs from the model's");
+  if (f.spec.raster_size > 0 && f.spec.unknown_outside_map != c.unknown_outside_map)
+    throw PredictorError(std::string("features: rasters ") + (f.spec.unknown_outside_map ? "with" : "without") +
+                         " the unmapped colour, the model was trained " + (c.unknown_outside_map ? "with" : "without"));
   const std::size_t n = rows ? rows->size() : f.count;
   xy.resize(n * K * H * 2);
   conf.resize(n * K);

@@ -277,8 +277,7 @@ class Run {
   void check_data() {
     const FeatureSpec want = FeatureSpec::of(config_, true);
     for (const Features* f : {&data_.train, &data_.val}) {
-      if (f->spec.history != want.history || f->spec.future != want.future || f->spec.raster_size != want.raster_size ||
-          (want.raster_size > 0 && f->spec.unknown_outside_map != want.unknown_outside_map))
+      if (!f->spec.same_layout(want))
         throw PredictorError("training data: features (history " + std::to_string(f->spec.history) + ", future " +
                              std::to_string(f->spec.future) + ", raster " + std::to_string(f->spec.raster_size) +
                              ") do not fit the model (history " + std::to_string(want.history) + ", future " +

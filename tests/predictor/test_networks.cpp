@@ -12,6 +12,7 @@
 #include "losses.h"
 #include "nn.h"
 #include "predictor/predictor_test_support.h"
+#include "test_support.h"
 
 namespace cp = catf::predictor;
 namespace ci = catf::predictor::internal;
@@ -443,4 +444,9 @@ TEST(PredictorNetworks, UntrainedIsSeededAndLeavesTheGlobalGeneratorAlone) {
   const cp::Predictor other = cp::Predictor::untrained(c, 4);
   EXPECT_EQ(predict(a), predict(b));
   EXPECT_NE(predict(a), predict(other));
+  // Rasters drawn with the other colours beyond the map are refused, not predicted from.
+  cp::FeatureSpec unmapped = cp::FeatureSpec::of(c, false);
+  unmapped.unknown_outside_map = true;
+  const cp::Features g = catf::test::arc_features(unmapped, 6, 5);
+  catf::test::expect_error<cp::PredictorError>([&] { a.predict(g); }, {"unmapped colour"});
 }

@@ -38,6 +38,11 @@ struct FeatureSpec {
   bool unknown_outside_map = false;  // the raster paints beyond the map's extent kUnmappedColour
 
   int tokens() const { return history + 1; }
+  // The same arrays: history, future and raster sizes, and the raster's colours beyond the map.
+  bool same_layout(const FeatureSpec& o) const {
+    return history == o.history && future == o.future && raster_size == o.raster_size &&
+           (raster_size == 0 || unknown_outside_map == o.unknown_outside_map);
+  }
   static FeatureSpec of(const ModelConfig& config, bool with_future);
 };
 
