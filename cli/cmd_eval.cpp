@@ -10,17 +10,6 @@
 #include "map_source.h"
 
 namespace catf::cli {
-namespace {
-
-dataset::Split parse_split(const std::string& name) {
-  if (name == "test") return dataset::Split::Test;
-  if (name == "val") return dataset::Split::Val;
-  if (name == "train") return dataset::Split::Train;
-  if (name == "all") return dataset::Split::None;
-  throw UsageError("--split must be test, val, train or all, got '" + name + "'");
-}
-
-}  // namespace
 
 int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
@@ -32,7 +21,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
   const Args args(argv, valued, switches, kRecordingFlags);
-  const dataset::Split split = parse_split(args.get("--split", "test"));
+  const dataset::Split split = split_flag(args, "test");
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
   feasibility::FilterOptions filter;

@@ -186,6 +186,15 @@ std::string model_path(const std::string& name) {
   }
 }
 
+dataset::Split split_flag(const Args& args, const std::string& fallback) {
+  const std::string name = args.get("--split", fallback);
+  if (name == "test") return dataset::Split::Test;
+  if (name == "val") return dataset::Split::Val;
+  if (name == "train") return dataset::Split::Train;
+  if (name == "all") return dataset::Split::None;
+  throw UsageError("--split must be test, val, train or all, got '" + name + "'");
+}
+
 predictor::Predictor load_model_flag(const Args& args) {
   const std::string name = args.get("--model", predictor::kDefaultModel);
   return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(model_path(name));

@@ -74,6 +74,9 @@ std::string model_path(const std::string& name);
 // --model MODEL|NAME|cv, or the default model.
 predictor::Predictor load_model_flag(const Args& args);
 
+// --split test|val|train|all (all: Split::None), `fallback` when absent.
+dataset::Split split_flag(const Args& args, const std::string& fallback);
+
 // --history S and --future S (seconds) as frames at the model's 10 Hz; `fallback` when absent.
 int seconds_flag(const Args& args, const std::string& flag, int fallback, double dt);
 

@@ -1,5 +1,6 @@
 #include "catf/predictor/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -104,6 +105,16 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw PredictorError("model configuration: " + what);
 }
 
+bool valid_rank_confidences(const std::vector<double>& q, int modes) {
+  if (static_cast<int>(q.size()) != modes) return false;
+  double sum = 0.0;
+  for (std::size_t t = 0; t < q.size(); ++t) {
+    if (!(q[t] > 0.0 && q[t] <= 1.0) || (t > 0 && q[t] > q[t - 1])) return false;
+    sum += q[t];
+  }
+  return std::abs(sum - 1.0) < 1e-6;
+}
+
 }  // namespace
 
 void validate(const ModelConfig& c) {
@@ -137,6 +148,11 @@ void validate(const ModelConfig& c) {
     require(c.decoder_modes == 0 || (c.decoder == "queries" && c.decoder_modes >= c.modes && c.decoder_modes <= 256),
             "decoder_modes must be 0, or modes..256 with the queries decoder");
     require(c.merge_radius >= 0.0 && c.merge_radius <= 100.0, "merge_radius must be 0..100 m");
+    require(c.mode_selection == "confidence" || c.mode_selection == "coverage",
+            "mode_selection must be confidence or coverage");
+    require(c.mode_selection == "confidence" || c.decoder == "queries", "mode_selection coverage needs the queries decoder");
+    require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
+            "rank_confidences must be modes non-increasing numbers in (0, 1] that sum to 1");
   }
   if (c.kind == ModelKind::CatfLinear) require(c.linear_p >= 1 && c.linear_p <= 4096, "linear_p must be 1..4096");
   require(c.dropout >= 0.0 && c.dropout < 1.0, "dropout must be in [0, 1)");
@@ -213,6 +229,23 @@ const std::vector<Field>& fields() {
       CATF_STRING_FIELD(decoder),
       CATF_INT_FIELD(decoder_modes),
       CATF_DOUBLE_FIELD(merge_radius),
+      CATF_STRING_FIELD(mode_selection),
+      Field{"rank_confidences",
+            [](const ModelConfig& c) {
+              std::string out;
+              for (double v : c.rank_confidences) out += (out.empty() ? "" : ",") + fmt_double(v);
+              return out;
+            },
+            [](ModelConfig& c, const std::string& v) {
+              c.rank_confidences.clear();
+              std::size_t at = 0;
+              while (at < v.size()) {
+                const std::size_t comma = std::min(v.find(',', at), v.size());
+                c.rank_confidences.push_back(to_double(v.substr(at, comma - at), "rank_confidences"));
+                at = comma + 1;
+              }
+            },
+            false},
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
@@ -287,7 +320,8 @@ std::string to_json(const ModelConfig& config) {
     first = false;
     out += "\"" + std::string(f.key) + "\":";
     const std::string v = f.get(config);
-    out += f.quoted ? "\"" + v + "\"" : v;
+    // rank_confidences: a comma list in the text form, an array here.
+    out += f.quoted ? "\"" + v + "\"" : std::string(f.key) == "rank_confidences" ? "[" + v + "]" : v;
   }
   return out + "}";
 }

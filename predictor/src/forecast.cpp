@@ -1,5 +1,8 @@
 #include "forecast.h"
 
+#include "catf/predictor/error.h"
+
+#include <algorithm>
 #include <cmath>
 #include <malloc.h>
 
@@ -55,6 +58,55 @@ void constant_velocity(const Features& f, std::size_t steps, std::vector<float>&
       o[2 * t + 1] = last[1] + dy * static_cast<float>(t + 1);
     }
   }
+}
+
+namespace {
+
+// The closest non-increasing sequence in least squares (pool adjacent violators).
+std::vector<double> non_increasing(const std::vector<double>& v) {
+  std::vector<double> sum, count;
+  for (double x : v) {
+    sum.push_back(x);
+    count.push_back(1.0);
+    while (sum.size() > 1 && sum.back() / count.back() > sum[sum.size() - 2] / count[count.size() - 2]) {
+      sum[sum.size() - 2] += sum.back();
+      count[count.size() - 2] += count.back();
+      sum.pop_back();
+      count.pop_back();
+    }
+  }
+  std::vector<double> out;
+  for (std::size_t b = 0; b < sum.size(); ++b) out.insert(out.end(), static_cast<std::size_t>(count[b]), sum[b] / count[b]);
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> rank_confidences(const Features& f, const std::vector<float>& xy, std::size_t modes, std::size_t steps) {
+  const std::size_t H = std::min(steps, static_cast<std::size_t>(std::max(f.spec.future, 0)));
+  if (xy.size() < f.count * modes * steps * 2) throw PredictorError("rank_confidences: fewer hypotheses than samples");
+  std::vector<double> wins(modes, 1.0);
+  double samples = 0.0;
+  for (std::size_t i = 0; i < f.count && H > 0; ++i) {
+    const float* g = f.future_of(i);
+    const std::uint8_t* avail = f.future_avail_of(i);
+    std::size_t best = modes;
+    double best_sum = 0.0;
+    for (std::size_t k = 0; k < modes; ++k) {
+      const float* p = xy.data() + (i * modes + k) * steps * 2;
+      double sum = 0.0, n = 0.0;
+      for (std::size_t t = 0; t < H; ++t)
+        if (avail[t]) sum += std::hypot(p[2 * t] - g[2 * t], p[2 * t + 1] - g[2 * t + 1]), n += 1.0;
+      if (n == 0.0) break;
+      if (best == modes || sum < best_sum) best = k, best_sum = sum;
+    }
+    if (best == modes) continue;
+    wins[best] += 1.0;
+    samples += 1.0;
+  }
+  if (samples == 0.0) throw PredictorError("rank_confidences: no sample has a future step to compare with");
+  for (double& w : wins) w /= samples + static_cast<double>(modes);
+  return non_increasing(wins);
 }
 
 }  // namespace catf::predictor::internal

@@ -18,4 +18,10 @@ std::vector<AgentForecast> forecasts_from(const Features& f, const std::vector<f
 // The constant-velocity baseline in the agent frame: the last step's displacement repeated.
 void constant_velocity(const Features& f, std::size_t steps, std::vector<float>& xy, std::vector<float>& conf);
 
+// ModelConfig::rank_confidences from agent-frame hypotheses in their rank order (count x K x H x
+// 2) and f's futures: for each rank t, (1 + the samples whose rank-t hypothesis has the lowest
+// mean displacement over the available steps) / (samples + K), then made non-increasing by
+// pooling adjacent violators. Throws PredictorError when no sample has a future step.
+std::vector<double> rank_confidences(const Features& f, const std::vector<float>& xy, std::size_t modes, std::size_t steps);
+
 }  // namespace catf::predictor::internal

@@ -685,6 +685,7 @@ NetOutput TransformerNetImpl::forward_train(const Batch& b) {
 NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
   if (queries()) {
     const NetOutput all = forward_queries(b);
+    if (config_.mode_selection == "coverage") return select_modes_by_coverage(all, config_.modes, config_.merge_radius, config_.rank_confidences);
     if (mode_emb_.size(0) == config_.modes) return all;
     return select_modes(all, config_.modes, config_.merge_radius);
   }
@@ -705,6 +706,76 @@ NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
     anchor = next;
   }
   return NetOutput{out.narrow(1, 0, H).reshape({B, K, H, 2}), logits_from(memory)};
+}
+
+namespace {
+
+// D(m, j): the mean displacement between hypotheses m and j of one agent (M x H x 2 floats),
+// capped at `cap` when it is positive.
+void pairwise_displacement(const float* t, std::int64_t M, std::int64_t H, double cap, std::vector<double>& d) {
+  d.assign(static_cast<std::size_t>(M * M), 0.0);
+  for (std::int64_t m = 0; m < M; ++m)
+    for (std::int64_t j = m + 1; j < M; ++j) {
+      const float* a = t + m * H * 2;
+      const float* e = t + j * H * 2;
+      double sum = 0.0;
+      for (std::int64_t h = 0; h < H; ++h) sum += std::hypot(a[2 * h] - e[2 * h], a[2 * h + 1] - e[2 * h + 1]);
+      const double mean = sum / static_cast<double>(H);
+      d[static_cast<std::size_t>(m * M + j)] = d[static_cast<std::size_t>(j * M + m)] = cap > 0.0 ? std::min(mean, cap) : mean;
+    }
+}
+
+}  // namespace
+
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
+                                   const std::vector<double>& rank_confidences) {
+  const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).to(torch::kDouble).contiguous();
+  const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
+  if (k > M) throw PredictorError("select_modes_by_coverage: more outputs than hypotheses");
+  Tensor out = torch::empty({B, k, H, 2});
+  Tensor conf = torch::empty({B, k});
+  float* c = conf.data_ptr<float>();
+  for (std::int64_t s = 0; s < k; ++s)  // the same confidences for every agent
+    c[s] = static_cast<float>(rank_confidences.empty() ? 2.0 * static_cast<double>(k - s) / static_cast<double>(k * (k + 1))
+                                                        : rank_confidences[static_cast<std::size_t>(s)]);
+  for (std::int64_t b = 1; b < B; ++b) std::copy_n(c, k, c + b * k);
+  const float* t = traj.data_ptr<float>();
+  const double* p = prob.data_ptr<double>();
+  float* o = out.data_ptr<float>();
+  std::vector<double> d, nearest(static_cast<std::size_t>(M));
+  std::vector<char> taken(static_cast<std::size_t>(M));
+  for (std::int64_t b = 0; b < B; ++b) {
+    const float* tb = t + b * M * H * 2;
+    const double* pb = p + b * M;
+    pairwise_displacement(tb, M, H, cap, d);
+    std::fill(nearest.begin(), nearest.end(), std::numeric_limits<double>::infinity());
+    std::fill(taken.begin(), taken.end(), 0);
+    for (std::int64_t s = 0; s < k; ++s) {
+      // The expected distance from the mixture to its nearest chosen hypothesis, were m added.
+      std::int64_t best = -1;
+      double best_cost = std::numeric_limits<double>::infinity();
+      for (std::int64_t m = 0; m < M; ++m) {
+        if (taken[static_cast<std::size_t>(m)]) continue;
+        double cost = 0.0;
+        for (std::int64_t j = 0; j < M; ++j)
+          cost += pb[j] * std::min(nearest[static_cast<std::size_t>(j)], d[static_cast<std::size_t>(m * M + j)]);
+        if (best < 0 || cost < best_cost) best = m, best_cost = cost;
+      }
+      if (best < 0) break;  // not reached: k <= M
+      taken[static_cast<std::size_t>(best)] = 1;
+      for (std::int64_t j = 0; j < M; ++j)
+        nearest[static_cast<std::size_t>(j)] = std::min(nearest[static_cast<std::size_t>(j)], d[static_cast<std::size_t>(best * M + j)]);
+      std::copy_n(tb + best * H * 2, H * 2, o + (b * k + s) * H * 2);
+    }
+  }
+  return NetOutput{out, torch::log(conf)};
+}
+
+void NetImpl::set_rank_confidences(const std::vector<double>& q) {
+  ModelConfig c = config_;
+  c.rank_confidences = q;
+  validate(c);
+  config_ = c;
 }
 
 // ---------------------------------------------------------------- MTP and the raster CNN

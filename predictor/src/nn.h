@@ -54,6 +54,8 @@ class NetImpl : public torch::nn::Module {
   virtual NetOutput forward_train(const Batch& batch) = 0;  // teacher forcing where it applies
   virtual NetOutput forward_infer(const Batch& batch) = 0;  // autoregressive where it applies
   const ModelConfig& config() const { return config_; }
+  // Calibration after training (ModelConfig::rank_confidences); validated like the rest.
+  void set_rank_confidences(const std::vector<double>& q);
   std::size_t parameter_count() const;
 
   torch::Tensor log_sigma;  // (2): eq. 9's log sigma_1 (L_c) and log sigma_2 (L_o)
@@ -72,6 +74,13 @@ std::shared_ptr<NetImpl> make_net(const ModelConfig& config);
 // K lie apart, the most confident absorbed ones fill the rest with their own confidence.
 // Returns (B, K, H, 2) and log-confidences (B, K) that sum to 1 per agent.
 NetOutput select_modes(const NetOutput& all, std::int64_t k, double radius);
+// The K outputs of M >= K hypotheses by coverage (ModelConfig::mode_selection): greedily, the
+// hypothesis that most lowers sum_j p_j min_chosen D(chosen, j), D the mean displacement between
+// two hypotheses capped at `cap` (none when cap <= 0) and p the softmax of the logits.
+// Confidences: rank_confidences, or linear in the rank when it is empty. Returns (B, K, H, 2) in
+// the order chosen and log-confidences (B, K).
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
+                                   const std::vector<double>& rank_confidences);
 
 // Inverted dropout (training only) with masks from a per-thread stream; seed_dropout sets the
 // calling thread's stream, so a run that seeds it the same way repeats exactly.

@@ -182,6 +182,29 @@ std::vector<AgentForecast> Predictor::predict(const Features& features, std::siz
                                   static_cast<std::size_t>(config().future));
 }
 
+std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
+                                    std::size_t batch) {
+  internal::CheckpointFile file = internal::read_checkpoint(path);
+  ModelConfig config = config_from_text(file.config, path);
+  if (!is_transformer(config.kind) || config.decoder != "queries")
+    throw PredictorError(path + ": rank calibration needs a model with the queries decoder");
+  config.mode_selection = "coverage";
+  config.rank_confidences.clear();
+  const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
+  internal::load_module(*net, file.weights, path);
+  internal::BatchBuilder builder;
+  std::vector<float> xy, conf;
+  internal::run_network(*net, builder, features, batch, xy, conf);
+  config.rank_confidences = internal::rank_confidences(features, xy, static_cast<std::size_t>(config.modes),
+                                                       static_cast<std::size_t>(config.future));
+  validate(config);
+  file.config = to_text(config);
+  file.state.clear();
+  file.optimizer.clear();
+  internal::write_checkpoint(out, file);
+  return config.rank_confidences;
+}
+
 bool passive_wait_policy() {
   const char* p = std::getenv("OMP_WAIT_POLICY");
   if (!p) return false;

@@ -409,11 +409,20 @@ class Run {
   Metrics validation_metrics() {
     const std::size_t K = static_cast<std::size_t>(config_.hypotheses());
     internal::run_network(*net_, val_builder_, *val_, 256, xy_, conf_);
+    if (config_.mode_selection == "coverage") calibrate_ranks(K);
     const std::vector<AgentForecast> fc = internal::forecasts_from(*val_, xy_, conf_, K, static_cast<std::size_t>(config_.future));
     std::vector<std::size_t> ks;
     for (std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{6}, K})
       if (k <= K && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
     return evaluate(fc, *val_, indexes_, ks);
+  }
+
+  // Coverage-ranked outputs: their rank confidences measured on this validation, for the model
+  // saved after it and for these metrics.
+  void calibrate_ranks(std::size_t K) {
+    config_.rank_confidences = internal::rank_confidences(*val_, xy_, K, static_cast<std::size_t>(config_.future));
+    net_->set_rank_confidences(config_.rank_confidences);
+    for (std::size_t i = 0; i < conf_.size(); ++i) conf_[i] = static_cast<float>(config_.rank_confidences[i % K]);
   }
 
   // Records the epoch, keeps the best model (the lowest validation minADE over all K hypotheses;

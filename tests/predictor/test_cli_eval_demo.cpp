@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <vector>
 #include <filesystem>
 
 #include "test_support.h"
@@ -28,6 +30,40 @@ TEST(CliEval, DefaultModelBeatsConstantVelocityAndTheFilterHelps) {
   EXPECT_LE(json_value(filtered.out, "offroad_rate_3"), json_value(model.out, "offroad_rate_3"));
   // CV has one hypothesis: its minADE does not depend on K.
   EXPECT_DOUBLE_EQ(json_value(cv.out, "minADE_1"), json_value(cv.out, "minADE_6"));
+}
+
+TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
+  const std::filesystem::path dir = catf::test::temp_dir("calibrate");
+  const std::string out = (dir / "calibrated.catf").string();
+  const catf::test::CliRun run = catf::test::run_catf("calibrate --split val --max-samples 300 --json --out " + out);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(json_value(run.out, "samples"), 300);
+  // Six confidences, non-increasing, summing to 1.
+  const std::size_t at = run.out.find("\"rank_confidences\":[");
+  ASSERT_NE(at, std::string::npos) << run.out;
+  std::vector<double> q;
+  for (const char* p = run.out.c_str() + at + 20; *p && *p != ']';) {
+    char* end = nullptr;
+    q.push_back(std::strtod(p, &end));
+    p = *end == ',' ? end + 1 : end;
+  }
+  ASSERT_EQ(q.size(), 6u) << run.out;
+  double sum = 0.0;
+  for (std::size_t t = 0; t < q.size(); ++t) {
+    sum += q[t];
+    if (t) EXPECT_LE(q[t], q[t - 1]);
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+  const catf::test::CliRun eval = catf::test::run_catf("eval --split test --max-samples 100 --json --model " + out);
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  EXPECT_LT(json_value(eval.out, "minADE_6"), json_value(eval.out, "minADE_1"));
+  // What cannot be calibrated, and usage errors.
+  const catf::test::CliRun town = catf::test::run_catf("calibrate --model catf_town_cpu --max-samples 50 --out " + out);
+  EXPECT_EQ(town.status, 1);
+  EXPECT_NE(town.err.find("queries decoder"), std::string::npos) << town.err;
+  EXPECT_EQ(catf::test::run_catf("calibrate --split val").status, 2);  // no --out
+  EXPECT_EQ(catf::test::run_catf("calibrate --model cv --out " + out).status, 2);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliEval, BadArgumentsAreUsageErrors) {

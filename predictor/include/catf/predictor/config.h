@@ -65,6 +65,19 @@ struct ModelConfig {
   // confidence spread over near-identical hypotheses is pooled); training sees all of them.
   int decoder_modes = 0;
   double merge_radius = 2.0;
+  // How the K outputs are chosen and ranked (queries decoder). "confidence": as above.
+  // "coverage": greedily, each next output the hypothesis that most lowers the expected distance
+  // from the model's own mixture of hypotheses to the nearest output chosen, the distance being
+  // the mean displacement capped at merge_radius (a weighted k-medoids; the first is the best
+  // single guess under the mixture, the cap keeping it in a dense group of hypotheses: uncapped,
+  // it compromised between a parked car staying and starting). So the k most confident outputs
+  // suit minADE_k for every k, and confidence spread over similar hypotheses no longer decides
+  // the top one (docs/experiments/mode_selection.md). Their confidences are rank_confidences[t]
+  // for the t-th chosen: the share of validation samples whose rank-t output was the closest to
+  // the truth (Laplace-smoothed, made non-increasing), set by training and by catf calibrate;
+  // without them, linear in the rank.
+  std::string mode_selection = "confidence";
+  std::vector<double> rank_confidences;
   // Future steps per decoder token: 1 decodes the H steps one by one, as the paper; 5 decodes
   // H/5 tokens of 5 steps each (the cpu preset: 5x less decoder work, 5x fewer sequential steps).
   int decoder_chunk = 5;

@@ -91,6 +91,13 @@ inline constexpr const char* kDefaultModel = "catf_cpu";
 // Reads a model file's header and configuration without its weights (checks the checksum).
 ModelInfo read_model_info(const std::string& path);
 
+// Writes the model at `path` to `out` (atomically; the weights unchanged) with its K outputs
+// chosen by coverage (ModelConfig::mode_selection) and their rank confidences measured on
+// `features`, which need futures and should be samples the model was not trained on. Returns
+// the rank confidences. Needs a queries-decoder model; throws PredictorError otherwise.
+std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
+                                    std::size_t batch = 256);
+
 // Forecasts as the feasibility part's predictions (long format, modes 0..K-1), for writing,
 // filtering and metrics.
 feasibility::Predictions to_predictions(const std::vector<AgentForecast>& forecasts);

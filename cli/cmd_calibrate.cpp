@@ -1,0 +1,50 @@
+// catf calibrate: a queries-decoder model's outputs chosen by coverage, with their rank
+// confidences measured on a split it was not trained on (predictor::calibrate_ranks).
+
+#include <cstdio>
+
+#include "catf/predictor/predictor.h"
+#include "commands.h"
+#include "data_flags.h"
+#include "map_source.h"
+
+namespace catf::cli {
+
+int cmd_calibrate(const std::vector<std::string>& argv) {
+  std::set<std::string> valued = kMapFlags;
+  valued.insert(kDataFlags.begin(), kDataFlags.end());
+  for (const char* f : {"--model", "--split", "--max-samples", "--threads", "--out"}) valued.insert(f);
+  std::set<std::string> switches = kMapSwitches;
+  switches.insert(kDataSwitches.begin(), kDataSwitches.end());
+  switches.insert("--json");
+  const Args args(argv, valued, switches, kRecordingFlags);
+  if (!args.has("--out")) throw UsageError("--out FILE is required (the calibrated model)");
+  const dataset::Split split = split_flag(args, "val");
+  const long max_samples = args.integer("--max-samples", 0);
+  if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
+  const std::string name = args.get("--model", predictor::kDefaultModel);
+  if (name == "cv") throw UsageError("--model cv has nothing to calibrate");
+
+  predictor::tune_allocator();
+  predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  const std::string path = model_path(name);
+  const predictor::ModelInfo info = predictor::read_model_info(path);
+  LoadedData data = load_data(args, predictor::FeatureSpec::of(info.config, true));
+  const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
+  if (features.count == 0) data.no_samples(args.get("--split", "val"));
+  const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"));
+  std::string list;
+  for (double v : q) list += (list.empty() ? "" : ",") + json_number(v);
+  if (args.has("--json")) {
+    std::printf("{\"model\":%s,\"out\":%s,\"samples\":%zu,\"split\":%s,\"rank_confidences\":[%s]}\n",
+                json_string(path).c_str(), json_string(args.get("--out")).c_str(), features.count,
+                json_string(args.get("--split", "val")).c_str(), list.c_str());
+    return 0;
+  }
+  std::printf("%s: outputs chosen by coverage, rank confidences %s (from %zu samples of the %s split, %s)\n",
+              args.get("--out").c_str(), list.c_str(), features.count, args.get("--split", "val").c_str(),
+              data.description.c_str());
+  return 0;
+}
+
+}  // namespace catf::cli
