@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <map>
@@ -39,7 +41,8 @@ Args parse_train_flags(const std::vector<std::string>& argv) {
   for (const char* f : {"--kind", "--preset", "--epochs", "--batch", "--lr", "--warmup-epochs", "--seed", "--threads",
                         "--history", "--future", "--max-samples", "--val-limit", "--max-minutes", "--out",
                         "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init",
-                        "--replicas", "--decoder", "--backbone", "--dropout"})
+                        "--replicas", "--decoder", "--backbone", "--dropout", "--max-steps", "--world-size", "--rank",
+                        "--master", "--dist-timeout"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
@@ -50,6 +53,43 @@ Args parse_train_flags(const std::vector<std::string>& argv) {
   if (args.has("--offroad-loss") && args.has("--no-offroad-loss"))
     throw UsageError("give at most one of --offroad-loss and --no-offroad-loss");
   return args;
+}
+
+// An environment variable as an integer flag's value (torchrun's WORLD_SIZE, RANK, MASTER_PORT).
+long env_integer(const char* name, long fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  if (*end) throw UsageError(std::string("$") + name + " '" + v + "' is not an integer");
+  return x;
+}
+
+// --world-size N --rank R --master HOST:PORT --dist-timeout S, or torchrun's variables.
+predictor::DistributedOptions distributed_options(const Args& args) {
+  predictor::DistributedOptions d;
+  d.world_size = static_cast<int>(args.has("--world-size") ? args.integer("--world-size", 1) : env_integer("WORLD_SIZE", 1));
+  d.rank = static_cast<int>(args.has("--rank") ? args.integer("--rank", 0) : env_integer("RANK", 0));
+  if (d.world_size < 1 || d.world_size > 1024) throw UsageError("--world-size must be 1..1024");
+  if (d.rank < 0 || d.rank >= d.world_size)
+    throw UsageError("--rank must be 0.." + std::to_string(d.world_size - 1) + " for a world of " + std::to_string(d.world_size));
+  std::string master = args.get("--master", "");
+  if (master.empty()) {
+    const char* addr = std::getenv("MASTER_ADDR");
+    master = std::string(addr && *addr ? addr : "127.0.0.1") + ":" + std::to_string(env_integer("MASTER_PORT", 29500));
+  }
+  const std::size_t colon = master.rfind(':');
+  if (colon == std::string::npos || colon == 0) throw UsageError("--master wants HOST:PORT, got '" + master + "'");
+  d.master_addr = master.substr(0, colon);
+  char* end = nullptr;
+  const long port = std::strtol(master.c_str() + colon + 1, &end, 10);
+  if (*end || port < 1 || port > 65535) throw UsageError("--master " + master + ": the port must be 1..65535");
+  d.master_port = static_cast<int>(port);
+  d.timeout_s = args.number("--dist-timeout", 300.0);
+  if (!(d.timeout_s > 0.0)) throw UsageError("--dist-timeout must be positive (seconds)");
+  if (d.world_size == 1 && (args.has("--rank") || args.has("--master") || args.has("--dist-timeout")))
+    throw UsageError("--rank, --master and --dist-timeout need --world-size of 2 or more");
+  return d;
 }
 
 // How to train (not what): epochs, batch, learning rate, seed, limits, files.
@@ -77,6 +117,9 @@ predictor::TrainOptions run_options(const Args& args) {
   options.curves_png = args.get("--curves", options.out + ".png");
   options.replicas = static_cast<int>(args.integer("--replicas", 0));
   if (options.replicas < 0 || options.replicas > 64) throw UsageError("--replicas must be 0..64 (0: one per thread)");
+  options.max_steps = args.integer("--max-steps", 0);
+  if (options.max_steps < 0) throw UsageError("--max-steps must be >= 0 (0: no limit)");
+  options.distributed = distributed_options(args);
   return options;
 }
 
@@ -88,13 +131,18 @@ void apply_loss_flags(const Args& args, predictor::ModelConfig& config) {
   if (args.has("--no-offroad-loss")) config.offroad_loss = false;
 }
 
+predictor::ModelConfig new_config(const Args& args);
+
 // A resumed run: the interrupted run's configuration, which no flag may change.
 predictor::ModelConfig resumed_config(const Args& args, const predictor::TrainOptions& options) {
-  predictor::ModelConfig config = predictor::read_model_info(options.out + ".resume").config;
   for (const char* f : {"--kind", "--preset", "--history", "--future", "--decoder-passes", "--decoder-chunk", "--activation",
                         "--offroad-margin", "--offroad-loss", "--no-offroad-loss", "--decoder", "--backbone", "--dropout"})
     if (args.has(f)) throw UsageError(std::string(f) + " cannot change a resumed run (its model file decides)");
-  return config;
+  // Rank 0 hands its checkpoint to the others; one without the file (another machine) reads the
+  // features the command line describes, which must fit it (train() checks).
+  const std::string path = options.out + ".resume";
+  if (options.distributed.rank > 0 && !std::filesystem::exists(path)) return new_config(args);
+  return predictor::read_model_info(path).config;
 }
 
 // Fine-tuning a pretrained model: its architecture decides; the loss settings may change.
@@ -247,10 +295,14 @@ predictor::TrainReport train_until_done_or_interrupted(const predictor::TrainDat
   return report;
 }
 
-void print_data_line(const predictor::ModelConfig& config, const TrainingInputs& in, int threads) {
-  std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s\n",
+void print_data_line(const predictor::ModelConfig& config, const TrainingInputs& in, int threads,
+                     const predictor::DistributedOptions& d) {
+  const std::string world = d.world_size > 1 ? ", rank 0 of " + std::to_string(d.world_size) + " (master " + d.master_addr +
+                                                   ":" + std::to_string(d.master_port) + ")"
+                                             : "";
+  std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s%s\n",
                predictor::kind_name(config.kind), config.preset.c_str(), in.data.train.count, in.data.val.count,
-               (in.data.train.bytes() + in.data.val.bytes()) / 1e6, in.prepare_s, threads,
+               (in.data.train.bytes() + in.data.val.bytes()) / 1e6, in.prepare_s, threads, world.c_str(),
                predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
 }
 
@@ -261,7 +313,7 @@ void print_summary(const Args& args, bool quiet, const predictor::TrainOptions& 
   if (!quiet)
     std::fprintf(stderr, "train: best epoch %d of %d, model %s, curves %s, %.1f s\n", report.best_epoch,
                  report.last_epoch, options.out.c_str(), options.curves_png.c_str(), report.seconds);
-  if (args.has("--json"))
+  if (args.has("--json") && options.distributed.rank == 0)
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":\"%s\",\"train_samples\":%zu,\"val_samples\":%zu,"
                 "\"threads\":%d,\"prepare_s\":%.3f,\"report\":%s}\n",
                 json_string(options.out).c_str(), predictor::kind_name(config.kind), config.preset.c_str(),
@@ -279,8 +331,8 @@ int cmd_train(const std::vector<std::string>& argv) {
   const int threads = predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
 
   TrainingInputs in = load_training_inputs(args, config);
-  const bool quiet = args.has("--quiet");
-  if (!quiet) print_data_line(config, in, threads);
+  const bool quiet = args.has("--quiet") || options.distributed.rank > 0;  // rank 0 reports
+  if (!quiet) print_data_line(config, in, threads, options.distributed);
   if (in.data.train.count < 2) in.loaded.no_samples("train");
 
   ProgressPrinter progress(quiet, static_cast<std::size_t>(config.hypotheses()));

@@ -150,6 +150,11 @@ std::vector<CommandHelp> make_table() {
                       {"--seed S", "initialisation, order, dropout (default 1)"},
                       {"--threads N", "libtorch threads (default: every core with OMP_WAIT_POLICY=PASSIVE, else 1)"},
                       {"--replicas R", "data-parallel copies, one per thread (default 0: one per thread)"},
+                      {"--max-steps N", "stop after N optimiser steps (default 0: no limit); the cut epoch counts"},
+                      {"--world-size N", "distributed: the number of ranks (default $WORLD_SIZE, else 1)"},
+                      {"--rank R", "distributed: this process's rank, 0..N-1 (default $RANK, else 0)"},
+                      {"--master HOST:PORT", "distributed: rank 0's rendezvous (default $MASTER_ADDR:$MASTER_PORT, else 127.0.0.1:29500)"},
+                      {"--dist-timeout S", "distributed: fail after S seconds without a peer (default 300)"},
                       {"--max-samples N", "train on at most N samples, evenly strided (default: all)"},
                       {"--val-limit N", "validate on at most N samples (default: all)"},
                       {"--history S", "seconds of history the model reads (default 1)"},
@@ -210,6 +215,11 @@ std::vector<CommandHelp> make_table() {
                       {"--threads N", "libtorch threads"},
                       {"--json", "one line: model, out, samples, split, rank_confidences"}}}),
                "catf calibrate --data data/manifests/DR_USA_Intersection_GL.txt --split val --out gl.catf", true});
+  t.push_back({"model-info", "a model file's kind, preset, parameters, weights' L2 norm and checksum",
+               "catf model-info MODEL [--json]",
+               {{"MODEL", "a model file or a bundled model's name"},
+                {"--json", "one line: model, kind, preset, parameters, param_l2, checksum, config"}},
+               "catf model-info catf_cpu --json", true});
   t.push_back({"demo", "the default model on a synthetic town, filtered, beside constant velocity",
                "catf demo [--model catf_cpu] [--out catf_demo] [--town-seed 101] [--pngs 4]   |   catf demo --map FILE",
                {{"--model M", "a model file, a bundled model's name (default catf_cpu) or cv"},

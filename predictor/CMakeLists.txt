@@ -29,7 +29,8 @@ target_compile_options(catf_predictor PRIVATE -Wall -Wextra)
 
 # <torch/torch.h> costs about 20 s per translation unit: the torch sources share one
 # precompiled header; the others (features, evaluation, the model file, plots) skip it.
-set(CATF_PREDICTOR_TORCH_SOURCES src/nn.cpp src/losses.cpp src/train.cpp src/predictor.cpp src/replicas.cpp)
+set(CATF_PREDICTOR_TORCH_SOURCES src/nn.cpp src/losses.cpp src/train.cpp src/predictor.cpp src/replicas.cpp
+  src/distributed.cpp)
 target_precompile_headers(catf_predictor PRIVATE <torch/torch.h>)
 foreach(source ${CATF_PREDICTOR_SOURCES})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${source})
@@ -41,3 +42,10 @@ endforeach()
 install(TARGETS catf_predictor EXPORT catfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/catf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# Distributed training: libtorch's c10d and its Gloo process group, whose headers need Gloo's
+# (Debian: libgloo-dev); src/distributed.cpp turns them on (USE_C10D_GLOO).
+find_path(CATF_GLOO_INCLUDE gloo/context.h)
+if(NOT CATF_GLOO_INCLUDE)
+  message(FATAL_ERROR "gloo/context.h not found: install libgloo-dev (scripts/setup.sh does)")
+endif()

@@ -16,6 +16,7 @@ PACKAGES=(
   liboctomap-dev                       # feasibility: the OctoMap obstacle layer
   libgtest-dev
   libtorch-dev                         # the predictor (CPU libtorch)
+  libgloo-dev                          # the headers of libtorch's Gloo process group (distributed training)
   libopenblas0-openmp                  # a fast BLAS for libtorch (the default netlib one is ~30x slower)
   pybind11-dev python3-dev             # the Python package catf (docs/python.md)
   python3-numpy python3-pytest         # numpy in and out; its tests

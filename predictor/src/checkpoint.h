@@ -26,5 +26,7 @@ CheckpointFile decode_checkpoint(const std::string& bytes, const std::string& na
 
 void write_checkpoint(const std::string& path, const CheckpointFile& file);
 CheckpointFile read_checkpoint(const std::string& path);
+// The checksum a valid file ends with (throws as read_checkpoint).
+std::uint64_t checkpoint_checksum(const std::string& path);
 
 }  // namespace catf::predictor::internal

@@ -151,6 +151,18 @@ Predictor Predictor::untrained(const ModelConfig& config, std::uint64_t seed) {
 
 std::size_t Predictor::parameters() const { return impl_->net ? impl_->net->parameter_count() : 0; }
 
+double Predictor::parameter_l2() const {
+  if (!impl_->net) return 0.0;
+  torch::NoGradGuard no_grad;
+  double sum = 0.0;
+  for (const torch::Tensor& p : impl_->net->parameters()) sum += p.to(torch::kDouble).pow(2).sum().item<double>();
+  return std::sqrt(sum);
+}
+
+std::uint64_t model_checksum(const std::string& path) {
+  return internal::checkpoint_checksum(path);
+}
+
 const ModelConfig& Predictor::config() const { return impl_->info.config; }
 const ModelInfo& Predictor::info() const { return impl_->info; }
 FeatureSpec Predictor::feature_spec() const { return FeatureSpec::of(impl_->info.config, false); }

@@ -31,21 +31,24 @@ void Replicas::train(bool on) {
 
 StepLoss Replicas::forward_backward(const Features& features, const std::size_t* rows, std::size_t n,
                                     const std::vector<const feasibility::SignedDistanceField*>& sdfs,
-                                    std::uint64_t seed) {
-  // Shares of at least 2 rows (batch normalisation needs them); fewer copies for small batches.
-  const std::size_t used = std::max<std::size_t>(1, std::min<std::size_t>(nets_.size(), n / 2));
+                                    std::uint64_t seed, std::size_t first_share, std::size_t total_shares) {
+  // Shares of at least 2 rows (batch normalisation needs them); fewer for small batches.
+  if (total_shares == 0) total_shares = nets_.size();
+  const std::size_t all_used = std::max<std::size_t>(1, std::min<std::size_t>(total_shares, n / 2));
+  const std::size_t used = first_share >= all_used ? 0 : std::min(nets_.size(), all_used - first_share);
   std::vector<StepLoss> losses(used);
   std::vector<std::exception_ptr> errors(used);
   const auto run = [&](std::size_t r) {
     try {
-      const std::size_t begin = n * r / used, end = n * (r + 1) / used;
+      const std::size_t g = first_share + r;
+      const std::size_t begin = n * g / all_used, end = n * (g + 1) / all_used;
       NetImpl& net = *nets_[r];
-      seed_dropout(seed * 0x9E3779B97F4A7C15ull + r);
+      seed_dropout(seed * 0x9E3779B97F4A7C15ull + g);
       if (r > 0) net.zero_grad();
       const Batch b = builders_[r].build(features, rows + begin, end - begin, true);
-      builders_[r].cut_histories(net.config().partial_history, seed * 0xBF58476D1CE4E5B9ull + r,
+      builders_[r].cut_histories(net.config().partial_history, seed * 0xBF58476D1CE4E5B9ull + g,
                                  static_cast<std::int64_t>(end - begin));
-      builders_[r].crop_maps(net.config().map_crop, seed * 0x94D049BB133111EBull + r, static_cast<std::int64_t>(end - begin),
+      builders_[r].crop_maps(net.config().map_crop, seed * 0x94D049BB133111EBull + g, static_cast<std::int64_t>(end - begin),
                              net.config().raster_resolution);
       const LossTerms t = compute_loss(net, b, sdfs);
       const double w = static_cast<double>(end - begin) / static_cast<double>(n);
@@ -58,7 +61,7 @@ StepLoss Replicas::forward_backward(const Features& features, const std::size_t*
   };
   std::vector<std::thread> threads;
   for (std::size_t r = 1; r < used; ++r) threads.emplace_back(run, r);
-  run(0);
+  if (used > 0) run(0);
   for (std::thread& t : threads) t.join();
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);

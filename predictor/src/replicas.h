@@ -31,8 +31,12 @@ class Replicas {
   // the master's gradients are those of the whole batch's mean loss. The caller zeroes the
   // master's gradients before and steps the optimiser after, then calls sync(). Copy r's dropout
   // stream is seeded from (seed, r), so a step repeats exactly for the same seed and count.
+  // Distributed, the batch is cut into `total_shares` shares over every process and these copies
+  // take shares first_share.. (share g: rows [n g / used, n (g + 1) / used) of the used ones, its
+  // streams seeded from (seed, g)); the gradients are then this process's part of the sum.
   StepLoss forward_backward(const Features& features, const std::size_t* rows, std::size_t n,
-                            const std::vector<const feasibility::SignedDistanceField*>& sdfs, std::uint64_t seed);
+                            const std::vector<const feasibility::SignedDistanceField*>& sdfs, std::uint64_t seed,
+                            std::size_t first_share = 0, std::size_t total_shares = 0);
   // Copies the master's weights and buffers into the other copies.
   void sync();
   void train(bool on);

@@ -16,6 +16,7 @@
 #include "catf/common/csv.h"
 #include "catf/common/random.h"
 #include "checkpoint.h"
+#include "distributed.h"
 #include "forecast.h"
 #include "losses.h"
 #include "nn.h"
@@ -216,12 +217,14 @@ class Run {
   TrainReport go() {
     start();
     const int first_epoch = state_.epochs_done;
-    for (int epoch = first_epoch; epoch < options_.epochs; ++epoch) {
+    for (int epoch = first_epoch; epoch < options_.epochs && !steps_done(); ++epoch) {
       EpochRecord rec = train_epoch(epoch);
       if (report_.interrupted) break;
-      if (val_->count) rec.val = validation_metrics();
+      if (val_->count && leader()) rec.val = validation_metrics();
       finish_epoch(rec);
-      if (options_.max_minutes > 0.0 && seconds() > options_.max_minutes * 60.0) break;
+      // Rank 0's clock decides for every rank.
+      const bool late = leader() && options_.max_minutes > 0.0 && seconds() > options_.max_minutes * 60.0;
+      if (group_ ? group_->any(late) : late) break;
     }
     report_.last_epoch = state_.epochs_done;
     report_.best_epoch = state_.best_epoch;
@@ -231,6 +234,9 @@ class Run {
   }
 
  private:
+  bool leader() const { return !group_ || group_->rank() == 0; }
+  bool steps_done() const { return options_.max_steps > 0 && state_.step >= options_.max_steps; }
+
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
   std::uint64_t step_seed(std::uint64_t k) const { return seed_ * 1000003ull + k; }
 
@@ -239,9 +245,10 @@ class Run {
   void start() {
     config_ = options_.model;
     seed_ = options_.seed;
+    if (options_.distributed.world_size > 1) group_ = std::make_unique<internal::Group>(options_.distributed);
     CheckpointFile resume;
     if (options_.resume) {
-      resume = internal::read_checkpoint(resume_path());
+      resume = read_resume();
       config_ = config_from_text(resume.config, resume_path());
       state_ = parse_state(resume.state, resume_path(), &seed_);
     }
@@ -255,8 +262,13 @@ class Run {
     net_ = internal::make_net(config_);
     optimizer_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(base_lr_));
     report_.parameters = net_->parameter_count();
-    if (!options_.init.empty() && !options_.resume) initialise_from(options_.init);
+    if (!options_.init.empty() && !options_.resume && leader()) initialise_from(options_.init);
     if (options_.resume) restore(resume);
+    if (group_) {
+      std::vector<torch::Tensor> weights = net_->parameters();
+      for (const torch::Tensor& b : net_->buffers()) weights.push_back(b);
+      group_->broadcast(weights);  // every rank starts from rank 0's weights
+    }
     for (const EpochRecord& r : state_.history)
       if (r.epoch == state_.best_epoch) report_.best = r.val;
     const std::size_t n = data_.train.count;
@@ -269,7 +281,26 @@ class Run {
     threads_ = torch::get_num_threads();
     copies_ = options_.replicas > 0 ? options_.replicas : threads_;
     replicas_ = std::make_unique<internal::Replicas>(net_, copies_);
+    if (group_ && group_->share("copies", std::to_string(copies_)) != std::to_string(copies_))
+      throw PredictorError("distributed training: rank " + std::to_string(group_->rank()) + " runs " +
+                           std::to_string(copies_) + " copies, rank 0 another number (give every rank the same --threads)");
     run_start_ = state_.elapsed;
+  }
+
+  // OUT.resume: rank 0 reads it and hands its bytes to the others.
+  CheckpointFile read_resume() {
+    if (!group_) return internal::read_checkpoint(resume_path());
+    std::string bytes;
+    std::string error;
+    if (leader()) {
+      try {
+        bytes = internal::encode_checkpoint(internal::read_checkpoint(resume_path()));
+      } catch (const PredictorError& e) {
+        error = e.what();
+      }
+    }
+    if (group_->share("resume_error", error).size()) throw PredictorError(leader() ? error : "rank 0: " + group_->share("resume_error", error));
+    return internal::decode_checkpoint(group_->share("resume", bytes), resume_path() + " (from rank 0)");
   }
 
   std::string resume_path() const { return options_.out + ".resume"; }
@@ -344,15 +375,17 @@ class Run {
     Sums sums;
     double lr = base_lr_;
     for (std::size_t s = 0; s < steps_per_epoch_; ++s) {
-      if (options_.interrupted && options_.interrupted()) {
+      const bool stop = options_.interrupted && options_.interrupted();
+      if (group_ ? group_->any(stop) : stop) {
         report_.interrupted = true;
         break;
       }
+      if (steps_done()) break;
       const std::size_t begin = s * static_cast<std::size_t>(batch_);
       const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(batch_), n - begin);
       lr = learning_rate(base_lr_, state_.step, warmup_steps_);
       step(order.data() + begin, m, lr, sums);
-      if (options_.progress) options_.progress(running(epoch, sums));
+      if (options_.progress && leader()) options_.progress(running(epoch, sums));
     }
     set_training_threads(false);
     EpochRecord rec;
@@ -375,10 +408,21 @@ class Run {
   void step(const std::size_t* rows, std::size_t m, double lr, Sums& sums) {
     for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     optimizer_->zero_grad();
-    const internal::StepLoss t =
-        replicas_->forward_backward(data_.train, rows, m, sdfs_, step_seed(static_cast<std::uint64_t>(state_.step)));
+    const std::size_t first = group_ ? static_cast<std::size_t>(group_->rank() * copies_) : 0;
+    const std::size_t shares = static_cast<std::size_t>((group_ ? group_->world() : 1) * copies_);
+    internal::StepLoss t = replicas_->forward_backward(data_.train, rows, m, sdfs_,
+                                                       step_seed(static_cast<std::uint64_t>(state_.step)), first, shares);
+    if (group_) {
+      std::vector<double> terms = {t.total, t.nll, t.offroad};
+      internal::all_reduce_gradients(*group_, net_->parameters(), terms);
+      t = {terms[0], terms[1], terms[2]};
+    }
     if (options_.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), options_.clip_norm);
     optimizer_->step();
+    if (group_ && !net_->buffers().empty()) {
+      std::vector<torch::Tensor> buffers = net_->buffers();
+      group_->broadcast(buffers);  // batch normalisation's statistics: rank 0's, as in one process
+    }
     replicas_->sync();
     ++state_.step;
     const double w = static_cast<double>(m);
@@ -433,6 +477,8 @@ class Run {
     state_.elapsed = run_start_ + seconds();
     const double score = val_->count ? rec.val.ade(static_cast<std::size_t>(config_.hypotheses())) : rec.train_loss;
     const bool improved = std::isfinite(score) && score < state_.best_score;
+    ++report_.epochs_run;
+    if (!leader()) return;  // rank 0 keeps the files
     if (improved) {
       state_.best_score = score;
       state_.best_epoch = rec.epoch;
@@ -441,7 +487,6 @@ class Run {
     }
     internal::write_checkpoint(resume_path(), checkpoint(report_.best, true));
     if (!options_.curves_png.empty()) write_training_curves(state_.history, options_.curves_png);
-    ++report_.epochs_run;
     if (options_.progress) {
       TrainProgress p;
       p.epoch = rec.epoch;
@@ -491,6 +536,7 @@ class Run {
   std::shared_ptr<internal::NetImpl> net_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<internal::Replicas> replicas_;
+  std::unique_ptr<internal::Group> group_;  // distributed: this rank's group
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;

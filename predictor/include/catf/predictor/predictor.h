@@ -60,6 +60,7 @@ class Predictor {
   const ModelConfig& config() const;
   const ModelInfo& info() const;
   std::size_t parameters() const;  // learnable numbers (0 for the constant-velocity baseline)
+  double parameter_l2() const;     // the L2 norm of all of them together
   // The features this model reads (without futures).
   FeatureSpec feature_spec() const;
 
@@ -87,6 +88,9 @@ class Predictor {
 // (PREFIX/lib/.. ) or a build tree's data/models. Throws PredictorError saying where it looked.
 std::string bundled_model_path(const std::string& name);
 inline constexpr const char* kDefaultModel = "catf_cpu";
+
+// A model file's checksum (FNV-1a 64 of everything before it, checked by every reader).
+std::uint64_t model_checksum(const std::string& path);
 
 // Reads a model file's header and configuration without its weights (checks the checksum).
 ModelInfo read_model_info(const std::string& path);

@@ -52,6 +52,21 @@ struct EpochRecord {
   Metrics val;
 };
 
+// One rank of a data-parallel group (torch.distributed's c10d with Gloo): world_size processes,
+// here or on other machines, rank 0 serving the rendezvous at master_addr:master_port. The
+// batch is global: every batch is cut into world_size x (copies per rank) shares, rank r taking
+// shares r x copies.., so a run equals one process with world_size x copies copies (up to float
+// summation order). Rank 0 validates, reports and writes the files; every rank starts from its
+// weights (and, with resume, from the checkpoint it reads). A peer that does not connect or is
+// lost ends every rank with a PredictorError within timeout_s.
+struct DistributedOptions {
+  int world_size = 1;  // 1: not distributed
+  int rank = 0;
+  std::string master_addr = "127.0.0.1";
+  int master_port = 29500;
+  double timeout_s = 300.0;
+};
+
 struct TrainOptions {
   ModelConfig model;
   int epochs = 20;
@@ -75,6 +90,10 @@ struct TrainOptions {
   std::string curves_png;      // empty: none
   double max_minutes = 0.0;    // stop after the epoch that passes this (0: no limit)
   std::size_t val_limit = 0;   // validate on at most this many samples (0: all)
+  // Stop after this many optimiser steps in all (0: no limit); an epoch cut short by it counts
+  // as done (validated, recorded, saved).
+  std::int64_t max_steps = 0;
+  DistributedOptions distributed;
   std::function<void(const TrainProgress&)> progress;  // called often; may be empty
   // Polled between batches; returning true stops after saving the last finished epoch.
   std::function<bool()> interrupted;

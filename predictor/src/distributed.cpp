@@ -1,0 +1,142 @@
+#include "distributed.h"
+
+// libtorch declares its Gloo process group only under this switch (Debian builds it with Gloo).
+#define USE_C10D_GLOO 1
+#include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "catf/predictor/error.h"
+
+namespace catf::predictor::internal {
+
+struct Group::Impl {
+  c10::intrusive_ptr<c10d::Store> store;
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  std::chrono::milliseconds timeout{0};
+};
+
+namespace {
+
+std::string message(const std::exception& e) {
+  if (const auto* c = dynamic_cast<const c10::Error*>(&e)) return c->what_without_backtrace();
+  return e.what();
+}
+
+// Gloo's device: the interface named by GLOO_SOCKET_IFNAME, else the one the master's address
+// is reached through (rank 0: its own address), as torch.distributed does.
+std::shared_ptr<gloo::transport::Device> device_for(const DistributedOptions& o) {
+  if (const char* ifname = std::getenv("GLOO_SOCKET_IFNAME"); ifname && *ifname)
+    return c10d::ProcessGroupGloo::createDeviceForInterface(ifname);
+  return c10d::ProcessGroupGloo::createDeviceForHostname(o.master_addr);
+}
+
+}  // namespace
+
+Group::Group(const DistributedOptions& o) : impl_(std::make_unique<Impl>()), rank_(o.rank), world_(o.world_size) {
+  if (o.world_size < 2 || o.rank < 0 || o.rank >= o.world_size)
+    throw PredictorError("distributed training: rank " + std::to_string(o.rank) + " of a world of " +
+                         std::to_string(o.world_size));
+  impl_->timeout = std::chrono::milliseconds(static_cast<std::int64_t>(o.timeout_s * 1000.0));
+  const std::string master = o.master_addr + ":" + std::to_string(o.master_port);
+  char within[64];
+  std::snprintf(within, sizeof within, " within %g s", o.timeout_s);
+  const std::string missing = o.rank == 0 ? "the other ranks did not all join at " + master + within
+                                          : "rank 0 was not reachable at " + master + within;
+  try {
+    c10d::TCPStoreOptions s;
+    s.port = static_cast<std::uint16_t>(o.master_port);
+    s.isServer = o.rank == 0;
+    s.numWorkers = static_cast<std::size_t>(o.world_size);
+    s.waitWorkers = true;
+    s.timeout = impl_->timeout;
+    impl_->store = c10::make_intrusive<c10d::TCPStore>(o.master_addr, s);
+    auto options = c10d::ProcessGroupGloo::Options::create();
+    options->timeout = impl_->timeout;
+    options->devices.push_back(device_for(o));
+    impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, o.rank, o.world_size, options);
+  } catch (const std::exception& e) {
+    throw PredictorError(where() + ": " + missing + " (" + message(e) + ")");
+  }
+}
+
+Group::~Group() = default;
+
+std::string Group::where() const { return "rank " + std::to_string(rank_) + " of " + std::to_string(world_); }
+
+void Group::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
+  try {
+    std::vector<torch::Tensor> flat;
+    for (const torch::Tensor& t : tensors) flat.push_back(t.detach().flatten());
+    flat = {torch::cat(flat)};
+    impl_->group->allreduce(flat)->wait(impl_->timeout);
+    std::int64_t at = 0;
+    for (torch::Tensor& t : tensors) {
+      t.copy_(flat[0].narrow(0, at, t.numel()).view_as(t));
+      at += t.numel();
+    }
+  } catch (const std::exception& e) {
+    throw PredictorError(where() + ": lost a peer during an all-reduce: " + message(e));
+  }
+}
+
+void Group::broadcast(std::vector<torch::Tensor>& tensors) {
+  try {
+    for (torch::Tensor& t : tensors) {
+      std::vector<torch::Tensor> one = {t.detach().contiguous()};
+      impl_->group->broadcast(one)->wait(impl_->timeout);
+      t.detach().copy_(one[0]);
+    }
+  } catch (const std::exception& e) {
+    throw PredictorError(where() + ": lost a peer during a broadcast: " + message(e));
+  }
+}
+
+std::string Group::share(const std::string& key, const std::string& bytes) {
+  try {
+    if (rank_ == 0) impl_->store->set("catf/" + key, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
+    const std::vector<std::uint8_t> got = impl_->store->get("catf/" + key);
+    return std::string(got.begin(), got.end());
+  } catch (const std::exception& e) {
+    throw PredictorError(where() + ": did not receive '" + key + "' from rank 0: " + message(e));
+  }
+}
+
+bool Group::any(bool flag) {
+  std::vector<torch::Tensor> t = {torch::full({1}, flag ? 1.0f : 0.0f)};
+  all_reduce_sum(t);
+  return t[0].item<double>() > 0.0;
+}
+
+void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars) {
+  // One float buffer: every gradient (zeros where absent), a has-gradient flag per parameter,
+  // then the scalars.
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> parts;
+  for (const torch::Tensor& p : params)
+    parts.push_back(p.grad().defined() ? p.grad().detach().flatten() : torch::zeros({p.numel()}, torch::kFloat));
+  torch::Tensor tail = torch::empty({static_cast<std::int64_t>(params.size() + scalars.size())}, torch::kFloat);
+  float* f = tail.data_ptr<float>();
+  for (std::size_t i = 0; i < params.size(); ++i) f[i] = params[i].grad().defined() ? 1.0f : 0.0f;
+  for (std::size_t i = 0; i < scalars.size(); ++i) f[params.size() + i] = static_cast<float>(scalars[i]);
+  parts.push_back(tail);
+  std::vector<torch::Tensor> buffer = {torch::cat(parts)};
+  group.all_reduce_sum(buffer);
+  const float* sum = buffer[0].data_ptr<float>();
+  const float* had = sum + buffer[0].numel() - tail.numel();
+  std::int64_t at = 0;
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    torch::Tensor p = params[i];
+    const torch::Tensor g = buffer[0].narrow(0, at, p.numel()).view_as(p);
+    at += p.numel();
+    if (had[i] == 0.0f) p.mutable_grad() = torch::Tensor();
+    else if (p.grad().defined()) p.mutable_grad().copy_(g);
+    else p.mutable_grad() = g.clone();
+  }
+  for (std::size_t i = 0; i < scalars.size(); ++i) scalars[i] = had[params.size() + i];
+}
+
+}  // namespace catf::predictor::internal
