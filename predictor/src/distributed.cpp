@@ -26,12 +26,15 @@ std::string message(const std::exception& e) {
   return e.what();
 }
 
-// Gloo's device: the interface named by GLOO_SOCKET_IFNAME, else the one the master's address
-// is reached through (rank 0: its own address), as torch.distributed does.
+// Gloo's device: the interface named by GLOO_SOCKET_IFNAME; else, with the master on this
+// machine's loopback (every rank here), the loopback; else the address this machine's hostname
+// resolves to, as torch.distributed does.
 std::shared_ptr<gloo::transport::Device> device_for(const DistributedOptions& o) {
   if (const char* ifname = std::getenv("GLOO_SOCKET_IFNAME"); ifname && *ifname)
     return c10d::ProcessGroupGloo::createDeviceForInterface(ifname);
-  return c10d::ProcessGroupGloo::createDeviceForHostname(o.master_addr);
+  if (o.master_addr == "localhost" || o.master_addr.rfind("127.", 0) == 0)
+    return c10d::ProcessGroupGloo::createDeviceForHostname(o.master_addr);
+  return c10d::ProcessGroupGloo::createDefaultDevice();
 }
 
 }  // namespace

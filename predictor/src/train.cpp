@@ -203,6 +203,8 @@ std::string TrainReport::json() const {
   return "{\"epochs_run\":" + std::to_string(epochs_run) + ",\"last_epoch\":" + std::to_string(last_epoch) +
          ",\"best_epoch\":" + std::to_string(best_epoch) + ",\"interrupted\":" + (interrupted ? "true" : "false") +
          ",\"resumed\":" + (resumed ? "true" : "false") + ",\"seconds\":" + num(seconds) +
+         ",\"steps\":" + std::to_string(steps) + ",\"train_samples\":" + std::to_string(train_samples) +
+         ",\"train_seconds\":" + num(train_seconds) +
          ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
 }
 
@@ -395,6 +397,7 @@ class Run {
     rec.train_offroad = sums.mean(sums.offroad);
     rec.learning_rate = lr;
     rec.seconds = seconds() - epoch_start;
+    report_.train_seconds += rec.seconds;
     rec.samples_per_s = static_cast<double>(sums.done) / std::max(1e-9, rec.seconds);
     return rec;
   }
@@ -425,6 +428,8 @@ class Run {
     }
     replicas_->sync();
     ++state_.step;
+    ++report_.steps;
+    report_.train_samples += m;
     const double w = static_cast<double>(m);
     sums.loss += t.total * w;
     sums.nll += t.nll * w;

@@ -103,6 +103,11 @@ struct TrainReport {
   int epochs_run = 0, last_epoch = 0, best_epoch = 0;
   bool interrupted = false, resumed = false;
   double seconds = 0.0;
+  // This run's training alone: optimiser steps, samples (over every rank) and seconds (without
+  // validation, checkpoints and setting up).
+  std::int64_t steps = 0;
+  std::size_t train_samples = 0;
+  double train_seconds = 0.0;
   std::size_t parameters = 0;
   Metrics best;
   std::vector<EpochRecord> history;  // every epoch so far (including ones before a resume)
