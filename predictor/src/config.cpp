@@ -15,9 +15,11 @@ ModelKind parse_kind(const std::string& name) {
   if (name == "catf_l" || name == "catf-l") return ModelKind::CatfLinear;
   if (name == "tf") return ModelKind::Tf;
   if (name == "mtp") return ModelKind::Mtp;
-  if (name == "raster_cnn" || name == "raster-cnn") return ModelKind::RasterCnn;
+  // resnet50: the l5kit baseline's name (Houston et al. 2020); its backbone is the preset's
+  // (paper: ResNet-50; cpu: resnet_tiny).
+  if (name == "raster_cnn" || name == "raster-cnn" || name == "resnet50") return ModelKind::RasterCnn;
   if (name == "cv" || name == "constant_velocity") return ModelKind::ConstantVelocity;
-  throw PredictorError("unknown model kind '" + name + "' (catf, catf_l, tf, mtp, raster_cnn, cv)");
+  throw PredictorError("unknown model kind '" + name + "' (catf, catf_l, tf, mtp, raster_cnn or resnet50, cv)");
 }
 
 const char* kind_name(ModelKind kind) {
@@ -74,7 +76,7 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
     // Section 4.1: D 512, N 6, h 8 (d_k 64), p 64, a 224 x 224 raster at 0.25 m/px, batch 64.
     c.raster_size = 224;
     c.raster_resolution = 0.25;
-    c.backbone = kind == ModelKind::RasterCnn ? "resnet18" : "mnv3_small";
+    c.backbone = kind == ModelKind::RasterCnn ? "resnet50" : "mnv3_small";
     c.decoder = "autoregressive";
     c.d_model = 512;
     c.layers = 6;
@@ -129,7 +131,8 @@ void validate(const ModelConfig& c) {
     require(c.raster_size == 0, "raster_size must be 0 for a kind without raster");
   }
   if (c.kind == ModelKind::RasterCnn) {
-    require(c.backbone == "resnet_tiny" || c.backbone == "resnet18", "backbone of raster_cnn: resnet_tiny or resnet18");
+    require(c.backbone == "resnet_tiny" || c.backbone == "resnet18" || c.backbone == "resnet50",
+            "backbone of raster_cnn: resnet_tiny, resnet18 or resnet50");
     require(c.modes == 1, "raster_cnn predicts one trajectory (modes 1)");
   } else if (c.kind == ModelKind::Catf || c.kind == ModelKind::CatfLinear || c.kind == ModelKind::Mtp) {
     require(c.backbone == "conv_tiny" || c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small",

@@ -370,6 +370,25 @@ class BasicBlockImpl : public nn::Module {
 };
 TORCH_MODULE(BasicBlock);
 
+// ResNet's bottleneck block (ResNet-50): 1x1 to `mid`, 3x3 (strided), 1x1 to 4 x mid.
+class BottleneckImpl : public nn::Module {
+ public:
+  BottleneckImpl(std::int64_t in, std::int64_t mid, std::int64_t stride) {
+    a_ = register_module("a", ConvBn(in, mid, 1, 1, 1, Act::Relu));
+    b_ = register_module("b", ConvBn(mid, mid, 3, stride, 1, Act::Relu));
+    c_ = register_module("c", ConvBn(mid, 4 * mid, 1, 1, 1, Act::None));
+    if (stride != 1 || in != 4 * mid) short_ = register_module("short", ConvBn(in, 4 * mid, 1, stride, 1, Act::None));
+  }
+  Tensor forward(const Tensor& x) {
+    const Tensor s = short_ ? short_->forward(x) : x;
+    return torch::relu(c_->forward(b_->forward(a_->forward(x))) + s);
+  }
+
+ private:
+  ConvBn a_{nullptr}, b_{nullptr}, c_{nullptr}, short_{nullptr};
+};
+TORCH_MODULE(Bottleneck);
+
 struct Bneck {
   std::int64_t k, exp, out;
   bool se;
@@ -432,6 +451,18 @@ BackboneImpl::BackboneImpl(const std::string& layout) {
       for (int b = 0; b < (big ? 2 : 1); ++b) {
         body_->push_back(BasicBlock(c, widths[s], (s > 0 && b == 0) ? 2 : 1));
         c = widths[s];
+      }
+    features_ = c;
+  } else if (layout == "resnet50") {
+    // He et al. 2016, table 1: stages of 3, 4, 6 and 3 bottlenecks; 2048 features.
+    body_->push_back(ConvBn(3, 64, 7, 2, 1, Act::Relu));
+    body_->push_back(nn::MaxPool2d(nn::MaxPool2dOptions(3).stride(2).padding(1)));
+    const std::int64_t depth[] = {3, 4, 6, 3}, mid[] = {64, 128, 256, 512};
+    std::int64_t c = 64;
+    for (int s = 0; s < 4; ++s)
+      for (std::int64_t b = 0; b < depth[s]; ++b) {
+        body_->push_back(Bottleneck(c, mid[s], (s > 0 && b == 0) ? 2 : 1));
+        c = 4 * mid[s];
       }
     features_ = c;
   } else {
