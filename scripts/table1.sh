@@ -1,73 +1,117 @@
 #!/usr/bin/env bash
-# The paper's Table 1 on our data: trains every row with the cpu preset and evaluates it on the
-# test split of (a) the synthetic town and (b) INTERACTION EP0, each with and without the
-# feasibility filter, then writes docs/results.md. Each row is trained on the town (an evenly
-# strided TOWN_SAMPLES of its training samples, TOWN_MINUTES), then fine-tuned from that model on
-# EP0's train split (--init, EP0_MINUTES): EP0 alone is too small to train a transformer from
-# nothing. About 50 minutes here with the defaults.
-#   bash scripts/table1.sh            # after scripts/setup.sh
+# The paper's Table 1 on our data, every row with several seeds, in pieces: each (data set, row,
+# seed) is one run (train, then evaluate on every test sample with and without the filter) whose
+# result is a JSON file in $WORK/runs. A run already there is not repeated, so the script can be
+# stopped and started again, and two copies may share $WORK (each run is claimed by a lock).
+# Runs JOBS at a time, one libtorch thread each, and starts none after BUDGET_MINUTES. At the
+# end (and with --report alone) scripts/table1_report.py merges every result so far into
+# $OUT/results.md and $OUT/results.json.
+#
+# Data sets: "town" (the synthetic town, seed 1: its train split, tested on its test split) and
+# "interaction" (trained on the training recordings of five INTERACTION locations and NGSIM
+# US-101, tested on every sample of two whole locations it never saw: DR_USA_Intersection_EP1
+# and DR_DEU_Merging_MT).
+#
+#   bash scripts/table1.sh                      # everything: 2 data sets x 8 rows x 3 seeds
+#   DATASETS=town ROWS="cv catf" SEEDS="1 2" BUDGET_MINUTES=60 bash scripts/table1.sh
+#   bash scripts/table1.sh --report             # merge what is there
+# Settings (environment): DATASETS, ROWS, SEEDS, JOBS (2), BUDGET_MINUTES (110), TOWN_MINUTES
+# (10) and REAL_MINUTES (50) per training, WORK (build/table1), OUT (docs), CATF
+# (build/bin/catf), TRAIN_EXTRA and EVAL_EXTRA (more flags, e.g. for a smoke test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 catf=${CATF:-build/bin/catf}
-town_minutes=${TOWN_MINUTES:-4}
-town_samples=${TOWN_SAMPLES:-16000}
-ep0_minutes=${EP0_MINUTES:-2}
-epochs=${EPOCHS:-40}
 work=${WORK:-build/table1}
-shared=../shared/data
-# Two libtorch threads that sleep while waiting (see README, Threads).
-export OMP_WAIT_POLICY=PASSIVE
-mkdir -p "$work"
-rows=(cv mtp raster_cnn tf tf_offroad catf_no_offroad catf catf_l)
+out=${OUT:-docs}
+export OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=1 CATF_CACHE_DIR=${CATF_CACHE_DIR:-$work/cache}
+manifests=data/manifests
+train_manifests="DR_USA_Intersection_GL DR_USA_Intersection_MA DR_USA_Roundabout_EP DR_USA_Roundabout_FT DR_USA_Intersection_EP0 NGSIM_US101_train"
+test_manifests="DR_USA_Intersection_EP1 DR_DEU_Merging_MT"
 
 train_args() {  # the catf train flags of a row
   case $1 in
     mtp) echo "--kind mtp" ;;
-    raster_cnn) echo "--kind raster_cnn" ;;
+    resnet50) echo "--kind resnet50" ;;  # the cpu preset's backbone is resnet_tiny (the report says so)
     tf) echo "--kind tf --no-offroad-loss" ;;
     tf_offroad) echo "--kind tf --offroad-loss" ;;
     catf_no_offroad) echo "--kind catf --no-offroad-loss" ;;
     catf) echo "--kind catf --offroad-loss" ;;
     catf_l) echo "--kind catf_l --offroad-loss" ;;
+    *) echo "table1: no row '$1'" >&2; return 1 ;;
   esac
 }
 
-datasets=(town)
-[ -f "$shared/interaction/DR_USA_Intersection_EP0.osm" ] && datasets+=(ep0)
-data_args() {
+data_args() {  # data set, train|test: the data flags
+  local m flags=""
   case $1 in
     town) echo "" ;;
-    ep0) echo "--map $shared/interaction/DR_USA_Intersection_EP0.osm --tracks $shared/interaction/vehicle_tracks_000.csv" ;;
+    interaction)
+      if [ "$2" = train ]; then for m in $train_manifests; do flags+=" --data $manifests/$m.txt"; done
+      else for m in $test_manifests; do flags+=" --data $manifests/$m.txt"; done; fi
+      echo "$flags" ;;
+    *) echo "table1: no data set '$1'" >&2; return 1 ;;
   esac
 }
 
-results=$work/results.jsonl
-: > "$results"
-start=$(date +%s)
-for d in "${datasets[@]}"; do
-  for row in "${rows[@]}"; do
-    model=cv
-    if [ "$row" != cv ]; then
-      model=$work/${d}_${row}.catf
-      case $d in
-        town) budget=(--max-samples "$town_samples" --max-minutes "$town_minutes" --val-limit 1000 $(train_args "$row")) ;;
-        ep0) budget=(--max-minutes "$ep0_minutes" --init "$work/town_${row}.catf" $(train_args "$row" | sed 's/--kind [a-z_]*//')) ;;
-      esac
-      echo "table1: training $row on $d (${budget[*]})" >&2
-      # shellcheck disable=SC2046
-      $catf train $(data_args "$d") "${budget[@]}" --warmup-epochs 1 --epochs "$epochs" --out "$model" --quiet --json \
-        > "$work/${d}_${row}.train.json"
-    fi
-    for filter in "" --filter; do
-      # shellcheck disable=SC2046
-      line=$($catf eval $(data_args "$d") --model "$model" --split test $filter --json)
-      echo "{\"data\":\"$d\",\"row\":\"$row\",\"filtered\":$([ -n "$filter" ] && echo true || echo false),\"eval\":$line}" >> "$results"
-      echo "table1: $d $row ${filter:-unfiltered}: $line ($(( $(date +%s) - start )) s so far)" >&2
+one() {  # one run: data set, row, seed
+  local d=$1 row=$2 seed=$3 name="$1.$2.s$3"
+  local result=$work/runs/$name.json
+  [ -f "$result" ] && return 0
+  if [ "$(date +%s)" -ge "$(cat "$work/deadline")" ]; then
+    echo "table1: $name left for a later run (budget spent)" >&2
+    return 0
+  fi
+  mkdir "$work/locks/$name" 2>/dev/null || return 0  # another copy has it
+  trap 'rmdir "$work/locks/$name" 2>/dev/null || true' RETURN
+  local model=cv minutes split=test train_json="null" start=$SECONDS
+  [ "$d" = town ] || split=all
+  if [ "$row" != cv ]; then
+    model=$work/models/$name.catf
+    minutes=$TOWN_MINUTES
+    [ "$d" = town ] || minutes=$REAL_MINUTES
+    echo "table1: $name: training ($minutes min)" >&2
+    # shellcheck disable=SC2046,SC2086
+    $catf train $(data_args "$d" train) $(train_args "$row") --seed "$seed" --threads 1 --max-minutes "$minutes" \
+      --epochs 100 --warmup-epochs 1 --val-limit 5000 --out "$model" --quiet --json $TRAIN_EXTRA \
+      > "$work/models/$name.train.json"
+    train_json=$(tail -n 1 "$work/models/$name.train.json")
+  fi
+  local evals="" filter line
+  for filter in "" --filter; do
+    # shellcheck disable=SC2046,SC2086
+    line=$($catf eval $(data_args "$d" test) --model "$model" --split $split $filter --threads 1 --json $EVAL_EXTRA)
+    evals+="${evals:+,}$line"
+  done
+  printf '{"dataset":"%s","model":"%s","seed":%s,"seconds":%s,"train":%s,"evals":[%s]}\n' \
+    "$d" "$row" "$seed" $((SECONDS - start)) "$train_json" "$evals" > "$result.tmp"
+  mv "$result.tmp" "$result"
+  echo "table1: $name done in $((SECONDS - start)) s" >&2
+}
+
+report() {
+  python3 scripts/table1_report.py "$work" "$out" "$manifests" "$train_manifests" "$test_manifests" \
+    "${TOWN_MINUTES}" "${REAL_MINUTES}"
+}
+
+TOWN_MINUTES=${TOWN_MINUTES:-10}
+REAL_MINUTES=${REAL_MINUTES:-50}
+TRAIN_EXTRA=${TRAIN_EXTRA:-}
+EVAL_EXTRA=${EVAL_EXTRA:-}
+
+case ${1:-} in
+  --one) shift; one "$@"; exit ;;
+  --report) report; exit ;;
+esac
+
+mkdir -p "$work/runs" "$work/models" "$work/locks" "$CATF_CACHE_DIR"
+echo $(( $(date +%s) + ${BUDGET_MINUTES:-110} * 60 )) > "$work/deadline"
+seeds=${SEEDS:-1 2 3}
+for d in ${DATASETS:-town interaction}; do
+  for row in ${ROWS:-cv mtp resnet50 tf tf_offroad catf_no_offroad catf catf_l}; do
+    for seed in $seeds; do
+      [ "$row" = cv ] && [ "$seed" != "${seeds%% *}" ] && continue  # nothing random in cv
+      echo "$d $row $seed"
     done
   done
-done
-echo "table1: CATF vs CATF_l inference (predictor_bench)" >&2
-"$(dirname "$catf")/predictor_bench" > "$work/bench.jsonl"
-python3 scripts/table1_report.py "$work" "$town_minutes" "$town_samples" "$ep0_minutes" $(( $(date +%s) - start )) \
-  > docs/results.md.tmp && mv docs/results.md.tmp docs/results.md
-echo "table1: wrote docs/results.md" >&2
+done | xargs -P "${JOBS:-2}" -L 1 bash "$0" --one
+report

@@ -1,149 +1,171 @@
 #!/usr/bin/env python3
-"""Turns table1.sh's JSON lines into docs/results.md: the tables, the paper's claims checked
-against them, CATF vs CATF_l inference cost, the hand-written discussion of the last run
-(docs/results_discussion.md, when there is one), the exact commands and the machine.
+"""Merges table1.sh's runs (WORK/runs/*.json, one per data set, row and seed) into
+OUT/results.json (the issue's format: mean and standard deviation over the seeds of every
+metric) and OUT/results.md (the tables, the paper's claims judged against the spread, the
+commands, the machine). Rows without runs yet are listed as missing.
 
-  table1_report.py WORK TOWN_MINUTES TOWN_SAMPLES EP0_MINUTES TOTAL_SECONDS
+  table1_report.py WORK OUT MANIFESTS "TRAIN LOCATIONS" "TEST LOCATIONS" TOWN_MINUTES REAL_MINUTES
 """
 import datetime
+import glob
 import json
+import math
 import os
 import platform
 import subprocess
 import sys
 
-work, town_minutes, town_samples, ep0_minutes, total_s = sys.argv[1:6]
-rows = [json.loads(line) for line in open(os.path.join(work, "results.jsonl")) if line.strip()]
-bench_path = os.path.join(work, "bench.jsonl")
-bench = [json.loads(line) for line in open(bench_path) if line.strip()] if os.path.exists(bench_path) else []
-
-NAMES = {"cv": "Constant velocity", "mtp": "MTP", "raster_cnn": "Raster CNN (l5kit-style)", "tf": "TF",
-         "tf_offroad": "TF + off-road loss", "catf_no_offroad": "CATF without off-road loss", "catf": "CATF",
+work, out, manifests, train_locations, test_locations, town_minutes, real_minutes = sys.argv[1:8]
+SHARED = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data"))
+ROWS = ["cv", "mtp", "trajectron", "resnet50", "tf", "tf_offroad", "catf_no_offroad", "catf", "catf_l"]
+NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
+         "resnet50": "l5kit raster CNN (cpu preset: resnet_tiny, not ResNet-50)", "tf": "TF",
+         "tf_offroad": "TF w/ off-road loss", "catf_no_offroad": "CATF w/o off-road loss", "catf": "CATF",
          "catf_l": "CATF_l"}
-TITLES = {"town": "Synthetic town (seed 1), test split",
-          "ep0": "INTERACTION DR_USA_Intersection_EP0, test split (fine-tuned from the town models)"}
+METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll"]
 
 
 def sh(command):
     return subprocess.run(["sh", "-c", command], capture_output=True, text=True).stdout.strip()
 
 
-def fmt(value, digits=3):
-    return "n/a" if value is None else f"{value:.{digits}f}"
+def recordings(locations):
+    """The manifests' recordings as {"map", "tracks"} relative to ../shared/data."""
+    out_list = []
+    for location in locations.split():
+        path = os.path.join(manifests, location + ".txt")
+        for line in open(path):
+            words = line.split("#", 1)[0].split()
+            if len(words) < 2:
+                continue
+            full = [os.path.normpath(os.path.join(os.path.dirname(path), w)) for w in words[:2]]
+            out_list.append({"map": os.path.relpath(full[0], SHARED), "tracks": os.path.relpath(full[1], SHARED)})
+    return out_list
 
 
-def result(data, row, filtered):
-    for r in rows:
-        if r["data"] == data and r["row"] == row and r["filtered"] == filtered:
-            return r["eval"]
-    return None
+def stats(values):
+    n = len(values)
+    mean = sum(values) / n
+    std = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else 0.0
+    return {"mean": mean, "std": std}
 
 
-def training(data, row):
-    path = os.path.join(work, f"{data}_{row}.train.json")
-    if not os.path.exists(path):
-        return None
-    with open(path) as f:
-        return json.loads(f.read().strip().splitlines()[-1])
-
-
+runs = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(work, "runs", "*.json")))]
+datasets = [
+    {"name": "town", "kind": "synthetic", "generator": "catf's synthetic town, seed 1 (4 x 4 blocks, 600 s, 80 vehicles)",
+     "train": [], "test": []},
+    {"name": "interaction", "kind": "real", "train": recordings(train_locations), "test": recordings(test_locations),
+     "train_split": "the train recordings are dealt out whole 70/15/15 to train, validation and test (--split-seed 0); "
+                    "the models train on the 70 % and validate on the 15 %; test is every sample of the test recordings"},
+]
+rows = []
+for d in datasets:
+    for model in ROWS:
+        for filtered in (False, True):
+            mine = [r for r in runs if r["dataset"] == d["name"] and r["model"] == model]
+            if not mine:
+                continue
+            evals = [r["evals"][1 if filtered else 0] for r in mine]
+            trains = [r["train"] for r in mine if r["train"]]
+            row = {"dataset": d["name"], "model": model, "filter": filtered, "preset": "cpu",
+                   "seeds": sorted(r["seed"] for r in mine), "samples": evals[0]["samples"],
+                   "train_minutes": (sum(t["report"]["seconds"] for t in trains) / len(trains) / 60.0) if trains else 0.0,
+                   "train_samples": trains[0]["train_samples"] if trains else 0}
+            for m in METRICS:
+                row[m] = stats([e[m] for e in evals])
+            rows.append(row)
 cpu = sh("lscpu | sed -n 's/^Model name: *//p'")
-print("# Table 1 on our data\n")
-print(f"Measured by `bash scripts/table1.sh` on {datetime.date.today()}, {platform.node()}: {cpu}, "
-      f"{sh('nproc')} cores, {int(total_s) // 60} min {int(total_s) % 60} s in all (the machine shared with "
-      f"other work). Everything is the cpu preset (see the README's predictor section), two libtorch threads "
-      f"with `OMP_WAIT_POLICY=PASSIVE`.\n")
-print("Training budget per row: on the synthetic town an evenly strided "
-      f"{int(town_samples):,} of its training samples, until the epoch that passes {town_minutes} minutes "
-      "(`--max-samples`, `--max-minutes`, warm-up 1 epoch, validation on 1,000 samples), the best validation "
-      f"epoch kept; on EP0, fine-tuned from the same row's town model on EP0's train split for {ep0_minutes} "
-      "minutes (`--init`). The test splits are never seen in training. minADE/minFDE in metres over the K "
-      "most confident hypotheses; r_o,3 the off-road rate of eq. 12 over the 3 most confident; NLL is "
-      "l5kit's `neg_multi_log_likelihood`. Filter: `--filter`, the soft reweighting exp(-10 x off-road "
-      "fraction) of the feasibility part.\n")
+machine = f"{platform.node()}: {cpu}, {sh('nproc')} cores"
+os.makedirs(out, exist_ok=True)
+with open(os.path.join(out, "results.json.tmp"), "w") as f:
+    json.dump({"machine": machine, "datasets": datasets, "rows": rows}, f, indent=1)
+os.replace(os.path.join(out, "results.json.tmp"), os.path.join(out, "results.json"))
 
-for data in dict.fromkeys(r["data"] for r in rows):
-    print(f"## {TITLES[data]}\n")
-    print("| model | filter | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | trained |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in rows:
-        if r["data"] != data:
-            continue
-        e = r["eval"]
-        t = training(data, r["row"])
-        trained = "-"
-        if t and not r["filtered"]:
-            rep = t["report"]
-            trained = f"{rep['epochs_run']} ep, best {rep['best_epoch']}, {rep['seconds'] / 60:.1f} min, {t['train_samples']:,} samples"
-        print(f"| {NAMES[r['row']]} | {'yes' if r['filtered'] else 'no'} | {e['samples']} | {fmt(e.get('minADE_1'))} | "
-              f"{fmt(e.get('minADE_3'))} | {fmt(e.get('minADE_6'))} | {fmt(e.get('minFDE_1'))} | "
-              f"{fmt(e.get('minFDE_6'))} | {fmt(e.get('offroad_rate_3'))} | {fmt(e.get('nll'), 1)} | {trained} |")
-    print()
 
-    # The paper's claims, checked on these numbers.
-    print("What the paper claims, on these numbers:\n")
-    cv, catf = result(data, "cv", False), result(data, "catf", False)
+def find(dataset, model, filtered=False):
+    return next((r for r in rows if r["dataset"] == dataset and r["model"] == model and r["filter"] == filtered), None)
+
+
+def se(row, metric):  # the standard error of a row's mean
+    return row[metric]["std"] / math.sqrt(len(row["seeds"]))
+
+
+def contrast(a, b, metric):
+    """b - a and whether it is beyond two standard errors of the difference."""
+    diff = b[metric]["mean"] - a[metric]["mean"]
+    spread = 2.0 * math.sqrt(se(a, metric) ** 2 + se(b, metric) ** 2)
+    return diff, spread, abs(diff) > spread and min(len(a["seeds"]), len(b["seeds"])) > 1
+
+
+def cell(row, metric, digits=3):
+    v = row[metric]
+    return f"{v['mean']:.{digits}f} ± {v['std']:.{digits}f}" if len(row["seeds"]) > 1 else f"{v['mean']:.{digits}f}"
+
+
+lines = ["# Table 1 on our data", "",
+         f"Written by `bash scripts/table1.sh` (scripts/table1_report.py) on {datetime.date.today()}, {machine}. "
+         "Every learned row is the cpu preset, trained with one libtorch thread per run (two runs side by side), "
+         f"until the epoch that passes {town_minutes} minutes (town) or {real_minutes} minutes (real), the best "
+         "validation epoch kept. Values are mean ± standard deviation over the seeds listed; minADE/minFDE in "
+         "metres over the K most confident hypotheses, r_o,3 the off-road rate of eq. 12 over the 3 most confident, "
+         "NLL l5kit's. The filter is `--filter` (exp(-10 x off-road fraction)). `docs/results.json` has every "
+         "number.", ""]
+for d in datasets:
+    title = ("Synthetic town (seed 1): trained on its train split, tested on its test split" if d["name"] == "town" else
+             f"Real traffic: trained on {len(d['train'])} recordings ({train_locations}), tested on every sample of "
+             f"{len(d['test'])} recordings of locations never trained on ({test_locations})")
+    lines += [f"## {title}", "",
+              "| model | filter | seeds | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | trained |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for model in ROWS:
+        for filtered in (False, True):
+            r = find(d["name"], model, filtered)
+            if not r:
+                if not filtered:
+                    lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | |")
+                continue
+            trained = (f"{r['train_minutes']:.1f} min, {r['train_samples']:,} samples"
+                       if r["train_minutes"] and not filtered else "-")
+            lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(r['seeds'])} | {r['samples']:,} | "
+                         + " | ".join(cell(r, m) for m in ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_6"])
+                         + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {trained} |")
+    lines += ["", "The paper's claims, judged against the spread (a difference counts when it exceeds two standard "
+              "errors of the difference of the means):", ""]
+    cv, catf = find(d["name"], "cv"), find(d["name"], "catf")
     if cv and catf:
-        ok = catf["minADE_6"] < 0.5 * cv["minADE_6"]
-        print(f"- CATF's minADE_6 far below constant velocity (paper 1.64 vs 4.72): {catf['minADE_6']:.2f} vs "
-              f"{cv['minADE_6']:.2f}, **{'holds' if ok else 'does not hold'}** (less than half).")
+        ratio = catf["minADE_6"]["mean"] / cv["minADE_6"]["mean"]
+        lines.append(f"- CATF far below constant velocity (paper: minADE_6 1.64 vs 4.72, 0.35x): "
+                     f"{catf['minADE_6']['mean']:.3f} vs {cv['minADE_6']['mean']:.3f} ({ratio:.2f}x).")
     for without, with_ in (("tf", "tf_offroad"), ("catf_no_offroad", "catf")):
-        a, b = result(data, without, False), result(data, with_, False)
+        a, b = find(d["name"], without), find(d["name"], with_)
         if a and b:
-            verdict = "lower" if b["offroad_rate_3"] < a["offroad_rate_3"] else "not lower"
-            print(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} to {NAMES[with_]}: "
-                  f"{a['offroad_rate_3']:.4f} to {b['offroad_rate_3']:.4f}, **{verdict}**.")
-    drops = []
-    for row in NAMES:
-        a, b = result(data, row, False), result(data, row, True)
-        if a and b and a["minADE_1"] != a["minADE_6"]:  # several hypotheses: something to reweight
-            drops.append((row, a, b))
-    if drops:
-        lower = sum(b["offroad_rate_3"] < a["offroad_rate_3"] for _, a, b in drops)
-        same = sum(b["offroad_rate_3"] == a["offroad_rate_3"] for _, a, b in drops)
-        changes = [b["minADE_1"] - a["minADE_1"] for _, a, b in drops]
-        print(f"- The filter lowers r_o,3 further: lower for {lower} of {len(drops)} multi-hypothesis models, "
-              f"unchanged for {same}; minADE_1 changes by {min(changes):+.3f} to {max(changes):+.3f} m.")
-    print()
-
-if bench:
-    print("## CATF vs CATF_l inference\n")
-    print("`build/bin/predictor_bench` (run by table1.sh after the trainings): untrained weights, which do not "
-          "change the cost; agents/s is the best of the timed repetitions; inference peak is VmHWM minus the "
-          "resident memory once model and inputs are loaded, each configuration in its own process.\n")
-    print("| preset | history | tokens | CATF agents/s | CATF_l agents/s | speed-up | CATF peak MiB | "
-          "CATF_l peak MiB | memory ratio |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    by = {(b["preset"], b["kind"], b["history_s"]): b for b in bench if "kind" in b}
-    for c in (b for b in bench if b.get("compare")):
-        a, l = by.get((c["preset"], "catf", c["history_s"])), by.get((c["preset"], "catf_l", c["history_s"]))
-        if not a or not l:
-            continue
-        print(f"| {c['preset']} (p {l['linear_p']}) | {c['history_s']:.0f} s | {c['tokens']} | {a['agents_per_s']:.1f} | "
-              f"{l['agents_per_s']:.1f} | {c['speedup']:.2f}x | {a['inference_peak_mib']:.0f} | "
-              f"{l['inference_peak_mib']:.0f} | {c['memory_ratio']:.2f}x |")
-    fast = [c for c in bench if c.get("compare") and c["reaches_paper_speed"]]
-    lean = [c for c in bench if c.get("compare") and c["reaches_paper_memory"]]
-    print(f"\nThe paper's 1.6x speed is reached in {len(fast)} of {sum(1 for c in bench if c.get('compare'))} "
-          f"configurations, its 1.8x memory in {len(lean)}. Linear attention only removes the attention's "
-          "quadratic term, which at 11 tokens (1 s of history) is a small share of the work next to the CNN "
-          "and the feed-forward layers; see the README for the discussion.\n")
-
-notes = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "results_discussion.md")
-if os.path.exists(notes):
-    print(open(notes).read().rstrip() + "\n")
-
-print("## Commands\n")
-print("```")
-print(f"bash scripts/setup.sh")
-print(f"TOWN_MINUTES={town_minutes} TOWN_SAMPLES={town_samples} EP0_MINUTES={ep0_minutes} bash scripts/table1.sh")
-print("```\n")
-print("Per row, as the script runs them (EP0 = `--map ../shared/data/interaction/DR_USA_Intersection_EP0.osm "
-      "--tracks ../shared/data/interaction/vehicle_tracks_000.csv`):\n")
-print("```")
-print(f"catf train --kind KIND [--offroad-loss|--no-offroad-loss] --max-samples {town_samples} "
-      f"--max-minutes {town_minutes} --val-limit 1000 --warmup-epochs 1 --epochs 40 --out town_ROW.catf")
-print(f"catf train EP0 --init town_ROW.catf [--offroad-loss|--no-offroad-loss] --max-minutes {ep0_minutes} "
-      "--warmup-epochs 1 --epochs 40 --out ep0_ROW.catf")
-print("catf eval [EP0] --model MODEL|cv --split test [--filter] --json")
-print("```")
+            diff, spread, real = contrast(a, b, "offroad_rate_3")
+            verdict = ("lower" if diff < 0 else "higher") if real else "no difference beyond the spread"
+            lines.append(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} -> {NAMES[with_]}: "
+                         f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
+                         f"({diff:+.4f}, spread ±{spread:.4f}): **{verdict}**.")
+    a, b = find(d["name"], "catf"), find(d["name"], "catf_l")
+    if a and b:
+        diff, spread, real = contrast(a, b, "minADE_6")
+        verdict = ("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)"
+        lines.append(f"- CATF_l as accurate as CATF: minADE_6 {a['minADE_6']['mean']:.3f} vs {b['minADE_6']['mean']:.3f} "
+                     f"({diff:+.3f}, spread ±{spread:.3f}): **{verdict}**.")
+    for model in ROWS:
+        a, b = find(d["name"], model), find(d["name"], model, True)
+        if a and b and model != "cv" and a["minADE_1"]["mean"] != a["minADE_6"]["mean"]:
+            lines.append(f"- The filter on {NAMES[model]}: r_o,3 {a['offroad_rate_3']['mean']:.4f} -> "
+                         f"{b['offroad_rate_3']['mean']:.4f}, minADE_1 {a['minADE_1']['mean']:.3f} -> "
+                         f"{b['minADE_1']['mean']:.3f}.")
+    lines.append("")
+missing = [m for m in ROWS if not any(r["model"] == m for r in rows)]
+if missing:
+    lines += [f"Rows without runs yet: {', '.join(NAMES[m] for m in missing)}.", ""]
+lines += ["## Commands", "", "```", "bash scripts/setup.sh", "bash scripts/table1.sh   # again until every run is there",
+          "```", "", "Each run, as the script runs it (`data/manifests/LOCATION.txt`; the town needs no data flags):", "",
+          "```", "catf train [--data TRAIN.txt]... --kind KIND [--offroad-loss|--no-offroad-loss] --seed S --threads 1 "
+          "--max-minutes M --epochs 100 --warmup-epochs 1 --val-limit 5000 --out MODEL",
+          "catf eval [--data TEST.txt]... --model MODEL|cv --split test|all [--filter] --threads 1 --json", "```", ""]
+with open(os.path.join(out, "results.md.tmp"), "w") as f:
+    f.write("\n".join(lines))
+os.replace(os.path.join(out, "results.md.tmp"), os.path.join(out, "results.md"))
+print(f"table1: {len(runs)} runs merged into {out}/results.md and {out}/results.json", file=sys.stderr)

@@ -71,6 +71,11 @@ add_test(NAME install_and_embed_predict
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/install_and_embed_predict.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(install_and_embed_predict PROPERTIES TIMEOUT 600)
 
+# The Table 1 pipeline (scripts/table1.sh) on a tiny town: runs, resuming, results.json.
+add_test(NAME table1_quick
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/table1_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(table1_quick PROPERTIES TIMEOUT 300)
+
 # The benchmarks' smoke runs: they fail on a disagreement or a failed configuration, not on speed.
 if(TARGET map_bench)
   add_test(NAME map_bench_quick COMMAND map_bench --quick)

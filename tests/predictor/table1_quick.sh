@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# scripts/table1.sh end to end on a tiny town (3 optimiser steps per run, 100 test samples), two
+# seeds of two rows and cv: every run written, nothing repeated when started again, and a
+# results.json in the issue's format with a mean and standard deviation per metric.
+#   table1_quick.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+source=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export WORK=$work OUT=$work/out CATF=$build/bin/catf DATASETS=town ROWS="cv mtp catf" SEEDS="1 2" JOBS=2 \
+  TRAIN_EXTRA="--max-steps 3 --town-duration 120 --town-vehicles 30" \
+  EVAL_EXTRA="--town-duration 120 --town-vehicles 30 --max-samples 100"
+bash "$source/scripts/table1.sh" 2> "$work/log"
+runs=$(ls "$work/runs" | wc -l)
+[ "$runs" -eq 5 ] || { echo "expected 5 runs (cv once, 2 rows x 2 seeds), got $runs"; cat "$work/log"; exit 1; }
+before=$(stat -c %Y "$work"/runs/*.json | sort | tr '\n' ' ')
+bash "$source/scripts/table1.sh" 2>> "$work/log"
+after=$(stat -c %Y "$work"/runs/*.json | sort | tr '\n' ' ')
+[ "$before" = "$after" ] || { echo "a finished run was repeated"; exit 1; }
+python3 - "$work/out/results.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["machine"] and [x["name"] for x in d["datasets"]] == ["town", "interaction"], d["datasets"]
+rows = {(r["dataset"], r["model"], r["filter"]): r for r in d["rows"]}
+assert set(rows) == {("town", m, f) for m in ("cv", "mtp", "catf") for f in (False, True)}, sorted(rows)
+catf = rows[("town", "catf", False)]
+assert catf["seeds"] == [1, 2] and catf["samples"] == 100 and catf["preset"] == "cpu", catf
+for m in ("minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll"):
+    assert set(catf[m]) == {"mean", "std"} and catf[m]["std"] >= 0, (m, catf[m])
+assert rows[("town", "cv", False)]["seeds"] == [1] and rows[("town", "cv", False)]["minADE_1"]["std"] == 0
+print("table1_quick: ok")
+PY
+grep -q "Rows without runs yet" "$work/out/results.md"
