@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <cstdlib>
 #include <mutex>
+#include <exception>
 #include <thread>
 
 #include "checkpoint.h"
@@ -17,10 +18,9 @@ namespace catf::predictor {
 
 namespace internal {
 
-void run_network(NetImpl& net, BatchBuilder& builder, const Features& f, std::size_t batch, std::vector<float>& xy,
-                 std::vector<float>& conf, const std::vector<std::size_t>* rows) {
-  const ModelConfig& c = net.config();
-  const std::size_t K = static_cast<std::size_t>(c.hypotheses()), H = static_cast<std::size_t>(c.future);
+namespace {
+
+void check_features(const ModelConfig& c, const Features& f) {
   if (f.spec.history != c.history) throw PredictorError("features: history " + std::to_string(f.spec.history) +
                                                         " frames, the model reads " + std::to_string(c.history));
   if (f.spec.raster_size != (uses_raster(c.kind) ? c.raster_size : 0) ||
@@ -29,25 +29,64 @@ void run_network(NetImpl& net, BatchBuilder& builder, const Features& f, std::si
   if (f.spec.raster_size > 0 && f.spec.unknown_outside_map != c.unknown_outside_map)
     throw PredictorError(std::string("features: rasters ") + (f.spec.unknown_outside_map ? "with" : "without") +
                          " the unmapped colour, the model was trained " + (c.unknown_outside_map ? "with" : "without"));
-  const std::size_t n = rows ? rows->size() : f.count;
-  xy.resize(n * K * H * 2);
-  conf.resize(n * K);
-  if (n == 0) return;
-  batch = std::max<std::size_t>(1, batch);
-  const bool was_training = net.is_training();
-  net.eval();
+}
+
+// Rows [begin, end) of the agents (through `rows` when given) in batches, into xy and conf.
+void run_rows(NetImpl& net, BatchBuilder& builder, const Features& f, std::size_t begin, std::size_t end,
+              std::size_t batch, float* xy, float* conf, const std::vector<std::size_t>* rows) {
+  const ModelConfig& c = net.config();
+  const std::size_t K = static_cast<std::size_t>(c.hypotheses()), H = static_cast<std::size_t>(c.future);
   torch::InferenceMode guard;
-  std::vector<std::size_t> ids(std::min(batch, n));
-  for (std::size_t begin = 0; begin < n; begin += batch) {
-    const std::size_t m = std::min(batch, n - begin);
+  std::vector<std::size_t> ids;
+  for (std::size_t at = begin; at < end; at += batch) {
+    const std::size_t m = std::min(batch, end - at);
     ids.resize(m);
-    for (std::size_t i = 0; i < m; ++i) ids[i] = rows ? (*rows)[begin + i] : begin + i;
+    for (std::size_t i = 0; i < m; ++i) ids[i] = rows ? (*rows)[at + i] : at + i;
     const Batch b = builder.build(f, ids.data(), m, false);
     const NetOutput out = net.forward_infer(b);
     const torch::Tensor traj = out.traj.contiguous();
     const torch::Tensor p = torch::softmax(out.logits, 1).contiguous();
-    std::copy_n(traj.data_ptr<float>(), m * K * H * 2, xy.data() + begin * K * H * 2);
-    std::copy_n(p.data_ptr<float>(), m * K, conf.data() + begin * K);
+    std::copy_n(traj.data_ptr<float>(), m * K * H * 2, xy + at * K * H * 2);
+    std::copy_n(p.data_ptr<float>(), m * K, conf + at * K);
+  }
+}
+
+}  // namespace
+
+void run_network(NetImpl& net, std::vector<BatchBuilder>& builders, const Features& f, std::size_t batch,
+                 std::vector<float>& xy, std::vector<float>& conf, const std::vector<std::size_t>* rows) {
+  const ModelConfig& c = net.config();
+  const std::size_t K = static_cast<std::size_t>(c.hypotheses()), H = static_cast<std::size_t>(c.future);
+  check_features(c, f);
+  const std::size_t n = rows ? rows->size() : f.count;
+  xy.resize(n * K * H * 2);
+  conf.resize(n * K);
+  if (n == 0) return;
+  if (builders.empty()) builders.resize(1);
+  batch = std::max<std::size_t>(1, batch);
+  const bool was_training = net.is_training();
+  net.eval();
+  const int threads = torch::get_num_threads();
+  const std::size_t parts = std::min({static_cast<std::size_t>(std::max(threads, 1)), builders.size(), std::max<std::size_t>(1, n / 64)});  // at least 64 agents a thread
+  if (parts <= 1) {
+    run_rows(net, builders[0], f, 0, n, batch, xy.data(), conf.data(), rows);
+  } else {
+    // Contiguous shares, each on its own thread with one intra-op thread.
+    torch::set_num_threads(1);
+    std::vector<std::exception_ptr> errors(parts);
+    std::vector<std::thread> pool;
+    for (std::size_t t = 0; t < parts; ++t)
+      pool.emplace_back([&, t] {
+        try {
+          run_rows(net, builders[t], f, n * t / parts, n * (t + 1) / parts, batch, xy.data(), conf.data(), rows);
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      });
+    for (std::thread& th : pool) th.join();
+    torch::set_num_threads(threads);
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
   }
   if (was_training) net.train();
 }
@@ -58,7 +97,7 @@ struct Predictor::Impl {
   ModelInfo info;
   std::shared_ptr<internal::NetImpl> net;  // null for the constant-velocity baseline
   std::mutex mutex;
-  internal::BatchBuilder builder;
+  std::vector<internal::BatchBuilder> builders;  // one per inference thread, reused
   std::vector<float> xy, conf;
 };
 
@@ -176,7 +215,8 @@ void run(Predictor::Impl& impl, const Features& features, std::vector<float>& xy
     internal::constant_velocity(features, static_cast<std::size_t>(c.future), xy, conf);
     return;
   }
-  internal::run_network(*impl.net, impl.builder, features, batch, xy, conf);
+  impl.builders.resize(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));
+  internal::run_network(*impl.net, impl.builders, features, batch, xy, conf);
 }
 
 }  // namespace
@@ -204,9 +244,9 @@ std::vector<double> calibrate_ranks(const std::string& path, const Features& fea
   config.rank_confidences.clear();
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   internal::load_module(*net, file.weights, path);
-  internal::BatchBuilder builder;
+  std::vector<internal::BatchBuilder> builders(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));
   std::vector<float> xy, conf;
-  internal::run_network(*net, builder, features, batch, xy, conf);
+  internal::run_network(*net, builders, features, batch, xy, conf);
   config.rank_confidences = internal::rank_confidences(features, xy, static_cast<std::size_t>(config.modes),
                                                        static_cast<std::size_t>(config.future));
   validate(config);

@@ -457,7 +457,8 @@ class Run {
   // The validation subset decoded as at inference, its metrics at K = 1, 3, 6 and all hypotheses.
   Metrics validation_metrics() {
     const std::size_t K = static_cast<std::size_t>(config_.hypotheses());
-    internal::run_network(*net_, val_builder_, *val_, 256, xy_, conf_);
+    val_builders_.resize(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));
+    internal::run_network(*net_, val_builders_, *val_, 256, xy_, conf_);
     if (config_.mode_selection == "coverage") calibrate_ranks(K);
     const std::vector<AgentForecast> fc = internal::forecasts_from(*val_, xy_, conf_, K, static_cast<std::size_t>(config_.future));
     std::vector<std::size_t> ks;
@@ -545,7 +546,7 @@ class Run {
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;
-  internal::BatchBuilder val_builder_;
+  std::vector<internal::BatchBuilder> val_builders_;
   std::vector<float> xy_, conf_;
   double run_start_ = 0.0;
   std::size_t run_samples_ = 0;

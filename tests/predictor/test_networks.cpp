@@ -316,6 +316,28 @@ TEST(PredictorNetworks, ResNet50IsTheL5kitBaselinesBackbone) {
   EXPECT_EQ(cp::make_config(cp::ModelKind::RasterCnn, "cpu").backbone, "resnet_tiny");
 }
 
+TEST(PredictorNetworks, InferenceSplitOverThreadsGivesTheSameAnswers) {
+  // 300 agents: one thread with batches of 64, then two threads of 150 agents each.
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  torch::manual_seed(5);
+  auto net = ci::make_net(c);
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 300, 9);
+  const int threads = torch::get_num_threads();
+  std::vector<ci::BatchBuilder> one(1), two(2);
+  std::vector<float> xa, ca, xb, cb;
+  torch::set_num_threads(1);
+  ci::run_network(*net, one, f, 64, xa, ca);
+  torch::set_num_threads(2);
+  ci::run_network(*net, two, f, 64, xb, cb);
+  EXPECT_EQ(torch::get_num_threads(), 2);  // restored
+  torch::set_num_threads(threads);
+  ASSERT_EQ(xa.size(), xb.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < xa.size(); ++i) worst = std::max(worst, static_cast<double>(std::abs(xa[i] - xb[i])));
+  for (std::size_t i = 0; i < ca.size(); ++i) worst = std::max(worst, static_cast<double>(std::abs(ca[i] - cb[i])));
+  EXPECT_LT(worst, 1e-4);
+}
+
 TEST(PredictorNetworks, CutHistoriesBlankTheOldestStatesOnly) {
   cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);  // history 4: 5 states
   const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 64, 2);
@@ -440,7 +462,7 @@ TEST(PredictorNetworks, EveryKindMapsABatchToConfidentHypotheses) {
     torch::manual_seed(2);
     auto net = ci::make_net(c);
     const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 5, 3);
-    ci::BatchBuilder builder;
+    std::vector<ci::BatchBuilder> builder(1);
     std::vector<float> xy, conf;
     ci::run_network(*net, builder, f, 2, xy, conf);  // batches of 2, 2, 1
     const std::size_t K = c.hypotheses();
@@ -453,7 +475,7 @@ TEST(PredictorNetworks, EveryKindMapsABatchToConfidentHypotheses) {
     for (float v : xy) ASSERT_TRUE(std::isfinite(v)) << cp::kind_name(kind);
     // The training pass has the same shapes.
     net->train();
-    const ci::NetOutput out = net->forward_train(make_batch(f, builder, 5));
+    const ci::NetOutput out = net->forward_train(make_batch(f, builder[0], 5));
     EXPECT_EQ(out.traj.sizes(), (std::vector<std::int64_t>{5, static_cast<std::int64_t>(K), c.future, 2}));
   }
 }
@@ -481,7 +503,8 @@ TEST(PredictorNetworks, ATinyBatchOverfits) {
     EXPECT_LT(last, 0.1 * first) << cp::kind_name(kind) << ": " << first << " -> " << last;
     // And the autoregressive decoding of the training samples is close to their truth (eval mode).
     std::vector<float> xy, conf;
-    ci::run_network(*net, builder, f, 8, xy, conf);
+    std::vector<ci::BatchBuilder> builders(1);
+    ci::run_network(*net, builders, f, 8, xy, conf);
     const std::size_t K = c.hypotheses(), H = c.future;
     double ade = 0.0;
     for (std::size_t i = 0; i < 8; ++i) {
@@ -507,7 +530,7 @@ TEST(PredictorNetworks, SeededInitialisationIsDeterministicAndSaveLoadIsExact) {
   auto b = ci::make_net(c);
   EXPECT_EQ(ci::save_module(*a), ci::save_module(*b));
   const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 6, 5);
-  ci::BatchBuilder builder;
+  std::vector<ci::BatchBuilder> builder(1);
   std::vector<float> xa, ca, xb, cb;
   ci::run_network(*a, builder, f, 4, xa, ca);
   // A fresh network (other seed) loaded from a's bytes predicts exactly what a predicts.
