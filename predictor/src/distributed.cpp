@@ -59,6 +59,7 @@ Group::Group(const DistributedOptions& o) : impl_(std::make_unique<Impl>()), ran
     impl_->store = c10::make_intrusive<c10d::TCPStore>(o.master_addr, s);
     auto options = c10d::ProcessGroupGloo::Options::create();
     options->timeout = impl_->timeout;
+    options->threads = 1;  // one collective at a time; more threads would take the cores' time
     options->devices.push_back(device_for(o));
     impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, o.rank, o.world_size, options);
   } catch (const std::exception& e) {
@@ -72,6 +73,11 @@ std::string Group::where() const { return "rank " + std::to_string(rank_) + " of
 
 void Group::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
   try {
+    if (tensors.size() == 1 && tensors[0].is_contiguous()) {  // in place
+      std::vector<torch::Tensor> one = {tensors[0].detach()};
+      impl_->group->allreduce(one)->wait(impl_->timeout);
+      return;
+    }
     std::vector<torch::Tensor> flat;
     for (const torch::Tensor& t : tensors) flat.push_back(t.detach().flatten());
     flat = {torch::cat(flat)};

@@ -270,6 +270,11 @@ class Run {
       std::vector<torch::Tensor> weights = net_->parameters();
       for (const torch::Tensor& b : net_->buffers()) weights.push_back(b);
       group_->broadcast(weights);  // every rank starts from rank 0's weights
+      for (const auto& b : net_->named_buffers()) {  // the only buffers training changes
+        const std::string& name = b.key();
+        if (name.size() > 12 && (name.rfind("running_mean") == name.size() - 12 || name.rfind("running_var") == name.size() - 11))
+          batch_norm_stats_.push_back(b.value());
+      }
     }
     for (const EpochRecord& r : state_.history)
       if (r.epoch == state_.best_epoch) report_.best = r.val;
@@ -377,8 +382,9 @@ class Run {
     Sums sums;
     double lr = base_lr_;
     for (std::size_t s = 0; s < steps_per_epoch_; ++s) {
+      // Distributed, a stop travels with the step's gradients, so that every rank stops there.
       const bool stop = options_.interrupted && options_.interrupted();
-      if (group_ ? group_->any(stop) : stop) {
+      if (stop && !group_) {
         report_.interrupted = true;
         break;
       }
@@ -386,7 +392,10 @@ class Run {
       const std::size_t begin = s * static_cast<std::size_t>(batch_);
       const std::size_t m = std::min<std::size_t>(static_cast<std::size_t>(batch_), n - begin);
       lr = learning_rate(base_lr_, state_.step, warmup_steps_);
-      step(order.data() + begin, m, lr, sums);
+      if (!step(order.data() + begin, m, lr, stop, sums)) {
+        report_.interrupted = true;
+        break;
+      }
       if (options_.progress && leader()) options_.progress(running(epoch, sums));
     }
     set_training_threads(false);
@@ -408,7 +417,8 @@ class Run {
     double mean(double sum) const { return sum / static_cast<double>(std::max<std::size_t>(done, 1)); }
   };
 
-  void step(const std::size_t* rows, std::size_t m, double lr, Sums& sums) {
+  // One optimiser step; false (and no update) when a rank asked to stop.
+  bool step(const std::size_t* rows, std::size_t m, double lr, bool stop, Sums& sums) {
     for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     optimizer_->zero_grad();
     const std::size_t first = group_ ? static_cast<std::size_t>(group_->rank() * copies_) : 0;
@@ -416,15 +426,23 @@ class Run {
     internal::StepLoss t = replicas_->forward_backward(data_.train, rows, m, sdfs_,
                                                        step_seed(static_cast<std::uint64_t>(state_.step)), first, shares);
     if (group_) {
-      std::vector<double> terms = {t.total, t.nll, t.offroad};
+      std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};
       internal::all_reduce_gradients(*group_, net_->parameters(), terms);
+      if (terms[3] > 0.0) return false;
       t = {terms[0], terms[1], terms[2]};
     }
     if (options_.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), options_.clip_norm);
     optimizer_->step();
-    if (group_ && !net_->buffers().empty()) {
-      std::vector<torch::Tensor> buffers = net_->buffers();
-      group_->broadcast(buffers);  // batch normalisation's statistics: rank 0's, as in one process
+    if (group_ && !batch_norm_stats_.empty()) {
+      // Batch normalisation's statistics: rank 0's, as one process keeps its first copy's.
+      torch::NoGradGuard no_grad;
+      std::vector<torch::Tensor> flat = {torch::cat(batch_norm_stats_)};
+      group_->broadcast(flat);
+      std::int64_t at = 0;
+      for (torch::Tensor& b : batch_norm_stats_) {
+        b.copy_(flat[0].narrow(0, at, b.numel()).view_as(b));
+        at += b.numel();
+      }
     }
     replicas_->sync();
     ++state_.step;
@@ -436,6 +454,7 @@ class Run {
     sums.offroad += t.offroad * w;
     sums.done += m;
     run_samples_ += m;
+    return true;
   }
 
   TrainProgress running(int epoch, const Sums& sums) const {
@@ -543,6 +562,7 @@ class Run {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<internal::Replicas> replicas_;
   std::unique_ptr<internal::Group> group_;  // distributed: this rank's group
+  std::vector<torch::Tensor> batch_norm_stats_;  // distributed: running means and variances
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;
