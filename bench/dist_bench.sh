@@ -2,9 +2,9 @@
 # Distributed training throughput: the cpu-preset CATF (batch 64) trained for STEPS optimiser
 # steps on the synthetic town by one rank of one thread (the reference), one process of two
 # threads (two data-parallel copies) and two ranks of one thread each (c10d/Gloo over
-# 127.0.0.1), in the same run. One JSON line per configuration (train_samples_per_s: samples of
-# the steps over the run's training seconds, validation excluded), then the comparison with
-# the target of 1.7x the reference for two ranks.
+# 127.0.0.1), with the same global batch and with a global batch of 128, in the same run. One
+# JSON line per configuration (train_samples_per_s: samples of the steps over the run's training
+# seconds, validation excluded), then the comparison with the target of 1.7x the reference.
 #   bash bench/dist_bench.sh [STEPS]      # default 300; CATF=path/to/catf
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,28 +13,35 @@ steps=${1:-300}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=1
-common="train --batch 64 --epochs 1000 --max-steps $steps --val-limit 1 --quiet --json"
+common="train --epochs 1000 --max-steps $steps --val-limit 1 --quiet --json"
 rate() {  # rate NAME FILE: rank 0's training samples (every rank's) over its training seconds
   python3 - "$1" "$2" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[2]))["report"]
-print(json.dumps({"config": sys.argv[1], "steps": r["steps"], "batch": 64, "train_seconds": round(r["train_seconds"], 3),
+print(json.dumps({"config": sys.argv[1], "steps": r["steps"], "batch": r["train_samples"] // max(r["steps"], 1), "train_seconds": round(r["train_seconds"], 3),
                   "train_samples_per_s": round(r["train_samples"] / r["train_seconds"], 1)}))
 PY
 }
-"$catf" $common --threads 1 --out "$tmp/one.catf" > "$tmp/one.json"
+"$catf" $common --batch 64 --threads 1 --out "$tmp/one.catf" > "$tmp/one.json"
 rate "1 rank x 1 thread" "$tmp/one.json" | tee "$tmp/lines"
-"$catf" $common --threads 2 --out "$tmp/two_threads.catf" > "$tmp/two_threads.json"
+"$catf" $common --batch 64 --threads 2 --out "$tmp/two_threads.catf" > "$tmp/two_threads.json"
 rate "1 process x 2 threads" "$tmp/two_threads.json" | tee -a "$tmp/lines"
-port=$((29500 + RANDOM % 1000))
-"$catf" $common --threads 1 --world-size 2 --rank 1 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > /dev/null &
-"$catf" $common --threads 1 --world-size 2 --rank 0 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > "$tmp/ranks.json"
-wait
-rate "2 ranks x 1 thread" "$tmp/ranks.json" | tee -a "$tmp/lines"
+two_ranks() {  # NAME, then extra flags: two ranks of one thread each on 127.0.0.1
+  local name=$1 port=$((29500 + RANDOM % 1000))
+  shift
+  "$catf" $common "$@" --threads 1 --world-size 2 --rank 1 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > /dev/null &
+  "$catf" $common "$@" --threads 1 --world-size 2 --rank 0 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > "$tmp/ranks.json"
+  wait
+  rate "$name" "$tmp/ranks.json" | tee -a "$tmp/lines"
+}
+two_ranks "2 ranks x 1 thread" --batch 64
+# The same per-rank batch as the reference's (a global batch of 128): how data parallelism is
+# usually scaled out, each rank keeping its batch.
+two_ranks "2 ranks x 1 thread, batch 128" --batch 128
 python3 - "$tmp/lines" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
-ref, threads, ranks = (r["train_samples_per_s"] for r in rows)
-print(json.dumps({"ranks_speedup": round(ranks / ref, 3), "threads_speedup": round(threads / ref, 3),
-                  "target_speedup": 1.7, "meets_target": ranks / ref >= 1.7}))
+ref, threads, ranks, ranks_128 = (r["train_samples_per_s"] for r in rows)
+print(json.dumps({"ranks_speedup": round(ranks / ref, 3), "ranks_speedup_batch_128": round(ranks_128 / ref, 3),
+                  "threads_speedup": round(threads / ref, 3), "target_speedup": 1.7, "meets_target": ranks / ref >= 1.7}))
 PY

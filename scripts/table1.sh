@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The paper's Table 1 on our data, every row with several seeds, in pieces: each (data set, row,
 # seed) is one run (train, then evaluate on every test sample with and without the filter) whose
-# result is a JSON file in $WORK/runs. A run already there is not repeated, so the script can be
-# stopped and started again, and two copies may share $WORK (each run is claimed by a lock).
+# result is a JSON file in $RUNS (docs/table1_runs, kept in the repository so that later
+# sessions go on from it). A run already there is not repeated, so the script can be stopped and
+# started again, and two copies may share $WORK and $RUNS (each run is claimed by a lock).
 # Runs JOBS at a time, one libtorch thread each, and starts none after BUDGET_MINUTES. At the
 # end (and with --report alone) scripts/table1_report.py merges every result so far into
 # $OUT/results.md and $OUT/results.json.
@@ -16,12 +17,14 @@
 #   DATASETS=town ROWS="cv catf" SEEDS="1 2" BUDGET_MINUTES=60 bash scripts/table1.sh
 #   bash scripts/table1.sh --report             # merge what is there
 # Settings (environment): DATASETS, ROWS, SEEDS, JOBS (2), BUDGET_MINUTES (110), TOWN_MINUTES
-# (10) and REAL_MINUTES (50) per training, WORK (build/table1), OUT (docs), CATF
+# (10) and REAL_MINUTES (50) per training, WORK (build/table1: models, locks, the feature
+# cache), RUNS (docs/table1_runs), OUT (docs), CATF
 # (build/bin/catf), TRAIN_EXTRA and EVAL_EXTRA (more flags, e.g. for a smoke test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 catf=${CATF:-build/bin/catf}
 work=${WORK:-build/table1}
+runs=${RUNS:-docs/table1_runs}
 out=${OUT:-docs}
 export OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=1 CATF_CACHE_DIR=${CATF_CACHE_DIR:-$work/cache}
 manifests=data/manifests
@@ -55,7 +58,7 @@ data_args() {  # data set, train|test: the data flags
 
 one() {  # one run: data set, row, seed
   local d=$1 row=$2 seed=$3 name="$1.$2.s$3"
-  local result=$work/runs/$name.json
+  local result=$runs/$name.json
   [ -f "$result" ] && return 0
   if [ "$(date +%s)" -ge "$(cat "$work/deadline")" ]; then
     echo "table1: $name left for a later run (budget spent)" >&2
@@ -89,7 +92,7 @@ one() {  # one run: data set, row, seed
 }
 
 report() {
-  python3 scripts/table1_report.py "$work" "$out" "$manifests" "$train_manifests" "$test_manifests" \
+  python3 scripts/table1_report.py "$runs" "$out" "$manifests" "$train_manifests" "$test_manifests" \
     "${TOWN_MINUTES}" "${REAL_MINUTES}"
 }
 
@@ -103,7 +106,7 @@ case ${1:-} in
   --report) report; exit ;;
 esac
 
-mkdir -p "$work/runs" "$work/models" "$work/locks" "$CATF_CACHE_DIR"
+mkdir -p "$runs" "$work/models" "$work/locks" "$CATF_CACHE_DIR"
 echo $(( $(date +%s) + ${BUDGET_MINUTES:-110} * 60 )) > "$work/deadline"
 seeds=${SEEDS:-1 2 3}
 for d in ${DATASETS:-town interaction}; do

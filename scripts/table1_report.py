@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Merges table1.sh's runs (WORK/runs/*.json, one per data set, row and seed) into
+"""Merges table1.sh's runs (RUNS/*.json, one per data set, row and seed) into
 OUT/results.json (the issue's format: mean and standard deviation over the seeds of every
 metric) and OUT/results.md (the tables, the paper's claims judged against the spread, the
 commands, the machine). Rows without runs yet are listed as missing.
 
-  table1_report.py WORK OUT MANIFESTS "TRAIN LOCATIONS" "TEST LOCATIONS" TOWN_MINUTES REAL_MINUTES
+  table1_report.py RUNS OUT MANIFESTS "TRAIN LOCATIONS" "TEST LOCATIONS" TOWN_MINUTES REAL_MINUTES
 """
 import datetime
 import glob
@@ -15,7 +15,7 @@ import platform
 import subprocess
 import sys
 
-work, out, manifests, train_locations, test_locations, town_minutes, real_minutes = sys.argv[1:8]
+runs_dir, out, manifests, train_locations, test_locations, town_minutes, real_minutes = sys.argv[1:8]
 SHARED = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data"))
 ROWS = ["cv", "mtp", "trajectron", "resnet50", "tf", "tf_offroad", "catf_no_offroad", "catf", "catf_l"]
 NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
@@ -50,7 +50,7 @@ def stats(values):
     return {"mean": mean, "std": std}
 
 
-runs = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(work, "runs", "*.json")))]
+runs = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(runs_dir, "*.json")))]
 datasets = [
     {"name": "town", "kind": "synthetic", "generator": "catf's synthetic town, seed 1 (4 x 4 blocks, 600 s, 80 vehicles)",
      "train": [], "test": []},

@@ -8,7 +8,7 @@ build=$1
 source=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-export WORK=$work OUT=$work/out CATF=$build/bin/catf DATASETS=town ROWS="cv mtp catf" SEEDS="1 2" JOBS=2 \
+export WORK=$work RUNS=$work/runs OUT=$work/out CATF=$build/bin/catf DATASETS=town ROWS="cv mtp catf" SEEDS="1 2" JOBS=2 \
   TRAIN_EXTRA="--max-steps 3 --town-duration 120 --town-vehicles 30" \
   EVAL_EXTRA="--town-duration 120 --town-vehicles 30 --max-samples 100"
 bash "$source/scripts/table1.sh" 2> "$work/log"
