@@ -306,7 +306,8 @@ class Run {
         error = e.what();
       }
     }
-    if (group_->share("resume_error", error).size()) throw PredictorError(leader() ? error : "rank 0: " + group_->share("resume_error", error));
+    const std::string failed = group_->share("resume_error", error);
+    if (!failed.empty()) throw PredictorError(leader() ? failed : "rank 0: " + failed);
     return internal::decode_checkpoint(group_->share("resume", bytes), resume_path() + " (from rank 0)");
   }
 

@@ -108,6 +108,13 @@ TEST(CliDistributed, AMissingPeerEndsTheRankWithAClearError) {
   EXPECT_EQ(lone0.status, 1);
   EXPECT_NE(lone0.err.find("rank 0 of 2: the other ranks did not all join"), std::string::npos) << lone0.err;
   EXPECT_FALSE(fs::exists(dir / "m.catf"));
+  // --resume without a checkpoint: rank 0 says so and stops before the rendezvous; rank 1, which
+  // has no file to read, gives up on rank 0 within its timeout.
+  const RankRuns none = two_ranks(dir, kResume + " --resume --dist-timeout 3 --out " + (dir / "none.catf").string(), port(5));
+  EXPECT_EQ(none.status[0], 1);
+  EXPECT_EQ(none.status[1], 1);
+  EXPECT_NE(none.err[0].find("none.catf.resume"), std::string::npos) << none.err[0];
+  EXPECT_NE(none.err[1].find("rank 0 was not reachable"), std::string::npos) << none.err[1];
   // Usage: ranks outside the world, a master without a port, rank flags without a world.
   EXPECT_EQ(catf::test::run_catf(kTrain + " --world-size 2 --rank 2").status, 2);
   EXPECT_EQ(catf::test::run_catf(kTrain + " --world-size 2 --rank 0 --master localhost").status, 2);
