@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 
+#include "catf/common/csv.h"
 #include "catf/predictor/data.h"
 #include "catf/predictor/predictor.h"
 #include "catf/predictor/train.h"
@@ -59,10 +60,9 @@ Args parse_train_flags(const std::vector<std::string>& argv) {
 long env_integer(const char* name, long fallback) {
   const char* v = std::getenv(name);
   if (!v || !*v) return fallback;
-  char* end = nullptr;
-  const long x = std::strtol(v, &end, 10);
-  if (*end) throw UsageError(std::string("$") + name + " '" + v + "' is not an integer");
-  return x;
+  long long x = 0;
+  if (!csv::parse_int(v, x)) throw UsageError(std::string("$") + name + " '" + v + "' is not an integer");
+  return static_cast<long>(x);
 }
 
 // --world-size N --rank R --master HOST:PORT --dist-timeout S, or torchrun's variables.
@@ -81,9 +81,9 @@ predictor::DistributedOptions distributed_options(const Args& args) {
   const std::size_t colon = master.rfind(':');
   if (colon == std::string::npos || colon == 0) throw UsageError("--master wants HOST:PORT, got '" + master + "'");
   d.master_addr = master.substr(0, colon);
-  char* end = nullptr;
-  const long port = std::strtol(master.c_str() + colon + 1, &end, 10);
-  if (*end || port < 1 || port > 65535) throw UsageError("--master " + master + ": the port must be 1..65535");
+  long long port = 0;
+  if (!csv::parse_int(std::string_view(master).substr(colon + 1), port) || port < 1 || port > 65535)
+    throw UsageError("--master " + master + ": the port must be 1..65535");
   d.master_port = static_cast<int>(port);
   d.timeout_s = args.number("--dist-timeout", 300.0);
   if (!(d.timeout_s > 0.0)) throw UsageError("--dist-timeout must be positive (seconds)");

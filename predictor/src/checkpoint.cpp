@@ -36,8 +36,12 @@ void write_checkpoint(const std::string& path, const CheckpointFile& file) {
   }
 }
 
+std::string read_checkpoint_bytes(const std::string& path) {
+  return read_file_as<PredictorError>(path, {std::size_t{4} << 30, "model file", false});
+}
+
 std::uint64_t checkpoint_checksum(const std::string& path) {
-  const std::string bytes = read_file_as<PredictorError>(path, {std::size_t{4} << 30, "model file", false});
+  const std::string bytes = read_checkpoint_bytes(path);
   decode_checkpoint(bytes, path);  // validates it, the checksum included
   std::uint64_t sum = 0;
   for (int i = 0; i < 8; ++i) sum |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[bytes.size() - 8 + i])) << (8 * i);
@@ -45,7 +49,7 @@ std::uint64_t checkpoint_checksum(const std::string& path) {
 }
 
 CheckpointFile read_checkpoint(const std::string& path) {
-  return decode_checkpoint(read_file_as<PredictorError>(path, {std::size_t{4} << 30, "model file", false}), path);
+  return decode_checkpoint(read_checkpoint_bytes(path), path);
 }
 
 }  // namespace catf::predictor::internal

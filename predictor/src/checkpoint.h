@@ -26,6 +26,8 @@ CheckpointFile decode_checkpoint(const std::string& bytes, const std::string& na
 
 void write_checkpoint(const std::string& path, const CheckpointFile& file);
 CheckpointFile read_checkpoint(const std::string& path);
+// The file's bytes as read, before decode_checkpoint checks them (to hand them on).
+std::string read_checkpoint_bytes(const std::string& path);
 // The checksum a valid file ends with (throws as read_checkpoint).
 std::uint64_t checkpoint_checksum(const std::string& path);
 

@@ -173,11 +173,14 @@ void validate(const ModelConfig& c) {
 namespace {
 
 // One table drives text, parsing and JSON, so a new field is added in one place.
+// How a field's text appears in the JSON: as it is (a number), quoted, or a comma list as an array.
+enum class Json { Number, String, List };
+
 struct Field {
   const char* key;
   std::function<std::string(const ModelConfig&)> get;
   std::function<void(ModelConfig&, const std::string&)> set;
-  bool quoted;
+  Json json;
 };
 
 std::string fmt_double(double v) {
@@ -203,17 +206,17 @@ double to_double(const std::string& v, const char* key) {
 
 #define CATF_INT_FIELD(name) \
   Field{#name, [](const ModelConfig& c) { return std::to_string(c.name); }, \
-        [](ModelConfig& c, const std::string& v) { c.name = to_int(v, #name); }, false}
+        [](ModelConfig& c, const std::string& v) { c.name = to_int(v, #name); }, Json::Number}
 #define CATF_DOUBLE_FIELD(name) \
   Field{#name, [](const ModelConfig& c) { return fmt_double(c.name); }, \
-        [](ModelConfig& c, const std::string& v) { c.name = to_double(v, #name); }, false}
+        [](ModelConfig& c, const std::string& v) { c.name = to_double(v, #name); }, Json::Number}
 #define CATF_STRING_FIELD(name) \
-  Field{#name, [](const ModelConfig& c) { return c.name; }, [](ModelConfig& c, const std::string& v) { c.name = v; }, true}
+  Field{#name, [](const ModelConfig& c) { return c.name; }, [](ModelConfig& c, const std::string& v) { c.name = v; }, Json::String}
 
 const std::vector<Field>& fields() {
   static const std::vector<Field> table = {
       Field{"kind", [](const ModelConfig& c) { return std::string(kind_name(c.kind)); },
-            [](ModelConfig& c, const std::string& v) { c.kind = parse_kind(v); }, true},
+            [](ModelConfig& c, const std::string& v) { c.kind = parse_kind(v); }, Json::String},
       CATF_STRING_FIELD(preset),
       CATF_INT_FIELD(history),
       CATF_INT_FIELD(future),
@@ -248,7 +251,7 @@ const std::vector<Field>& fields() {
                 at = comma + 1;
               }
             },
-            false},
+            Json::List},
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
@@ -259,14 +262,14 @@ const std::vector<Field>& fields() {
               if (v != "0" && v != "1") throw PredictorError("model configuration: offroad_loss must be 0 or 1");
               c.offroad_loss = v == "1";
             },
-            false},
+            Json::Number},
       CATF_DOUBLE_FIELD(offroad_margin),
       Field{"unknown_outside_map", [](const ModelConfig& c) { return std::string(c.unknown_outside_map ? "1" : "0"); },
             [](ModelConfig& c, const std::string& v) {
               if (v != "0" && v != "1") throw PredictorError("model configuration: unknown_outside_map must be 0 or 1");
               c.unknown_outside_map = v == "1";
             },
-            false},
+            Json::Number},
       CATF_INT_FIELD(batch),
       CATF_DOUBLE_FIELD(learning_rate),
       CATF_INT_FIELD(warmup_epochs),
@@ -323,8 +326,7 @@ std::string to_json(const ModelConfig& config) {
     first = false;
     out += "\"" + std::string(f.key) + "\":";
     const std::string v = f.get(config);
-    // rank_confidences: a comma list in the text form, an array here.
-    out += f.quoted ? "\"" + v + "\"" : std::string(f.key) == "rank_confidences" ? "[" + v + "]" : v;
+    out += f.json == Json::String ? "\"" + v + "\"" : f.json == Json::List ? "[" + v + "]" : v;
   }
   return out + "}";
 }

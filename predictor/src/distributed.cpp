@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 
 #include "catf/predictor/error.h"
 
@@ -71,34 +72,46 @@ Group::~Group() = default;
 
 std::string Group::where() const { return "rank " + std::to_string(rank_) + " of " + std::to_string(world_); }
 
+namespace {
+
+// Runs `collective` on one flat tensor holding `tensors` (of one dtype), then copies the result
+// back; a single contiguous tensor is used in place.
+template <typename Collective>
+void through_flat(std::vector<torch::Tensor>& tensors, Collective collective) {
+  torch::NoGradGuard no_grad;
+  if (tensors.size() == 1 && tensors[0].is_contiguous()) {
+    std::vector<torch::Tensor> one = {tensors[0].detach()};
+    collective(one);
+    return;
+  }
+  std::vector<torch::Tensor> flat;
+  for (const torch::Tensor& t : tensors) flat.push_back(t.detach().flatten());
+  flat = {torch::cat(flat)};
+  collective(flat);
+  std::int64_t at = 0;
+  for (torch::Tensor& t : tensors) {
+    t.detach().copy_(flat[0].narrow(0, at, t.numel()).view_as(t));
+    at += t.numel();
+  }
+}
+
+}  // namespace
+
 void Group::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
   try {
-    if (tensors.size() == 1 && tensors[0].is_contiguous()) {  // in place
-      std::vector<torch::Tensor> one = {tensors[0].detach()};
-      impl_->group->allreduce(one)->wait(impl_->timeout);
-      return;
-    }
-    std::vector<torch::Tensor> flat;
-    for (const torch::Tensor& t : tensors) flat.push_back(t.detach().flatten());
-    flat = {torch::cat(flat)};
-    impl_->group->allreduce(flat)->wait(impl_->timeout);
-    std::int64_t at = 0;
-    for (torch::Tensor& t : tensors) {
-      t.copy_(flat[0].narrow(0, at, t.numel()).view_as(t));
-      at += t.numel();
-    }
+    through_flat(tensors, [&](std::vector<torch::Tensor>& flat) { impl_->group->allreduce(flat)->wait(impl_->timeout); });
   } catch (const std::exception& e) {
     throw PredictorError(where() + ": lost a peer during an all-reduce: " + message(e));
   }
 }
 
 void Group::broadcast(std::vector<torch::Tensor>& tensors) {
+  // One collective per dtype present.
+  std::map<c10::ScalarType, std::vector<torch::Tensor>> by_type;
+  for (const torch::Tensor& t : tensors) by_type[t.scalar_type()].push_back(t);
   try {
-    for (torch::Tensor& t : tensors) {
-      std::vector<torch::Tensor> one = {t.detach().contiguous()};
-      impl_->group->broadcast(one)->wait(impl_->timeout);
-      t.detach().copy_(one[0]);
-    }
+    for (auto& [type, group] : by_type)
+      through_flat(group, [&](std::vector<torch::Tensor>& flat) { impl_->group->broadcast(flat)->wait(impl_->timeout); });
   } catch (const std::exception& e) {
     throw PredictorError(where() + ": lost a peer during a broadcast: " + message(e));
   }

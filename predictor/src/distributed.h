@@ -25,7 +25,7 @@ class Group {
 
   // Sums the (float) tensors in place over the ranks, as one flat buffer.
   void all_reduce_sum(std::vector<torch::Tensor>& tensors);
-  // Rank 0's values into every rank's tensors (in place).
+  // Rank 0's values into every rank's tensors (in place), one flat buffer per dtype.
   void broadcast(std::vector<torch::Tensor>& tensors);
   // Rank 0's `bytes` to every rank (others pass anything), through the store.
   std::string share(const std::string& key, const std::string& bytes);

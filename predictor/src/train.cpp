@@ -266,16 +266,7 @@ class Run {
     report_.parameters = net_->parameter_count();
     if (!options_.init.empty() && !options_.resume && leader()) initialise_from(options_.init);
     if (options_.resume) restore(resume);
-    if (group_) {
-      std::vector<torch::Tensor> weights = net_->parameters();
-      for (const torch::Tensor& b : net_->buffers()) weights.push_back(b);
-      group_->broadcast(weights);  // every rank starts from rank 0's weights
-      for (const auto& b : net_->named_buffers()) {  // the only buffers training changes
-        const std::string& name = b.key();
-        if (name.size() > 12 && (name.rfind("running_mean") == name.size() - 12 || name.rfind("running_var") == name.size() - 11))
-          batch_norm_stats_.push_back(b.value());
-      }
-    }
+    if (group_) take_rank0_weights();
     for (const EpochRecord& r : state_.history)
       if (r.epoch == state_.best_epoch) report_.best = r.val;
     const std::size_t n = data_.train.count;
@@ -294,21 +285,35 @@ class Run {
     run_start_ = state_.elapsed;
   }
 
+  // Every rank starts from rank 0's weights and buffers; of the buffers, training changes only
+  // batch normalisation's statistics, which each step then takes from rank 0 too.
+  void take_rank0_weights() {
+    std::vector<torch::Tensor> weights = net_->parameters();
+    for (const torch::Tensor& b : net_->buffers()) weights.push_back(b);
+    group_->broadcast(weights);
+    for (const auto& b : net_->named_buffers()) {
+      const std::string leaf = b.key().substr(b.key().rfind('.') + 1);  // npos + 1: the whole name
+      if (leaf == "running_mean" || leaf == "running_var") batch_norm_stats_.push_back(b.value());
+    }
+  }
+
   // OUT.resume: rank 0 reads it and hands its bytes to the others.
   CheckpointFile read_resume() {
     if (!group_) return internal::read_checkpoint(resume_path());
-    std::string bytes;
-    std::string error;
+    std::string bytes, error;
+    CheckpointFile file;
     if (leader()) {
       try {
-        bytes = internal::encode_checkpoint(internal::read_checkpoint(resume_path()));
+        bytes = internal::read_checkpoint_bytes(resume_path());
+        file = internal::decode_checkpoint(bytes, resume_path());
       } catch (const PredictorError& e) {
         error = e.what();
       }
     }
     const std::string failed = group_->share("resume_error", error);
     if (!failed.empty()) throw PredictorError(leader() ? failed : "rank 0: " + failed);
-    return internal::decode_checkpoint(group_->share("resume", bytes), resume_path() + " (from rank 0)");
+    bytes = group_->share("resume", bytes);
+    return leader() ? file : internal::decode_checkpoint(bytes, resume_path() + " (from rank 0)");
   }
 
   std::string resume_path() const { return options_.out + ".resume"; }
@@ -434,17 +439,8 @@ class Run {
     }
     if (options_.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), options_.clip_norm);
     optimizer_->step();
-    if (group_ && !batch_norm_stats_.empty()) {
-      // Batch normalisation's statistics: rank 0's, as one process keeps its first copy's.
-      torch::NoGradGuard no_grad;
-      std::vector<torch::Tensor> flat = {torch::cat(batch_norm_stats_)};
-      group_->broadcast(flat);
-      std::int64_t at = 0;
-      for (torch::Tensor& b : batch_norm_stats_) {
-        b.copy_(flat[0].narrow(0, at, b.numel()).view_as(b));
-        at += b.numel();
-      }
-    }
+    // Batch normalisation's statistics: rank 0's, as one process keeps its first copy's.
+    if (group_ && !batch_norm_stats_.empty()) group_->broadcast(batch_norm_stats_);
     replicas_->sync();
     ++state_.step;
     ++report_.steps;
