@@ -1,5 +1,5 @@
 // One function per subcommand; each returns the process exit status. The commands that run a
-// network (train, predict, eval, calibrate, model-info, demo) live in catf-predict, which links libtorch; catf runs the
+// network (train, predict, eval, calibrate, ensemble, model-info, demo) live in catf-predict, which links libtorch; catf runs the
 // others itself and hands those to catf-predict, so that it starts without loading libtorch.
 #pragma once
 
@@ -27,6 +27,7 @@ int cmd_train(const std::vector<std::string>& args);
 int cmd_predict(const std::vector<std::string>& args);
 int cmd_eval(const std::vector<std::string>& args);
 int cmd_calibrate(const std::vector<std::string>& args);
+int cmd_ensemble(const std::vector<std::string>& args);
 int cmd_model_info(const std::vector<std::string>& args);
 int cmd_demo(const std::vector<std::string>& args);
 

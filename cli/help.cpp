@@ -215,6 +215,12 @@ std::vector<CommandHelp> make_table() {
                       {"--threads N", "libtorch threads"},
                       {"--json", "one line: model, out, samples, split, rank_confidences"}}}),
                "catf calibrate --data data/manifests/DR_USA_Intersection_GL.txt --split val --out gl.catf", true});
+  t.push_back({"ensemble", "join separately trained models of one configuration into one ensemble model",
+               "catf ensemble MODEL MODEL... --out FILE [--json]",
+               {{"MODEL", "2..16 model files or bundled models' names: one configuration, queries decoder"},
+                {"--out FILE", "the ensemble: the members' hypotheses pooled, K chosen by coverage (then catf calibrate)"},
+                {"--json", "one line: out, members, parameters, kind"}},
+               "catf ensemble seed1.catf seed2.catf seed3.catf --out ens.catf", true});
   t.push_back({"model-info", "a model file's kind, preset, parameters, weights' L2 norm and checksum",
                "catf model-info MODEL [--json]",
                {{"MODEL", "a model file or a bundled model's name"},

@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
     return cmd_demo(args);
   };
   return run_main(argc, argv,
-                  {{"train", cmd_train}, {"predict", cmd_predict}, {"eval", cmd_eval}, {"calibrate", cmd_calibrate}, {"model-info", cmd_model_info},
+                  {{"train", cmd_train}, {"predict", cmd_predict}, {"eval", cmd_eval}, {"calibrate", cmd_calibrate},
+                   {"ensemble", cmd_ensemble}, {"model-info", cmd_model_info},
                    {"demo", demo}},
                   [](int, char** argv) {
                     std::fprintf(stderr, "catf-predict: '%s' is a catf command (run catf %s)\n", argv[1], argv[1]);

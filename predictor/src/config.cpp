@@ -156,7 +156,11 @@ void validate(const ModelConfig& c) {
     require(c.mode_selection == "confidence" || c.decoder == "queries", "mode_selection coverage needs the queries decoder");
     require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
             "rank_confidences must be modes non-increasing numbers in (0, 1] that sum to 1");
+    require(c.ensemble == 1 || c.mode_selection == "coverage", "an ensemble needs mode_selection coverage");
   }
+  require(c.ensemble >= 1 && c.ensemble <= 16, "ensemble must be 1..16 members");
+  require(c.ensemble == 1 || (is_transformer(c.kind) && c.decoder == "queries"),
+          "an ensemble needs a transformer kind with the queries decoder");
   if (c.kind == ModelKind::CatfLinear) require(c.linear_p >= 1 && c.linear_p <= 4096, "linear_p must be 1..4096");
   require(c.dropout >= 0.0 && c.dropout < 1.0, "dropout must be in [0, 1)");
   require(c.partial_history >= 0.0 && c.partial_history <= 1.0, "partial_history must be in [0, 1]");
@@ -252,6 +256,7 @@ const std::vector<Field>& fields() {
               }
             },
             Json::List},
+      CATF_INT_FIELD(ensemble),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),

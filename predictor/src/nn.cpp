@@ -713,6 +713,10 @@ NetOutput TransformerNetImpl::forward_train(const Batch& b) {
   return NetOutput{pos.view({B, K, H, 2}), logits_from(memory)};
 }
 
+NetOutput TransformerNetImpl::forward_hypotheses(const Batch& b) {
+  return queries() ? forward_queries(b) : forward_infer(b);
+}
+
 NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
   if (queries()) {
     const NetOutput all = forward_queries(b);
@@ -841,8 +845,37 @@ NetOutput RasterCnnNetImpl::forward_infer(const Batch& b) {
   return NetOutput{traj, torch::zeros({B, 1})};
 }
 
+// ---------------------------------------------------------------- ensembles
+
+EnsembleNetImpl::EnsembleNetImpl(const ModelConfig& c) : NetImpl(c) {
+  ModelConfig one = c;
+  one.ensemble = 1;
+  for (int i = 0; i < c.ensemble; ++i)
+    members_.push_back(register_module("member" + std::to_string(i), make_net(one)));
+}
+
+NetOutput EnsembleNetImpl::forward_train(const Batch&) {
+  throw PredictorError("an ensemble is not trained as one: train its members, then join them with catf ensemble");
+}
+
+NetOutput EnsembleNetImpl::forward_hypotheses(const Batch& b) {
+  std::vector<Tensor> traj, logp;
+  const double share = std::log(static_cast<double>(members_.size()));
+  for (const std::shared_ptr<NetImpl>& m : members_) {
+    const NetOutput out = m->forward_hypotheses(b);
+    traj.push_back(out.traj);
+    logp.push_back(torch::log_softmax(out.logits, 1) - share);
+  }
+  return NetOutput{torch::cat(traj, 1), torch::cat(logp, 1)};
+}
+
+NetOutput EnsembleNetImpl::forward_infer(const Batch& b) {
+  return select_modes_by_coverage(forward_hypotheses(b), config_.modes, config_.merge_radius, config_.rank_confidences);
+}
+
 std::shared_ptr<NetImpl> make_net(const ModelConfig& c) {
   validate(c);
+  if (c.ensemble > 1) return std::make_shared<EnsembleNetImpl>(c);
   switch (c.kind) {
     case ModelKind::Catf:
     case ModelKind::CatfLinear:

@@ -53,6 +53,8 @@ class NetImpl : public torch::nn::Module {
   explicit NetImpl(const ModelConfig& config);
   virtual NetOutput forward_train(const Batch& batch) = 0;  // teacher forcing where it applies
   virtual NetOutput forward_infer(const Batch& batch) = 0;  // autoregressive where it applies
+  // Every hypothesis before the K outputs are chosen (inference): what an ensemble pools.
+  virtual NetOutput forward_hypotheses(const Batch& batch) { return forward_infer(batch); }
   const ModelConfig& config() const { return config_; }
   // Calibration after training (ModelConfig::rank_confidences); validated like the rest.
   void set_rank_confidences(const std::vector<double>& q);
@@ -173,6 +175,7 @@ class TransformerNetImpl : public NetImpl {
   explicit TransformerNetImpl(const ModelConfig& c);
   NetOutput forward_train(const Batch& batch) override;
   NetOutput forward_infer(const Batch& batch) override;
+  NetOutput forward_hypotheses(const Batch& batch) override;
 
   torch::Tensor encode(const Batch& batch);  // (B, T, D)
   // Decoder tokens (B*K, J, 4): the anchor (the position the token's steps start from, /10)
@@ -231,6 +234,20 @@ class RasterCnnNetImpl : public NetImpl {
  private:
   Backbone backbone_{nullptr};
   torch::nn::Linear fc_{nullptr};
+};
+
+// ModelConfig::ensemble members of one configuration; inference pools their hypotheses (each
+// member's confidences divided by their number) and chooses K of them by coverage.
+class EnsembleNetImpl : public NetImpl {
+ public:
+  explicit EnsembleNetImpl(const ModelConfig& c);
+  NetOutput forward_train(const Batch& batch) override;  // throws: members are trained alone
+  NetOutput forward_infer(const Batch& batch) override;
+  NetOutput forward_hypotheses(const Batch& batch) override;
+  NetImpl& member(std::size_t i) { return *members_.at(i); }
+
+ private:
+  std::vector<std::shared_ptr<NetImpl>> members_;
 };
 
 // Torch archives of a module or optimiser, as bytes.

@@ -256,6 +256,8 @@ class Run {
     }
     predictor::validate(config_);
     if (config_.kind == ModelKind::ConstantVelocity) throw PredictorError("the constant-velocity baseline has nothing to train");
+    if (config_.ensemble > 1)
+      throw PredictorError("an ensemble is not trained as one: train its members (other seeds), then join them with catf ensemble");
     batch_ = options_.batch > 0 ? options_.batch : config_.batch;
     base_lr_ = options_.learning_rate > 0.0 ? options_.learning_rate : config_.learning_rate;
     if (batch_ < 2) throw PredictorError("training needs a batch of at least 2 (batch normalisation)");

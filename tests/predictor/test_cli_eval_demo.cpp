@@ -66,6 +66,33 @@ TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliEnsemble, JoinsModelsThatThenEvaluateAndRefusesTraining) {
+  const std::filesystem::path dir = catf::test::temp_dir("ensemble_cli");
+  const std::string out = (dir / "ens.catf").string();
+  const catf::test::CliRun run = catf::test::run_catf("ensemble catf_cpu catf_cpu --json --out " + out);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.out.find("\"members\":["), std::string::npos) << run.out;
+  const catf::test::CliRun info = catf::test::run_catf("model-info --json " + out);
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("\"ensemble\":2"), std::string::npos) << info.out;
+  // The default model twice chooses what it chooses alone.
+  const catf::test::CliRun one = catf::test::run_catf("eval --split test --max-samples 60 --json");
+  const catf::test::CliRun two = catf::test::run_catf("eval --split test --max-samples 60 --json --model " + out);
+  ASSERT_EQ(two.status, 0) << two.err;
+  EXPECT_NEAR(json_value(two.out, "minADE_1"), json_value(one.out, "minADE_1"), 1e-3);
+  // An ensemble is joined, not trained; usage errors.
+  const catf::test::CliRun train =
+      catf::test::run_catf("train --epochs 1 --max-samples 64 --init " + out + " --out " + (dir / "t.catf").string());
+  EXPECT_EQ(train.status, 1);
+  EXPECT_NE(train.err.find("not trained as one"), std::string::npos) << train.err;
+  EXPECT_EQ(catf::test::run_catf("ensemble catf_cpu --out " + out).status, 2);
+  EXPECT_EQ(catf::test::run_catf("ensemble catf_cpu catf_cpu").status, 2);
+  const catf::test::CliRun town = catf::test::run_catf("ensemble catf_cpu catf_town_cpu --out " + out);
+  EXPECT_EQ(town.status, 1);
+  EXPECT_NE(town.err.find("catf_town_cpu"), std::string::npos) << town.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliEval, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(catf::test::run_catf("eval --split sideways").status, 2);
   EXPECT_EQ(catf::test::run_catf("eval --hard").status, 2);  // --hard needs --filter

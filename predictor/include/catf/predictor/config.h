@@ -78,6 +78,11 @@ struct ModelConfig {
   // without them, linear in the rank.
   std::string mode_selection = "confidence";
   std::vector<double> rank_confidences;
+  // An ensemble: `ensemble` (> 1) networks of this configuration, trained separately (other
+  // seeds) and joined by `catf ensemble`. Inference pools the members' hypotheses, each member's
+  // confidences divided by their number, and chooses the K outputs from the pool by coverage;
+  // the seeds' errors partly cancel. Needs mode_selection coverage; not trainable as one.
+  int ensemble = 1;
   // Future steps per decoder token: 1 decodes the H steps one by one, as the paper; 5 decodes
   // H/5 tokens of 5 steps each (the cpu preset: 5x less decoder work, 5x fewer sequential steps).
   int decoder_chunk = 5;

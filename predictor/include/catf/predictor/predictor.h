@@ -102,6 +102,12 @@ ModelInfo read_model_info(const std::string& path);
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
                                     std::size_t batch = 256);
 
+// Joins separately trained models (2..16 files of one configuration, queries decoder: e.g. one
+// recipe trained with other seeds) into an ensemble model at `out` (ModelConfig::ensemble),
+// written atomically. Its rank confidences are linear until calibrate_ranks measures them.
+// Returns its configuration. Throws PredictorError naming the member that does not fit.
+ModelConfig join_ensemble(const std::vector<std::string>& members, const std::string& out);
+
 // Forecasts as the feasibility part's predictions (long format, modes 0..K-1), for writing,
 // filtering and metrics.
 feasibility::Predictions to_predictions(const std::vector<AgentForecast>& forecasts);

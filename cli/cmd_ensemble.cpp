@@ -1,0 +1,44 @@
+// catf ensemble: separately trained models of one configuration joined into one model file
+// whose outputs are chosen by coverage from all the members' hypotheses (predictor::join_ensemble).
+
+#include <cstdio>
+
+#include "catf/predictor/predictor.h"
+#include "commands.h"
+#include "data_flags.h"
+#include "json_text.h"
+
+namespace catf::cli {
+
+int cmd_ensemble(const std::vector<std::string>& argv) {
+  std::vector<std::string> flags, names;
+  for (std::size_t i = 0; i < argv.size(); ++i) {
+    if (argv[i] == "--out" && i + 1 < argv.size()) {
+      flags.push_back(argv[i]);
+      flags.push_back(argv[++i]);
+    } else {
+      (argv[i].rfind("-", 0) == 0 ? flags : names).push_back(argv[i]);
+    }
+  }
+  const Args args(flags, {"--out"}, {"--json"});
+  if (!args.has("--out")) throw UsageError("--out FILE is required (the ensemble model)");
+  if (names.size() < 2 || names.size() > 16) throw UsageError("ensemble takes 2..16 models");
+  std::vector<std::string> paths;
+  for (const std::string& n : names) paths.push_back(model_path(n));
+  const predictor::ModelConfig config = predictor::join_ensemble(paths, args.get("--out"));
+  const predictor::Predictor model = predictor::Predictor::load(args.get("--out"));
+  if (args.has("--json")) {
+    std::string list;
+    for (const std::string& p : paths) list += (list.empty() ? "" : ",") + json_string(p);
+    std::printf("{\"out\":%s,\"members\":[%s],\"parameters\":%zu,\"kind\":\"%s\"}\n", json_string(args.get("--out")).c_str(),
+                list.c_str(), model.parameters(), predictor::kind_name(config.kind));
+    return 0;
+  }
+  std::printf("%s: an ensemble of %zu %s models, %zu parameters; its rank confidences are linear until "
+              "catf calibrate --model %s measures them\n",
+              args.get("--out").c_str(), paths.size(), predictor::kind_name(config.kind), model.parameters(),
+              args.get("--out").c_str());
+  return 0;
+}
+
+}  // namespace catf::cli

@@ -1,0 +1,67 @@
+// Joining separately trained models into one ensemble model file (ModelConfig::ensemble).
+#include <cinttypes>
+#include <cstdio>
+
+#include "catf/predictor/predictor.h"
+#include "checkpoint.h"
+#include "nn.h"
+
+namespace catf::predictor {
+
+namespace {
+
+// What must agree between members: everything but how the outputs are chosen and ranked, and
+// the training-only settings that do not change the network.
+std::string architecture(ModelConfig c) {
+  c.mode_selection = "coverage";
+  c.rank_confidences.clear();
+  c.dropout = 0.0;
+  c.partial_history = 0.0;
+  c.map_crop = 0.0;
+  c.batch = 1;
+  c.learning_rate = 1.0;
+  c.warmup_epochs = 0;
+  return to_text(c);
+}
+
+}  // namespace
+
+ModelConfig join_ensemble(const std::vector<std::string>& members, const std::string& out) {
+  if (members.size() < 2 || members.size() > 16) throw PredictorError("an ensemble needs 2..16 members");
+  std::vector<internal::CheckpointFile> files;
+  std::vector<ModelConfig> configs;
+  for (const std::string& path : members) {
+    files.push_back(internal::read_checkpoint(path));
+    configs.push_back(config_from_text(files.back().config, path));
+    const ModelConfig& c = configs.back();
+    if (c.ensemble != 1) throw PredictorError(path + ": is an ensemble already (join its members instead)");
+    if (!is_transformer(c.kind) || c.decoder != "queries")
+      throw PredictorError(path + ": an ensemble member needs a transformer kind with the queries decoder");
+    if (architecture(c) != architecture(configs.front()))
+      throw PredictorError(path + ": its configuration differs from " + members.front() +
+                           "'s (members must share kind, inputs and layer sizes)");
+  }
+  ModelConfig config = configs.front();
+  config.ensemble = static_cast<int>(members.size());
+  config.mode_selection = "coverage";
+  config.rank_confidences.clear();  // linear in the rank until catf calibrate measures them
+  const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
+  auto& ensemble = static_cast<internal::EnsembleNetImpl&>(*net);
+  std::string info = "{\"ensemble_of\":[";
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    internal::load_module(ensemble.member(i), files[i].weights, members[i]);
+    char checksum[17];
+    std::snprintf(checksum, sizeof checksum, "%016" PRIx64, internal::checkpoint_checksum(members[i]));
+    info += std::string(i ? "," : "") + "{\"checksum\":\"" + checksum + "\",\"trained\":" +
+            (files[i].info.empty() ? "{}" : files[i].info) + "}";
+  }
+  info += "]}";
+  internal::CheckpointFile file;
+  file.config = to_text(config);
+  file.info = info;
+  file.weights = internal::save_module(*net);
+  internal::write_checkpoint(out, file);
+  return config;
+}
+
+}  // namespace catf::predictor
