@@ -753,9 +753,14 @@ void pairwise_displacement(const float* t, std::int64_t M, std::int64_t H, doubl
     for (std::int64_t j = m + 1; j < M; ++j) {
       const float* a = t + m * H * 2;
       const float* e = t + j * H * 2;
-      double sum = 0.0;
-      for (std::int64_t h = 0; h < H; ++h) sum += std::hypot(a[2 * h] - e[2 * h], a[2 * h + 1] - e[2 * h + 1]);
-      const double mean = sum / static_cast<double>(H);
+      // sqrt rather than hypot (no overflow at these magnitudes; hypot's care made it most of
+      // an ensemble's inference time).
+      float sum = 0.0f;
+      for (std::int64_t h = 0; h < H; ++h) {
+        const float dx = a[2 * h] - e[2 * h], dy = a[2 * h + 1] - e[2 * h + 1];
+        sum += std::sqrt(dx * dx + dy * dy);
+      }
+      const double mean = static_cast<double>(sum) / static_cast<double>(H);
       d[static_cast<std::size_t>(m * M + j)] = d[static_cast<std::size_t>(j * M + m)] = cap > 0.0 ? std::min(mean, cap) : mean;
     }
 }
