@@ -2,7 +2,8 @@
 # Distributed training throughput: the cpu-preset CATF (batch 64) trained for STEPS optimiser
 # steps on the synthetic town by one rank of one thread (the reference), one process of two
 # threads (two data-parallel copies) and two ranks of one thread each (c10d/Gloo over
-# 127.0.0.1), with the same global batch and with a global batch of 128, in the same run. One
+# 127.0.0.1), with the same global batch and with a global batch of 128, and two independent
+# one-thread trainings of batch 32 at once (the machine's ceiling), in the same run. One
 # JSON line per configuration (train_samples_per_s: samples of the steps over the run's training
 # seconds, validation excluded), then the comparison with the target of 1.7x the reference.
 #   bash bench/dist_bench.sh [STEPS]      # default 300; CATF=path/to/catf
@@ -38,10 +39,25 @@ two_ranks "2 ranks x 1 thread" --batch 64
 # The same per-rank batch as the reference's (a global batch of 128): how data parallelism is
 # usually scaled out, each rank keeping its batch.
 two_ranks "2 ranks x 1 thread, batch 128" --batch 128
+# The machine's ceiling for any data parallelism: two independent one-thread trainings at once,
+# no communication, each with a rank's share of the batch (32); their samples/s summed.
+independent() {  # NAME BATCH
+  "$catf" $common --batch "$2" --threads 1 --seed 2 --out "$tmp/ind_b.catf" > "$tmp/ind_b.json" &
+  "$catf" $common --batch "$2" --threads 1 --out "$tmp/ind_a.catf" > "$tmp/ind_a.json"
+  wait
+  python3 - "$1" "$tmp/ind_a.json" "$tmp/ind_b.json" <<'PY' | tee -a "$tmp/lines"
+import json, sys
+reps = [json.load(open(f))["report"] for f in sys.argv[2:]]
+print(json.dumps({"config": sys.argv[1], "steps": reps[0]["steps"], "batch": reps[0]["train_samples"] // max(reps[0]["steps"], 1),
+                  "train_samples_per_s": round(sum(r["train_samples"] / r["train_seconds"] for r in reps), 1)}))
+PY
+}
+independent "2 independent processes x 1 thread, batch 32 each" 32
 python3 - "$tmp/lines" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
-ref, threads, ranks, ranks_128 = (r["train_samples_per_s"] for r in rows)
+ref, threads, ranks, ranks_128, ceiling = (r["train_samples_per_s"] for r in rows)
 print(json.dumps({"ranks_speedup": round(ranks / ref, 3), "ranks_speedup_batch_128": round(ranks_128 / ref, 3),
-                  "threads_speedup": round(threads / ref, 3), "target_speedup": 1.7, "meets_target": ranks / ref >= 1.7}))
+                  "threads_speedup": round(threads / ref, 3), "independent_speedup": round(ceiling / ref, 3),
+                  "ranks_of_ceiling": round(ranks / ceiling, 3), "target_speedup": 1.7, "meets_target": ranks / ref >= 1.7}))
 PY

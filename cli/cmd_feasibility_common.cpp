@@ -6,7 +6,10 @@
 namespace catf::cli {
 
 feasibility::Predictions read_predictions_flag(const Args& args) {
-  const std::string path = args.require("--pred");
+  return read_predictions_file(args, args.require("--pred"));
+}
+
+feasibility::Predictions read_predictions_file(const Args& args, const std::string& path) {
   feasibility::ReadOptions options;
   options.renormalize = args.has("--renormalize");
   options.absolute = args.has("--absolute");

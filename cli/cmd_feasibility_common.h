@@ -27,6 +27,8 @@ feasibility::Unmapped unmapped_flag(const Args& args);
 
 // Reads --pred (either format). For l5kit offsets it needs --agents or --absolute (usage error).
 feasibility::Predictions read_predictions_flag(const Args& args);
+// The same for one of several --pred files.
+feasibility::Predictions read_predictions_file(const Args& args, const std::string& path);
 
 // The obstacle layer named by --obstacles (if any) and the check options for it.
 struct Checks {

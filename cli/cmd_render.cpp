@@ -24,6 +24,48 @@ std::pair<double, double> parse_pair(const std::string& text, const std::string&
   return {parse_double(text.substr(0, comma), flag), parse_double(text.substr(comma + 1), flag)};
 }
 
+// One hypothesis per prediction of `agent` in `preds` (the scene's when several have it), and
+// the agent's future states as the truth.
+std::vector<dataset::Hypothesis> agent_hypotheses(const feasibility::Predictions& preds, const std::string& path,
+                                                  const std::string& agent, const Args& args,
+                                                  const dataset::Recording& rec) {
+  const feasibility::AgentPrediction* mine = nullptr;
+  int matches = 0;
+  for (const feasibility::AgentPrediction& p : preds.agents) {
+    if (p.agent_id != agent) continue;
+    if (args.has("--scene") && p.scene_id != args.get("--scene")) continue;
+    if (!mine || p.scene_id == rec.scene_id) mine = &p;
+    ++matches;
+  }
+  if (!mine) throw dataset::DataError(path + ": no predictions for agent " + agent);
+  if (matches > 1 && mine->scene_id != rec.scene_id)
+    throw UsageError("agent " + agent + " has predictions in several scenes of " + path + "; pick one with --scene");
+  std::vector<dataset::Hypothesis> hypotheses(mine->hypotheses());
+  for (std::size_t k = 0; k < hypotheses.size(); ++k) {
+    hypotheses[k].confidence = mine->confidences[k];
+    const map::Point* xy = preds.hypothesis(static_cast<std::size_t>(mine - preds.agents.data()), k);
+    for (std::size_t t = 0; t < mine->steps; ++t) hypotheses[k].xy.emplace_back(xy[t].x, xy[t].y);
+  }
+  return hypotheses;
+}
+
+// Images of one height side by side, a 4-pixel white gap between them.
+dataset::Image side_by_side(const std::vector<dataset::Image>& panels) {
+  constexpr int kGap = 4;
+  dataset::Image out;
+  out.height = panels.front().height;
+  for (const dataset::Image& p : panels) out.width += p.width;
+  out.width += kGap * static_cast<int>(panels.size() - 1);
+  out.rgb.assign(static_cast<std::size_t>(out.width) * out.height * 3, 255);
+  int left = 0;
+  for (const dataset::Image& p : panels) {
+    for (int v = 0; v < p.height; ++v)
+      std::copy_n(p.pixel(0, v), 3 * p.width, out.rgb.data() + 3 * (static_cast<std::size_t>(v) * out.width + left));
+    left += p.width + kGap;
+  }
+  return out;
+}
+
 }  // namespace
 
 int cmd_render(const std::vector<std::string>& argv) {
@@ -35,7 +77,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kPredSwitches.begin(), kPredSwitches.end());
   switches.insert("--l5kit-ego");
-  const Args args(argv, valued, switches);
+  valued.insert("--label");
+  const Args args(argv, valued, switches, {{"--pred", 1}, {"--label", 1}});
   const std::string out = args.require("--out");
   const std::string agent = args.require("--agent");
   const long frame_id = args.integer("--frame", 0);
@@ -106,36 +149,36 @@ int cmd_render(const std::vector<std::string>& argv) {
   const dataset::Rasterizer rasterizer(dataset::MapLayer::build(dmap, index, lo), ro);
   dataset::Image image = rasterizer.render(*rec, static_cast<std::size_t>(track), frame);
 
-  if (args.has("--pred")) {
-    const feasibility::Predictions preds = read_predictions_flag(args);
-    const feasibility::AgentPrediction* mine = nullptr;
-    int matches = 0;
-    for (const feasibility::AgentPrediction& p : preds.agents) {
-      if (p.agent_id != agent) continue;
-      if (args.has("--scene") && p.scene_id != args.get("--scene")) continue;
-      if (!mine || p.scene_id == rec->scene_id) mine = &p;
-      ++matches;
-    }
-    if (!mine) throw dataset::DataError(args.get("--pred") + ": no predictions for agent " + agent);
-    if (matches > 1 && mine->scene_id != rec->scene_id)
-      throw UsageError("agent " + agent + " has predictions in several scenes; pick one with --scene");
-    std::vector<dataset::Hypothesis> hypotheses(mine->hypotheses());
-    for (std::size_t k = 0; k < hypotheses.size(); ++k) {
-      hypotheses[k].confidence = mine->confidences[k];
-      const map::Point* xy = preds.hypothesis(static_cast<std::size_t>(mine - preds.agents.data()), k);
-      for (std::size_t t = 0; t < mine->steps; ++t) hypotheses[k].xy.emplace_back(xy[t].x, xy[t].y);
-    }
-    std::vector<Eigen::Vector2d> truth;
-    const std::size_t steps = mine->steps;
-    for (std::size_t k = 1; k <= steps; ++k)
-      if (const dataset::AgentState* s = tr.at(frame + static_cast<std::int64_t>(k))) truth.emplace_back(s->x, s->y);
-    dataset::draw_hypotheses(image, rasterizer.world_to_pixel(*tr.at(frame)), hypotheses, truth);
-  }
   char title[160];
   std::snprintf(title, sizeof(title), "agent %s  frame %ld", agent.c_str(), frame_id);
-  dataset::draw_text(image, 8, 8 + ro.height / 40, title, dataset::Rgb{255, 255, 255}, std::clamp(ro.width / 900.0, 0.3, 0.8));
+  const double text_scale = std::clamp(ro.width / 900.0, 0.3, 0.8);
+  auto titled = [&](dataset::Image im, const std::string& label) {
+    const std::string line = label.empty() ? std::string(title) : label + "   " + title;
+    dataset::draw_text(im, 8, 8 + ro.height / 40, line, dataset::Rgb{255, 255, 255}, text_scale);
+    return im;
+  };
+  // One panel per --pred file, side by side, each titled by its --label.
+  const std::vector<std::string> preds = args.has("--pred") ? args.all("--pred") : std::vector<std::string>{};
+  const std::vector<std::string> labels = args.has("--label") ? args.all("--label") : std::vector<std::string>{};
+  if (!labels.empty() && labels.size() != preds.size())
+    throw UsageError("give one --label per --pred (" + std::to_string(preds.size()) + " --pred, " +
+                     std::to_string(labels.size()) + " --label)");
+  if (preds.size() > 16) throw UsageError("at most 16 --pred panels");
+  std::vector<dataset::Image> panels;
+  for (std::size_t i = 0; i < preds.size(); ++i) {
+    const std::vector<dataset::Hypothesis> hypotheses =
+        agent_hypotheses(read_predictions_file(args, preds[i]), preds[i], agent, args, *rec);
+    std::vector<Eigen::Vector2d> truth;
+    const std::size_t steps = hypotheses.empty() ? 0 : hypotheses.front().xy.size();
+    for (std::size_t k = 1; k <= steps; ++k)
+      if (const dataset::AgentState* s = tr.at(frame + static_cast<std::int64_t>(k))) truth.emplace_back(s->x, s->y);
+    dataset::Image panel = image;
+    dataset::draw_hypotheses(panel, rasterizer.world_to_pixel(*tr.at(frame)), hypotheses, truth);
+    panels.push_back(titled(std::move(panel), labels.empty() ? std::string() : labels[i]));
+  }
+  image = panels.empty() ? titled(std::move(image), "") : side_by_side(panels);
   dataset::write_png(out, image);
-  std::fprintf(stderr, "wrote %s: %dx%d at %.3f m/px, agent %s at frame %ld in %s\n", out.c_str(), ro.width, ro.height,
+  std::fprintf(stderr, "wrote %s: %dx%d at %.3f m/px, agent %s at frame %ld in %s\n", out.c_str(), image.width, image.height,
                ro.resolution, agent.c_str(), frame_id, rec->scene_id.c_str());
   return 0;
 }

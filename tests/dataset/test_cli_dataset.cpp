@@ -76,6 +76,25 @@ TEST(CliDataset, GenerateThenStatsThenRender) {
   const CliRun p = run_catf(base + " --out " + png2 + " --pred " + (dir / "pred.csv").string() + " --size 448 --resolution 0.125");
   ASSERT_EQ(p.status, 0) << p.err;
   EXPECT_EQ(catf::dataset::read_png(png2).width, 448);
+  // Several --pred files: one labelled panel each, side by side (4 px apart), each the single
+  // picture's size; the panels differ where their hypotheses are drawn.
+  std::string straight = "scene_id,agent_id,mode,confidence,step,x,y\n";
+  for (int step = 1; step <= 50; ++step)
+    straight += "tracks,1,0,1," + std::to_string(step) + "," + std::to_string(now.x + 0.8 * step * std::cos(now.heading)) + "," +
+                std::to_string(now.y + 0.8 * step * std::sin(now.heading)) + "\n";
+  catf::test::write_text(dir / "straight.csv", straight);
+  const std::string png3 = (dir / "c.png").string();
+  const std::string two = " --pred " + (dir / "pred.csv").string() + " --pred " + (dir / "straight.csv").string() + " --size 200";
+  const CliRun panels = run_catf(base + " --out " + png3 + two + " --label three --label one");
+  ASSERT_EQ(panels.status, 0) << panels.err;
+  const catf::dataset::Image both = catf::dataset::read_png(png3);
+  ASSERT_EQ(both.width, 2 * 200 + 4);
+  ASSERT_EQ(both.height, 200);
+  std::size_t differing = 0;
+  for (int v = 0; v < 200; ++v)
+    for (int u = 0; u < 200; ++u) differing += !std::equal(both.pixel(u, v), both.pixel(u, v) + 3, both.pixel(u + 204, v));
+  EXPECT_GT(differing, 50u);
+  EXPECT_EQ(run_catf(base + " --out " + png3 + two + " --label only-one").status, 2);  // one label per panel
 
   // Errors: one line, exit 1 for bad input, 2 for bad usage.
   const CliRun absent = run_catf("render --map " + town + "/map.geojson --tracks " + town + "/tracks.csv --agent 1 --frame 999999 --out " + png);
