@@ -29,6 +29,7 @@
 #include "catf/map/load.h"
 #include "support/geos_reference.h"
 #include "support/lane_network.h"
+#include "support/tiled_map.h"
 #include "support/workload.h"
 
 namespace {
@@ -38,9 +39,13 @@ using catf::map::DrivableMap;
 using catf::map::GridIndex;
 
 const char* const kSharedMap = "/work/shared/data/interaction/DR_USA_Intersection_EP0.osm";
+// Tiled N x N by --tiled N: a real map of realistic road density at city size.
+const char* const kSharedArgoverse =
+    "/work/shared/data/argoverse2/log_map_archive_0a0a2bb7-c4f4-44cd-958a-9ee15cb34aca.json";
 
 struct Options {
   std::vector<std::string> maps;
+  std::vector<int> tiled;  // --tiled N: the shared Argoverse 2 map in N x N copies
   bool generated = true;
   std::size_t points = 10'000'000, geos_points = 1'000'000, brute_points = 2'000;
   unsigned threads = 2;
@@ -239,7 +244,7 @@ std::string stem(const std::string& path) {
 
 [[noreturn]] void usage(int rc) {
   std::fprintf(rc ? stderr : stdout,
-               "usage: map_bench [--map FILE]... [--no-generated] [--points N] [--geos-points N]\n"
+               "usage: map_bench [--map FILE]... [--tiled N]... [--no-generated] [--points N] [--geos-points N]\n"
                "                 [--brute-points N] [--threads N] [--seed N] [--quick]\n"
                "  --quick: 200000 points, 20000 GEOS points, 500 brute-force points (explicit flags win)\n");
   std::exit(rc);
@@ -264,6 +269,7 @@ Options parse(int argc, char** argv) {
     };
     if (a == "--map") o.maps.push_back(value());
     else if (a == "--no-generated") o.generated = false;
+    else if (a == "--tiled") o.tiled.push_back(static_cast<int>(number()));
     else if (a == "--points") points = number();
     else if (a == "--geos-points") geos = number();
     else if (a == "--brute-points") brute = number();
@@ -297,6 +303,11 @@ int main(int argc, char** argv) {
         continue;
       }
       failures += bench_map(stem(path), map, o);
+    }
+    for (int n : o.tiled) {
+      if (n < 1 || n > 1000) usage(2);
+      const DrivableMap tiled = catf::bench::tile_map(catf::map::load_map(kSharedArgoverse), n, n);
+      failures += bench_map("argoverse2_tiled_" + std::to_string(n) + "x" + std::to_string(n), tiled, o);
     }
     if (o.generated) {
       catf::bench::LaneNetworkOptions lo;

@@ -16,6 +16,10 @@ target_link_libraries(catf_map
   PUBLIC catf::common Threads::Threads
   PRIVATE CGAL::CGAL pugixml::pugixml nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_compile_options(catf_map PRIVATE -Wall -Wextra)
+# The grid query counts bits on every query near an edge; every x86-64 CPU since 2008 has POPCNT.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_options(catf_map PRIVATE -mpopcnt)
+endif()
 
 install(TARGETS catf_map EXPORT catfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,5 +1,6 @@
 // Building the grid index: edges to cells, then one sweep per row of cell corners that carries
-// every ring's winding number from left to right, classifying each cell on the way.
+// every ring's winding number from left to right, classifying each cell on the way; each row of
+// tiles is then stored as tile entries and, where mixed, blocks.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2_algorithms.h>
 
@@ -10,18 +11,18 @@
 #include <vector>
 
 #include "catf/map/error.h"
+#include "grid_cell_size.h"
 #include "grid_layout.h"
 #include "predicates.h"
 
 namespace catf::map {
 namespace {
 
-using detail::CellEdge;
-
 struct FlatEdge {
   double ax, ay, bx, by;
   std::uint32_t ring;
-  bool interior;  // both sides covered by simple polygons sharing this exact segment
+  std::uint32_t vertex;  // a's index in Flat::vertices; b follows it
+  bool interior;         // both sides covered by simple polygons sharing this exact segment
 };
 
 struct FlatRing {
@@ -30,22 +31,33 @@ struct FlatRing {
 };
 
 struct Flat {
-  std::vector<FlatEdge> edges;  // numbered polygon by polygon, ring by ring
+  std::vector<FlatEdge> edges;  // numbered polygon by polygon, ring by ring, in ring order
+  std::vector<Point> vertices;  // each ring without repeated vertices, its first again at the end
   std::vector<FlatRing> rings;
   std::vector<std::uint32_t> outer_ring;  // per polygon
 };
 
+// Edge k of a ring joins its vertices k and k + 1, so a ring's edges in a cell are a few chains
+// of consecutive vertices. Repeated vertices are dropped: a zero-length edge bounds nothing.
 void add_ring(Flat& flat, const Ring& ring, std::uint32_t polygon, bool is_hole, const std::string& where) {
   const auto ring_id = static_cast<std::uint32_t>(flat.rings.size());
   flat.rings.push_back({polygon, is_hole});
-  const std::size_t n = ring.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  const std::size_t first = flat.vertices.size();
+  for (std::size_t k = 0; k < ring.size(); ++k) {
     const Point& a = ring[k];
-    const Point& b = ring[(k + 1) % n];
     if (!std::isfinite(a.x) || !std::isfinite(a.y))
       throw MapError(where + ": vertex " + std::to_string(k) + " has a non-finite coordinate");
-    if (a == b) continue;  // a zero-length edge bounds nothing
-    flat.edges.push_back({a.x, a.y, b.x, b.y, ring_id, false});
+    if (flat.vertices.size() == first || !(flat.vertices.back() == a)) flat.vertices.push_back(a);
+  }
+  while (flat.vertices.size() > first + 1 && flat.vertices.back() == flat.vertices[first]) flat.vertices.pop_back();
+  if (flat.vertices.size() < first + 2) {  // a single point: no edge
+    flat.vertices.resize(first);
+    return;
+  }
+  flat.vertices.push_back(flat.vertices[first]);
+  for (std::size_t k = first; k + 1 < flat.vertices.size(); ++k) {
+    const Point a = flat.vertices[k], b = flat.vertices[k + 1];
+    flat.edges.push_back({a.x, a.y, b.x, b.y, ring_id, static_cast<std::uint32_t>(k), false});
   }
 }
 
@@ -111,46 +123,6 @@ bool segment_meets_rect(const FlatEdge& e, double lx, double ly, double hx, doub
   return !((o1 > 0 && o2 > 0 && o3 > 0 && o4 > 0) || (o1 < 0 && o2 < 0 && o3 < 0 && o4 < 0));
 }
 
-// Chooses the cell size (docs/design.md, "Cell size") and lays out the grid.
-void lay_out_grid(const Box& box, std::size_t edge_count, const GridOptions& options, GridIndex::Impl& g) {
-  const double w = box.width(), h = box.height();
-  const double target = std::clamp(options.cells_per_edge * static_cast<double>(edge_count),
-                                   static_cast<double>(options.min_cells), static_cast<double>(options.max_cells));
-  double cs = options.cell_size;
-  if (!(cs >= 0.0) || !std::isfinite(cs)) throw MapError("cell size must be a finite positive number");
-  if (cs == 0.0) {
-    cs = std::sqrt(std::max(w * h, 1e-12) / target);
-    cs = std::max(cs, std::max(w, h) / std::sqrt(static_cast<double>(options.max_cells)) * 0.5);
-  }
-  const double magnitude = std::max({std::fabs(box.min_x), std::fabs(box.max_x), std::fabs(box.min_y),
-                                     std::fabs(box.max_y), w, h});
-  // Cell lookups must round far less than the cell margin (1e-3 cells).
-  if (magnitude / cs > 1e9)
-    throw MapError("map coordinates (up to " + std::to_string(magnitude) + " m) are too large for cells of " +
-                   std::to_string(cs) + " m; move the map's origin closer or use larger cells");
-  for (;;) {
-    const double nx = std::ceil(w / cs) + 2.0, ny = std::ceil(h / cs) + 2.0;
-    if (nx * ny <= static_cast<double>(options.max_cells)) {
-      g.nx = static_cast<std::uint32_t>(nx);
-      g.ny = static_cast<std::uint32_t>(ny);
-      break;
-    }
-    if (options.cell_size > 0.0)
-      throw MapError("cell size " + std::to_string(cs) + " m gives " + std::to_string(nx * ny) +
-                     " cells, more than the limit of " + std::to_string(options.max_cells));
-    cs *= 1.05;
-  }
-  g.cell_size = cs;
-  g.inv_cell_size = 1.0 / cs;
-  g.margin = cs * 1e-3;
-  g.x0 = box.min_x - cs;  // one empty cell of padding on each side
-  g.y0 = box.min_y - cs;
-  g.corner_x.resize(g.nx);
-  g.corner_y.resize(g.ny);
-  for (std::uint32_t i = 0; i < g.nx; ++i) g.corner_x[i] = (g.x0 + (i + 1) * cs) + g.margin;
-  for (std::uint32_t j = 0; j < g.ny; ++j) g.corner_y[j] = (g.y0 + (j + 1) * cs) + g.margin;
-}
-
 double lo_x(const GridIndex::Impl& g, std::uint32_t i) { return (g.x0 + i * g.cell_size) - g.margin; }
 double lo_y(const GridIndex::Impl& g, std::uint32_t j) { return (g.y0 + j * g.cell_size) - g.margin; }
 
@@ -160,7 +132,13 @@ std::uint32_t clamp_index(double f, std::uint32_t n) {
   return static_cast<std::uint32_t>(f);
 }
 
-// (cell << 32 | edge) for every cell whose expanded rectangle the edge meets, sorted.
+// Pairs are (cell << kEdgeBits | edge): cells up to 2^38, edges below kMaxMapVertices.
+constexpr unsigned kEdgeBits = 26;
+static_assert(kMaxMapVertices < (std::size_t{1} << kEdgeBits), "edge ids fit their bits");
+std::uint64_t cell_of(std::uint64_t pair) { return pair >> kEdgeBits; }
+std::uint32_t edge_of(std::uint64_t pair) { return static_cast<std::uint32_t>(pair & ((std::uint64_t{1} << kEdgeBits) - 1)); }
+
+// A pair for every cell whose expanded rectangle the edge meets, sorted.
 std::vector<std::uint64_t> edge_cell_pairs(const Flat& flat, const GridIndex::Impl& g) {
   std::vector<std::uint64_t> pairs;
   for (std::uint32_t id = 0; id < flat.edges.size(); ++id) {
@@ -184,7 +162,7 @@ std::vector<std::uint64_t> edge_cell_pairs(const Flat& flat, const GridIndex::Im
       const std::uint32_t j1 = clamp_index(std::floor((yhi - g.y0) * g.inv_cell_size) + 1.0, g.ny);
       for (std::uint32_t j = j0; j <= j1; ++j) {
         if (segment_meets_rect(e, lo_x(g, i), lo_y(g, j), g.corner_x[i], g.corner_y[j]))
-          pairs.push_back((static_cast<std::uint64_t>(j) * g.nx + i) << 32 | id);
+          pairs.push_back((static_cast<std::uint64_t>(j) * g.nx + i) << kEdgeBits | id);
       }
     }
   }
@@ -224,52 +202,52 @@ class SweepState {
   long covering_ = 0;
 };
 
-// Appends the run of records of a boundary cell whose local edges are pairs [b, e), with
-// reference corner (sx, sy).
+// Appends the words of a boundary cell (grid_layout.h) whose local edges are pairs [b, e),
+// with reference corner (sx, sy).
 void add_boundary_run(const Flat& flat, const SweepState& sweep, const std::uint64_t* b, const std::uint64_t* e,
-                      double sx, double sy, std::vector<detail::Record>& out) {
+                      double sx, double sy, std::vector<std::uint32_t>& out) {
   const std::size_t cell_at = out.size();
-  out.push_back({});
-  std::uint32_t polygon_count = 0;
+  out.push_back(0);
   for (const std::uint64_t* p = b; p != e;) {
-    const std::uint32_t polygon = flat.rings[flat.edges[static_cast<std::uint32_t>(*p)].ring].polygon;
+    const std::uint32_t polygon = flat.rings[flat.edges[edge_of(*p)].ring].polygon;
     const std::size_t polygon_at = out.size();
-    out.push_back({});
-    detail::PolygonHeader header{};
+    out.push_back(0);
+    std::uint32_t ring_count = 0;
     bool outer_local = false;
     int local_holes_nonzero = 0;
-    while (p != e && flat.rings[flat.edges[static_cast<std::uint32_t>(*p)].ring].polygon == polygon) {
-      const std::uint32_t ring = flat.edges[static_cast<std::uint32_t>(*p)].ring;
+    while (p != e && flat.rings[flat.edges[edge_of(*p)].ring].polygon == polygon) {
+      const std::uint32_t ring = flat.edges[edge_of(*p)].ring;
       const std::size_t ring_at = out.size();
-      out.push_back({});
-      detail::RingHeader ring_header{};
-      ring_header.base = sweep.winding(ring);
-      ring_header.is_hole = flat.rings[ring].is_hole ? 1u : 0u;
-      for (; p != e && flat.edges[static_cast<std::uint32_t>(*p)].ring == ring; ++p) {
-        const FlatEdge& edge = flat.edges[static_cast<std::uint32_t>(*p)];
-        ring_header.base -= detail::crossing_up(edge.ax, edge.ay, edge.bx, edge.by, sx, sy);
-        detail::Record r;
-        r.edge = {edge.ax, edge.ay, edge.bx, edge.by};
-        out.push_back(r);
-        ++ring_header.edge_count;
+      out.insert(out.end(), {0, 0});
+      int base = sweep.winding(ring);
+      std::uint32_t chains = 0, last_vertex = 0;
+      for (; p != e && flat.edges[edge_of(*p)].ring == ring; ++p) {
+        const FlatEdge& edge = flat.edges[edge_of(*p)];
+        base -= detail::crossing_up(edge.ax, edge.ay, edge.bx, edge.by, sx, sy);
+        const std::uint32_t edges_so_far = chains ? (out.back() >> detail::kChainShift) + 1 : 0;
+        if (chains && edge.vertex == last_vertex + 1 && edges_so_far < detail::kMaxChainEdges) {
+          out.back() += std::uint32_t{1} << detail::kChainShift;  // extends the chain
+        } else {
+          out.push_back(edge.vertex);
+          ++chains;
+        }
+        last_vertex = edge.vertex;
       }
-      if (ring_header.is_hole)
+      out[ring_at] = static_cast<std::uint32_t>(base);
+      out[ring_at + 1] = chains << 1 | (flat.rings[ring].is_hole ? 1u : 0u);
+      if (flat.rings[ring].is_hole)
         local_holes_nonzero += sweep.winding(ring) != 0;
       else
         outer_local = true;
-      out[ring_at].ring = ring_header;
-      ++header.ring_count;
+      ++ring_count;
     }
     const bool outer_winds = sweep.outer(polygon) != 0;
-    header.outer_inside = !outer_local && outer_winds;
-    header.can_cover = (outer_local || outer_winds) && sweep.holes_nonzero(polygon) == local_holes_nonzero;
-    out[polygon_at].polygon = header;
-    ++polygon_count;
+    const bool outer_inside = !outer_local && outer_winds;
+    const bool can_cover = (outer_local || outer_winds) && sweep.holes_nonzero(polygon) == local_holes_nonzero;
+    if (ring_count > detail::kRingCountMask) throw MapError("a polygon has too many rings in one cell");
+    out[polygon_at] = ring_count | std::uint32_t{outer_inside} << 30 | std::uint32_t{can_cover} << 31;
+    ++out[cell_at];
   }
-  detail::CellHeader cell{};
-  cell.record_count = static_cast<std::uint32_t>(out.size() - cell_at);
-  cell.polygon_count = polygon_count;
-  out[cell_at].cell = cell;
 }
 
 // Counts the polygons among the cell's local edges that cover the corner.
@@ -277,11 +255,113 @@ long local_covering(const Flat& flat, const SweepState& sweep, const std::uint64
   long count = 0;
   std::uint32_t last = ~0u;
   for (const std::uint64_t* p = b; p != e; ++p) {
-    const std::uint32_t polygon = flat.rings[flat.edges[static_cast<std::uint32_t>(*p)].ring].polygon;
+    const std::uint32_t polygon = flat.rings[flat.edges[edge_of(*p)].ring].polygon;
     if (polygon != last && sweep.covers(polygon)) ++count;
     last = polygon;
   }
   return count;
+}
+
+detail::BoundaryMeasure measure_boundary(const Flat& flat) {
+  detail::BoundaryMeasure m;
+  for (int all = 0; all < 2 && m.edges == 0; ++all)  // all edges only if every edge is shared
+    for (const FlatEdge& e : flat.edges) {
+      if (e.interior && !all) continue;
+      const double dx = std::fabs(e.bx - e.ax), dy = std::fabs(e.by - e.ay);
+      m.length += std::hypot(dx, dy);
+      m.l1_length += dx + dy;
+      ++m.edges;
+    }
+  return m;
+}
+
+// A boundary cell's run of words in the sweep's output, by tile * 64 + bit.
+struct BoundaryRun {
+  std::uint64_t key;
+  std::size_t start, size;
+};
+
+// Stores a finished row of tiles: all outside, all inside (only whole tiles), else a block.
+// Tiles come in order, so a group's first block is the count of blocks when its first tile comes.
+void flush_tile_row(const std::vector<detail::Block>& row, std::uint32_t tj, GridIndex::Impl& g) {
+  for (std::uint32_t ti = 0; ti < g.bx; ++ti) {
+    const detail::Block& b = row[ti];
+    const bool whole = (ti + 1) * 8 <= g.nx && (tj + 1) * 8 <= g.ny;
+    const std::size_t tile = static_cast<std::size_t>(tj) * g.bx + ti;
+    detail::TileGroup& group = g.owned.groups[tile >> 6];
+    if ((tile & 63) == 0) group.first_block = g.owned.blocks.size();
+    const std::uint64_t mask = std::uint64_t{1} << (tile & 63);
+    if (!b.boundary && whole && b.inside == ~std::uint64_t{0}) {
+      group.inside |= mask;
+    } else if (b.boundary || b.inside) {
+      group.mixed |= mask;
+      g.owned.blocks.push_back(b);
+    }
+  }
+}
+
+// Lays the runs out block by block, in bit order, so a query finds its run by skipping.
+void lay_out_runs(std::vector<BoundaryRun>& boundary, const std::vector<std::uint32_t>& runs, GridIndex::Impl& g) {
+  std::sort(boundary.begin(), boundary.end(), [](const BoundaryRun& a, const BoundaryRun& b) { return a.key < b.key; });
+  if (runs.size() >= (std::size_t{1} << 32)) throw MapError("too many boundary words");
+  g.owned.words.reserve(runs.size());
+  g.owned.run_starts.reserve(boundary.size());
+  g.bind_owned();  // block_of reads the views
+  for (const BoundaryRun& run : boundary) {
+    bool inside;
+    detail::Block& block = g.owned.blocks[static_cast<std::size_t>(g.block_of(run.key >> 6, inside) - g.blocks.data)];
+    if ((block.boundary & ((std::uint64_t{1} << (run.key & 63)) - 1)) == 0) block.first_run = g.owned.run_starts.size();
+    g.owned.run_starts.push_back(static_cast<std::uint32_t>(g.owned.words.size()));
+    g.owned.words.insert(g.owned.words.end(), runs.begin() + run.start, runs.begin() + run.start + run.size);
+  }
+}
+
+// Classifies every cell, row by row; boundary cells get a run of words.
+template <typename Progress>
+void sweep_cells(const Flat& flat, std::size_t polygons, const std::vector<std::uint64_t>& pairs, GridIndex::Impl& g,
+                 Progress& progress) {
+  g.owned.groups.assign((static_cast<std::size_t>(g.bx) * g.by + 63) / 64, detail::TileGroup{0, 0, 0});
+  std::vector<detail::Block> row(g.bx);
+  std::vector<std::uint32_t> runs;
+  std::vector<BoundaryRun> boundary;
+  SweepState sweep(flat, polygons);
+  const std::uint64_t* p = pairs.data();
+  const std::uint64_t* const end = pairs.data() + pairs.size();
+  for (std::uint32_t j = 0; j < g.ny; ++j) {
+    if ((j & 255) == 0) progress("classifying cells", 0.3 + 0.6 * j / g.ny);
+    if ((j & detail::kBlockMask) == 0) std::fill(row.begin(), row.end(), detail::Block{0, 0, 0, 0});
+    const double sy = g.corner_y[j];
+    double previous_x = lo_x(g, 0);
+    for (std::uint32_t i = 0; i < g.nx; ++i) {
+      const std::uint64_t cell = static_cast<std::uint64_t>(j) * g.nx + i;
+      const double sx = g.corner_x[i];
+      const std::uint64_t* b = p;
+      bool all_interior = true;
+      for (; p != end && cell_of(*p) == cell; ++p) {
+        const FlatEdge& e = flat.edges[edge_of(*p)];
+        all_interior = all_interior && e.interior;
+        const int dw = detail::crossing_right(e.ax, e.ay, e.bx, e.by, sx, sy) -
+                       detail::crossing_right(e.ax, e.ay, e.bx, e.by, previous_x, sy);
+        if (dw != 0) sweep.add(e.ring, dw);
+      }
+      previous_x = sx;
+      detail::Block& block = row[i >> detail::kBlockShift];
+      const std::uint32_t bit = ((j & detail::kBlockMask) << detail::kBlockShift) | (i & detail::kBlockMask);
+      if (b == p) {
+        if (sweep.covering() > 0) block.inside |= std::uint64_t{1} << bit;
+      } else if (all_interior || sweep.covering() > local_covering(flat, sweep, b, p)) {
+        block.inside |= std::uint64_t{1} << bit;  // shared edges only, or a polygon with no edge here covers it
+      } else {
+        block.boundary |= std::uint64_t{1} << bit;
+        const std::size_t tile = static_cast<std::size_t>(j >> detail::kBlockShift) * g.bx + (i >> detail::kBlockShift);
+        boundary.push_back({static_cast<std::uint64_t>(tile) << 6 | bit, runs.size(), 0});
+        add_boundary_run(flat, sweep, b, p, sx, sy, runs);
+        boundary.back().size = runs.size() - boundary.back().start;
+      }
+    }
+    if ((j & detail::kBlockMask) == detail::kBlockMask || j + 1 == g.ny) flush_tile_row(row, j >> detail::kBlockShift, g);
+  }
+  lay_out_runs(boundary, runs, g);
 }
 
 }  // namespace
@@ -307,6 +387,7 @@ GridIndex GridIndex::build(const DrivableMap& map, const GridOptions& options) {
       throw MapError(map.report.file + ": more than " + std::to_string(kMaxMapVertices) + " edges to index (the limit)");
   }
   if (flat.edges.empty()) throw MapError(map.report.file + ": the map has no edge to index");
+  if (flat.vertices.size() > detail::kChainVertexMask) throw MapError(map.report.file + ": too many vertices to index");
   progress("shared edges", 0.0);
   mark_interior_edges(map, flat);
 
@@ -314,62 +395,14 @@ GridIndex GridIndex::build(const DrivableMap& map, const GridOptions& options) {
   Impl& g = *impl;
   Box box;
   for (const FlatEdge& e : flat.edges) box.expand({e.ax, e.ay});
-  lay_out_grid(box, flat.edges.size(), options, g);
+  detail::lay_out_grid(box, measure_boundary(flat), options, g);
   g.map_extent = box;
   progress("edges to cells", 0.1);
   const std::vector<std::uint64_t> pairs = edge_cell_pairs(flat, g);
-
-  // Sweep: classify every cell; boundary cells get a run of records (in row-major order here).
-  g.bx = (g.nx + detail::kBlockMask) >> detail::kBlockShift;
-  g.by = (g.ny + detail::kBlockMask) >> detail::kBlockShift;
-  g.blocks.assign(static_cast<std::size_t>(g.bx) * g.by, detail::Block{0, 0, 0, 0});
-  std::vector<detail::Record> runs;
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> boundary;  // (block * 64 + bit, run start)
-  SweepState sweep(flat, map.polygons.size());
-  const std::uint64_t* p = pairs.data();
-  const std::uint64_t* const end = pairs.data() + pairs.size();
-  for (std::uint32_t j = 0; j < g.ny; ++j) {
-    if ((j & 255) == 0) progress("classifying cells", 0.3 + 0.6 * j / g.ny);
-    const double sy = g.corner_y[j];
-    double previous_x = lo_x(g, 0);
-    for (std::uint32_t i = 0; i < g.nx; ++i) {
-      const std::size_t cell = static_cast<std::size_t>(j) * g.nx + i;
-      const double sx = g.corner_x[i];
-      const std::uint64_t* b = p;
-      bool all_interior = true;
-      for (; p != end && (*p >> 32) == cell; ++p) {
-        const FlatEdge& e = flat.edges[static_cast<std::uint32_t>(*p)];
-        all_interior = all_interior && e.interior;
-        const int dw = detail::crossing_right(e.ax, e.ay, e.bx, e.by, sx, sy) -
-                       detail::crossing_right(e.ax, e.ay, e.bx, e.by, previous_x, sy);
-        if (dw != 0) sweep.add(e.ring, dw);
-      }
-      previous_x = sx;
-      detail::Block& block = g.blocks[static_cast<std::size_t>(j >> detail::kBlockShift) * g.bx + (i >> detail::kBlockShift)];
-      const std::uint32_t bit = ((j & detail::kBlockMask) << detail::kBlockShift) | (i & detail::kBlockMask);
-      if (b == p) {
-        if (sweep.covering() > 0) block.inside |= std::uint64_t{1} << bit;
-      } else if (all_interior || sweep.covering() > local_covering(flat, sweep, b, p)) {
-        block.inside |= std::uint64_t{1} << bit;  // shared edges only, or a polygon with no edge here covers it
-      } else {
-        block.boundary |= std::uint64_t{1} << bit;
-        boundary.emplace_back((static_cast<std::uint64_t>(&block - g.blocks.data()) << 6) | bit, runs.size());
-        add_boundary_run(flat, sweep, b, p, sx, sy, runs);
-      }
-    }
-  }
-  // Lay the runs out block by block, in bit order, so a query finds its run by skipping.
+  sweep_cells(flat, map.polygons.size(), pairs, g, progress);
   progress("laying out", 0.9);
-  std::sort(boundary.begin(), boundary.end());
-  if (runs.size() >= (std::size_t{1} << 32)) throw MapError(map.report.file + ": too many boundary records");
-  g.records.reserve(runs.size());
-  g.run_starts.reserve(boundary.size());
-  for (const auto& [key, start] : boundary) {
-    detail::Block& block = g.blocks[key >> 6];
-    if ((block.boundary & ((std::uint64_t{1} << (key & 63)) - 1)) == 0) block.first_run = g.run_starts.size();
-    g.run_starts.push_back(static_cast<std::uint32_t>(g.records.size()));
-    g.records.insert(g.records.end(), runs.begin() + start, runs.begin() + start + runs[start].cell.record_count);
-  }
+  g.owned.vertices.assign(flat.vertices.begin(), flat.vertices.end());
+  g.bind_owned();
   progress("done", 1.0);
   g.stats.polygons = map.polygons.size();
   g.stats.edges = flat.edges.size();

@@ -1,208 +1,117 @@
-// Saving and loading a built index. Layout (little-endian, docs/design.md "Index files"):
-//   "CATFGRID" | u32 version | u32 0x01020304 | f64 x0 y0 cell_size margin build_ms
-//   | f64 map extent min_x min_y max_x max_y
-//   | u32 nx ny | u64 record count, run count, source polygons, source edges | corner_x | corner_y
-//   | blocks | records | run starts | u64 FNV-1a of all before.
-#include <cmath>
-#include <cstdio>
+// Saving and loading a built index (layout: grid_file.h). Loading maps the file and points the
+// index's views into it: nothing is parsed into new arrays or copied, but every byte is
+// checksummed and every reference a query follows is checked (grid_validate.cpp) first.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <string>
 
-#include "catf/common/checksum.h"
 #include "catf/common/file_io.h"
 #include "catf/map/error.h"
+#include "grid_file.h"
 #include "grid_layout.h"
+#include "grid_validate.h"
 
 namespace catf::map {
 namespace {
 
-constexpr char kMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
-constexpr std::uint32_t kVersion = 2;  // 2: the map extent
-constexpr std::uint32_t kEndianMark = 0x01020304;
-// Refuse grids above this many cells when loading (docs/reliability.md, "Limits"), before allocating.
-constexpr std::uint64_t kMaxLoadCells = std::uint64_t{1} << 28;
+using detail::FileHeader;
 
-class Writer {
- public:
-  template <typename T>
-  void put(const T& v) { bytes(&v, sizeof(T)); }
-  template <typename T, typename A>
-  void put_array(const std::vector<T, A>& v) { bytes(v.data(), v.size() * sizeof(T)); }
-  void bytes(const void* p, std::size_t n) { buffer_.append(static_cast<const char*>(p), n); }
-  std::string& buffer() { return buffer_; }
+std::size_t aligned(std::size_t n) { return (n + detail::kArrayAlign - 1) / detail::kArrayAlign * detail::kArrayAlign; }
 
- private:
-  std::string buffer_;
+template <typename T>
+void place(std::string& out, FileHeader& h, detail::FileArray a, const detail::View<T>& v) {
+  h.count[a] = v.size;
+  h.offset[a] = aligned(out.size());
+  out.resize(h.offset[a]);
+  out.append(reinterpret_cast<const char*>(v.data), v.size * sizeof(T));
+}
+
+// Unmaps on release.
+struct Mapping {
+  Mapping(void* a, std::size_t n) : address(a), size(n) {}
+  Mapping(const Mapping&) = delete;
+  Mapping& operator=(const Mapping&) = delete;
+  ~Mapping() { ::munmap(address, size); }
+  void* address;
+  std::size_t size;
 };
 
-class Reader {
- public:
-  Reader(const std::string& data, const std::string& path) : data_(data), path_(path) {}
-  template <typename T>
-  T get(const char* what) {
-    T v;
-    bytes(&v, sizeof(T), what);
-    return v;
+std::shared_ptr<const void> map_file(const std::string& path, std::size_t& size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw MapError(path + ": cannot open the index file: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw MapError(path + ": not a regular file");
   }
-  template <typename T, typename A>
-  void get_array(std::vector<T, A>& v, std::uint64_t count, const char* what) {
-    if (count > (data_.size() - pos_) / sizeof(T)) fail(std::string("truncated in ") + what);
-    v.resize(static_cast<std::size_t>(count));
-    bytes(v.data(), v.size() * sizeof(T), what);
+  size = static_cast<std::size_t>(st.st_size);
+  if (size == 0) {
+    ::close(fd);
+    throw MapError(path + ": not a valid catf index file: empty");
   }
-  void bytes(void* p, std::size_t n, const char* what) {
-    if (n > data_.size() - pos_) fail(std::string("truncated in ") + what);
-    std::memcpy(p, data_.data() + pos_, n);
-    pos_ += n;
-  }
-  std::size_t position() const { return pos_; }
-  [[noreturn]] void fail(const std::string& why) const {
-    throw MapError(path_ + ": not a valid catf index file: " + why + " (at byte " + std::to_string(pos_) + ")");
-  }
-
- private:
-  const std::string& data_;
-  const std::string& path_;
-  std::size_t pos_ = 0;
-};
-
-// Checks every reference a query follows, so a crafted file cannot make one read out of bounds.
-void validate(const GridIndex::Impl& g, const Reader& in) {
-  auto finite = [](double v) { return std::isfinite(v); };
-  if (!finite(g.x0) || !finite(g.y0) || !(g.cell_size > 0.0) || !finite(g.cell_size) || !(g.margin >= 0.0) ||
-      !finite(g.margin))
-    in.fail("bad grid geometry");
-  const Box& e = g.map_extent;
-  if (!finite(e.min_x) || !finite(e.min_y) || !finite(e.max_x) || !finite(e.max_y) || e.empty())
-    in.fail("bad map extent");
-  for (double v : g.corner_x) if (!finite(v)) in.fail("non-finite cell corner");
-  for (double v : g.corner_y) if (!finite(v)) in.fail("non-finite cell corner");
-  std::uint64_t next = 0, runs = 0;
-  const std::uint64_t total = g.records.size();
-  for (std::uint32_t by = 0; by < g.by; ++by) {
-    for (std::uint32_t bx = 0; bx < g.bx; ++bx) {
-      const detail::Block& b = g.blocks[static_cast<std::size_t>(by) * g.bx + bx];
-      if (b.inside & b.boundary) in.fail("a cell is both inside and boundary");
-      for (std::uint32_t bit = 0; bit < 64; ++bit) {
-        const std::uint32_t i = bx * 8 + (bit & 7), j = by * 8 + (bit >> 3);
-        if ((i >= g.nx || j >= g.ny) && (((b.inside | b.boundary) >> bit) & 1)) in.fail("state set beyond the grid");
-      }
-      if (!b.boundary) continue;
-      if (b.first_run != runs) in.fail("block runs out of order");
-      for (int k = __builtin_popcountll(b.boundary); k > 0; --k, ++runs) {
-        if (runs >= g.run_starts.size() || g.run_starts[runs] != next || next >= total) in.fail("record run out of range");
-        const detail::Record& cell = g.records[next];
-        const std::uint64_t run_end = next + cell.cell.record_count;
-        if (cell.cell.record_count == 0 || run_end > total) in.fail("record run out of range");
-        std::uint64_t r = next + 1;
-        for (std::uint32_t p = 0; p < cell.cell.polygon_count; ++p) {
-          if (r >= run_end) in.fail("polygon header out of range");
-          const std::uint32_t rings = g.records[r++].polygon.ring_count;
-          for (std::uint32_t q = 0; q < rings; ++q) {
-            if (r >= run_end) in.fail("ring header out of range");
-            const std::uint64_t edges = g.records[r++].ring.edge_count;
-            if (edges > run_end - r) in.fail("ring edges out of range");
-            for (std::uint64_t e = r; e < r + edges; ++e) {
-              const detail::CellEdge& edge = g.records[e].edge;
-              if (!finite(edge.ax) || !finite(edge.ay) || !finite(edge.bx) || !finite(edge.by)) in.fail("non-finite edge");
-            }
-            r += edges;
-          }
-        }
-        if (r != run_end) in.fail("record run length mismatch");
-        next = run_end;
-      }
-    }
-  }
-  if (next != total || runs != g.run_starts.size()) in.fail("records not referenced by any cell");
+  // Populated now: the checksum reads every page anyway, and queries then never fault.
+  void* address = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  const int mmap_errno = errno;
+  ::close(fd);
+  if (address == MAP_FAILED) throw MapError(path + ": cannot map the index file: " + std::strerror(mmap_errno));
+  return std::make_shared<Mapping>(address, size);
 }
 
 }  // namespace
 
 void GridIndex::save(const std::string& path) const {
   const Impl& g = *impl_;
-  Writer out;
-  out.bytes(kMagic, sizeof(kMagic));
-  out.put(kVersion);
-  out.put(kEndianMark);
-  out.put(g.x0);
-  out.put(g.y0);
-  out.put(g.cell_size);
-  out.put(g.margin);
-  out.put(g.stats.build_ms);
-  for (double v : {g.map_extent.min_x, g.map_extent.min_y, g.map_extent.max_x, g.map_extent.max_y}) out.put(v);
-  out.put(g.nx);
-  out.put(g.ny);
-  out.put(static_cast<std::uint64_t>(g.records.size()));
-  out.put(static_cast<std::uint64_t>(g.run_starts.size()));
-  out.put(static_cast<std::uint64_t>(g.stats.polygons));
-  out.put(static_cast<std::uint64_t>(g.stats.edges));
-  out.put_array(g.corner_x);
-  out.put_array(g.corner_y);
-  out.put_array(g.blocks);
-  out.put_array(g.records);
-  out.put_array(g.run_starts);
-  const std::uint64_t checksum = fnv1a(out.buffer().data(), out.buffer().size());
-  out.put(checksum);
-
+  FileHeader h{};
+  std::memcpy(h.magic, detail::kFileMagic, sizeof(h.magic));
+  h.version = detail::kFileVersion;
+  h.endian = detail::kEndianMark;
+  h.x0 = g.x0, h.y0 = g.y0, h.cell_size = g.cell_size, h.margin = g.margin, h.build_ms = g.stats.build_ms;
+  const double extent[4] = {g.map_extent.min_x, g.map_extent.min_y, g.map_extent.max_x, g.map_extent.max_y};
+  std::memcpy(h.extent, extent, sizeof(extent));
+  h.nx = g.nx, h.ny = g.ny;
+  h.polygons = g.stats.polygons, h.edges = g.stats.edges;
+  std::string out(sizeof(FileHeader), '\0');
+  place(out, h, detail::kCornerX, g.corner_x);
+  place(out, h, detail::kCornerY, g.corner_y);
+  place(out, h, detail::kGroups, g.groups);
+  place(out, h, detail::kBlocks, g.blocks);
+  place(out, h, detail::kRunStarts, g.run_starts);
+  place(out, h, detail::kWords, g.words);
+  place(out, h, detail::kVertices, g.vertices);
+  out.resize(aligned(out.size()));
+  h.file_size = out.size() + sizeof(std::uint64_t);
+  std::memcpy(out.data(), &h, sizeof(h));
+  const std::uint64_t checksum = detail::file_checksum(out.data(), out.size());
+  out.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
   // Atomic: a reader sees the old file or the whole new one, never a part.
   try {
-    write_file_atomically(path, out.buffer());
+    write_file_atomically(path, out);
   } catch (const Error& e) {
     throw MapError(std::string("cannot write the index: ") + e.what());
   }
 }
 
 GridIndex GridIndex::load(const std::string& path) {
-  const std::string data = read_file_as<MapError>(path, {std::size_t{16} << 30, "index file", false});
-  return load_from_memory(data, path);
+  std::size_t size = 0;
+  std::shared_ptr<const void> mapping = map_file(path, size);
+  auto impl = std::make_unique<Impl>();
+  detail::bind_file(*impl, static_cast<const char*>(static_cast<const Mapping*>(mapping.get())->address), size, path);
+  impl->mapping = std::move(mapping);
+  return GridIndex(std::move(impl));
 }
 
-GridIndex GridIndex::load_from_memory(const std::string& data, const std::string& path) {
-  Reader in(data, path);
-  char magic[8];
-  in.bytes(magic, sizeof(magic), "magic");
-  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) in.fail("wrong magic");
-  const auto version = in.get<std::uint32_t>("version");
-  if (version != kVersion)
-    in.fail("version " + std::to_string(version) + ", this build reads version " + std::to_string(kVersion));
-  if (in.get<std::uint32_t>("byte order") != kEndianMark) in.fail("written on a machine of another byte order");
-  if (data.size() < sizeof(std::uint64_t) + in.position()) in.fail("truncated");
-  std::uint64_t stored;
-  std::memcpy(&stored, data.data() + data.size() - sizeof(stored), sizeof(stored));
-  if (fnv1a(data.data(), data.size() - sizeof(stored)) != stored) in.fail("checksum mismatch (corrupted or truncated)");
-
+GridIndex GridIndex::load_from_memory(const std::string& bytes, const std::string& name) {
+  // An aligned copy, so the views may point into it as into a mapped file.
+  auto copy = std::make_shared<std::vector<std::uint64_t>>((bytes.size() + 7) / 8);
+  std::memcpy(copy->data(), bytes.data(), bytes.size());
   auto impl = std::make_unique<Impl>();
-  Impl& g = *impl;
-  g.x0 = in.get<double>("header");
-  g.y0 = in.get<double>("header");
-  g.cell_size = in.get<double>("header");
-  g.margin = in.get<double>("header");
-  g.inv_cell_size = 1.0 / g.cell_size;
-  const double build_ms = in.get<double>("header");
-  for (double* v : {&g.map_extent.min_x, &g.map_extent.min_y, &g.map_extent.max_x, &g.map_extent.max_y})
-    *v = in.get<double>("header");
-  g.nx = in.get<std::uint32_t>("header");
-  g.ny = in.get<std::uint32_t>("header");
-  const auto records = in.get<std::uint64_t>("header");
-  const auto run_count = in.get<std::uint64_t>("header");
-  const auto source_polygons = in.get<std::uint64_t>("header"), source_edges = in.get<std::uint64_t>("header");
-  const std::uint64_t cell_count = std::uint64_t{g.nx} * g.ny;
-  if (g.nx == 0 || g.ny == 0 || cell_count > kMaxLoadCells) in.fail("grid size " + std::to_string(g.nx) + "x" + std::to_string(g.ny) + " out of range");
-  in.get_array(g.corner_x, g.nx, "cell corners");
-  in.get_array(g.corner_y, g.ny, "cell corners");
-  g.bx = (g.nx + detail::kBlockMask) >> detail::kBlockShift;
-  g.by = (g.ny + detail::kBlockMask) >> detail::kBlockShift;
-  in.get_array(g.blocks, std::uint64_t{g.bx} * g.by, "cell blocks");
-  in.get_array(g.records, records, "boundary records");
-  in.get_array(g.run_starts, run_count, "run starts");
-  if (in.position() + sizeof(stored) != data.size()) in.fail("trailing bytes");
-  validate(g, in);
-
-  g.stats.polygons = static_cast<std::size_t>(source_polygons);
-  g.stats.edges = static_cast<std::size_t>(source_edges);
-  g.stats.build_ms = build_ms;
-  g.finish();
+  detail::bind_file(*impl, reinterpret_cast<const char*>(copy->data()), bytes.size(), name);
+  impl->mapping = std::move(copy);
   return GridIndex(std::move(impl));
 }
 

@@ -5,7 +5,8 @@
 // s down to t = (s.x, q.y), then t left to q. Only edges meeting the cell can cross them, so
 //   w(q) = w(s) - sum up(e, s) + sum [up(e, t) + right(e, q) - right(e, t)]
 // over the ring's local edges, where right/up are the perturbed ray crossings of predicates.h.
-// The first two terms are the stored base.
+// The first two terms are the stored base. The edges of a ring in the cell are chains of
+// consecutive vertices of the shared vertex array (grid_layout.h).
 #include <algorithm>
 #include <thread>
 #include <vector>
@@ -16,44 +17,54 @@
 namespace catf::map {
 
 using detail::Block;
-using detail::CellEdge;
-using detail::Record;
 
-bool GridIndex::Impl::query_boundary(const Block& block, std::uint32_t bit, std::uint32_t column, double x,
-                                     double y) const {
-  const Record* r = &records[run_starts[run_of(block, bit)]];
-  const std::uint32_t polygon_count = r->cell.polygon_count;
-  ++r;
+bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x, double y) const {
+  const std::uint32_t* w = &words[word];
+  const std::uint32_t polygon_count = *w++;
   const double tx = corner_x[column];  // t = (s.x, q.y)
   for (std::uint32_t p = 0; p < polygon_count; ++p) {
-    const detail::PolygonHeader polygon = r->polygon;
-    ++r;
-    bool outer_inside = polygon.outer_inside != 0;
+    const std::uint32_t polygon = *w++;
+    bool outer_inside = (polygon >> 30) & 1;
     bool in_hole = false;
-    for (std::uint32_t k = 0; k < polygon.ring_count; ++k) {
-      const detail::RingHeader ring = r->ring;
-      ++r;
-      int w = ring.base;
-      for (const Record* end = r + ring.edge_count; r != end; ++r) {
-        const CellEdge& e = r->edge;
-        if (detail::on_segment(e.ax, e.ay, e.bx, e.by, x, y)) return true;
-        w += detail::crossing_up(e.ax, e.ay, e.bx, e.by, tx, y) + detail::crossing_right(e.ax, e.ay, e.bx, e.by, x, y) -
-             detail::crossing_right(e.ax, e.ay, e.bx, e.by, tx, y);
+    for (std::uint32_t k = polygon & detail::kRingCountMask; k > 0; --k) {
+      int winding = static_cast<std::int32_t>(*w++);
+      const std::uint32_t ring = *w++;
+      for (std::uint32_t c = ring >> 1; c > 0; --c) {
+        const std::uint32_t chain = *w++;
+        const Point* v = &vertices[chain & detail::kChainVertexMask];
+        for (const Point* end = v + (chain >> detail::kChainShift) + 1; v != end; ++v) {
+          const Point a = v[0], b = v[1];
+          if (detail::on_segment(a.x, a.y, b.x, b.y, x, y)) return true;
+          winding += detail::crossing_up(a.x, a.y, b.x, b.y, tx, y) + detail::crossing_right(a.x, a.y, b.x, b.y, x, y) -
+                     detail::crossing_right(a.x, a.y, b.x, b.y, tx, y);
+        }
       }
-      if (ring.is_hole)
-        in_hole = in_hole || w != 0;
+      if (ring & 1)
+        in_hole = in_hole || winding != 0;
       else
-        outer_inside = w != 0;
+        outer_inside = winding != 0;
     }
-    if (polygon.can_cover && outer_inside && !in_hole) return true;
+    if ((polygon >> 31) && outer_inside && !in_hole) return true;
   }
   return false;
 }
 
+void GridIndex::Impl::bind_owned() {
+  using detail::View;
+  corner_x = View<double>::of(owned.corner_x);
+  corner_y = View<double>::of(owned.corner_y);
+  groups = View<detail::TileGroup>::of(owned.groups);
+  blocks = View<Block>::of(owned.blocks);
+  run_starts = View<std::uint32_t>::of(owned.run_starts);
+  words = View<std::uint32_t>::of(owned.words);
+  vertices = View<Point>::of(owned.vertices);
+}
+
+// What the queries read (a loaded index's views cover its mapped file).
 std::size_t GridIndex::Impl::memory_bytes() const {
-  return sizeof(*this) + corner_x.capacity() * sizeof(double) + corner_y.capacity() * sizeof(double) +
-         blocks.capacity() * sizeof(Block) + records.capacity() * sizeof(Record) +
-         run_starts.capacity() * sizeof(std::uint32_t);
+  return sizeof(*this) + (corner_x.size + corner_y.size) * sizeof(double) + groups.size * sizeof(detail::TileGroup) +
+         blocks.size * sizeof(Block) + (run_starts.size + words.size) * sizeof(std::uint32_t) +
+         vertices.size * sizeof(Point);
 }
 
 void GridIndex::Impl::finish() {
@@ -64,26 +75,25 @@ void GridIndex::Impl::finish() {
   stats.map_extent = map_extent;
   stats.boundary_cells = stats.inside_cells = 0;
   stats.boundary_edge_refs = 0;
-  for (const Block& b : blocks) {
+  for (std::size_t k = 0; k < groups.size; ++k)  // only whole tiles are all inside
+    stats.inside_cells += 64 * static_cast<std::size_t>(__builtin_popcountll(groups[k].inside));
+  for (std::size_t k = 0; k < blocks.size; ++k) {
+    const Block& b = blocks[k];
     stats.boundary_cells += static_cast<std::size_t>(__builtin_popcountll(b.boundary));
     stats.inside_cells += static_cast<std::size_t>(__builtin_popcountll(b.inside));
   }
   stats.outside_cells = static_cast<std::size_t>(nx) * ny - stats.boundary_cells - stats.inside_cells;
   // Walk the runs to count edges (a cheap pass, done once).
-  for (std::size_t k = 0; k < records.size();) {
-    const Record* r = &records[k];
-    const std::size_t next = k + r->cell.record_count;
-    const Record* p = r + 1;
-    for (std::uint32_t q = 0; q < r->cell.polygon_count; ++q) {
-      const std::uint32_t rings = p->polygon.ring_count;
-      ++p;
-      for (std::uint32_t g = 0; g < rings; ++g) {
-        stats.boundary_edge_refs += p->ring.edge_count;
-        p += 1 + p->ring.edge_count;
+  for (std::size_t r = 0; r < run_starts.size; ++r) {
+    const std::uint32_t* w = &words[run_starts[r]];
+    for (std::uint32_t p = *w++; p > 0; --p)
+      for (std::uint32_t k = *w++ & detail::kRingCountMask; k > 0; --k) {
+        ++w;
+        for (std::uint32_t c = *w++ >> 1; c > 0; --c) stats.boundary_edge_refs += (*w++ >> detail::kChainShift) + 1;
       }
-    }
-    k = next;
   }
+  stats.tiles = static_cast<std::size_t>(bx) * by;
+  stats.blocks = blocks.size;
   stats.bytes = memory_bytes();
 }
 

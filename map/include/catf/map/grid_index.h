@@ -1,8 +1,9 @@
 // Exact drivability queries over a uniform grid.
 //
-// Each cell is inside, outside or boundary. Inside and outside cells answer with one load;
-// a boundary cell keeps the edges that touch it and the winding numbers at a reference corner,
-// so a query there evaluates a few exact orientation predicates. The answer equals the exact
+// Each cell is inside, outside or boundary. Tiles of 8 x 8 cells that are all inside or all
+// outside answer with one load, other cells with two; a boundary cell keeps references to the
+// edges that touch it and the winding numbers at a reference corner, so a query there evaluates
+// a few exact orientation predicates. Memory grows with the boundary's length, not the extent. The answer equals the exact
 // closed-union answer (catf::map::drivable_exact) for every finite double input.
 #pragma once
 
@@ -17,13 +18,18 @@
 
 namespace catf::map {
 
+// The cell-size rule is in docs/design.md ("Cell size").
 struct GridOptions {
-  // Cell edge in metres; 0 picks it by the rule in docs/design.md ("Cell size"):
-  // the cell count is about cells_per_edge x the number of edges, within [min_cells, max_cells].
+  // Cell edge in metres; 0 picks it: the mean length of the boundary edges (those not shared by
+  // two lanes) divided by cells_per_edge, made finer until the grid has min_cells cells, then
+  // coarser until the boundary crosses at most max_cells cells and the grid has at most
+  // max_cells_per_boundary_cell x (cells the boundary crosses, plus edges) cells. A cell_size
+  // given that breaks either limit is refused.
   double cell_size = 0.0;
-  double cells_per_edge = 256.0;
-  std::size_t min_cells = std::size_t{1} << 16;
+  double cells_per_edge = 8.0;
+  std::size_t min_cells = std::size_t{1} << 20;
   std::size_t max_cells = std::size_t{1} << 24;
+  std::size_t max_cells_per_boundary_cell = 256;
   // Called now and then during long builds with a stage name and the fraction done.
   std::function<void(const char* stage, double fraction)> progress;
 };
@@ -34,7 +40,8 @@ struct GridStats {
   Box extent;      // the grid's extent (the map's, padded by one cell)
   Box map_extent;  // the map's extent: the bounding box of its drivable polygons
   std::size_t inside_cells = 0, outside_cells = 0, boundary_cells = 0;
-  std::size_t boundary_edge_refs = 0;  // edges stored over all boundary cells
+  std::size_t boundary_edge_refs = 0;  // edges referenced over all boundary cells
+  std::size_t tiles = 0, blocks = 0;   // 8 x 8 tiles, and those with a block (mixed)
   std::size_t polygons = 0, edges = 0;
   std::size_t bytes = 0;               // memory held by the index
   double build_ms = 0.0;

@@ -1,0 +1,53 @@
+// The index file's layout (internal; docs/design.md, "Index files"). A fixed header, then each
+// array at a 64-byte aligned offset, then a checksum of everything before it, so that a mapped
+// file is queried in place.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace catf::map::detail {
+
+constexpr char kFileMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
+constexpr std::uint32_t kFileVersion = 3;  // 3: tile groups, words and shared vertices, mapped in place
+constexpr std::uint32_t kEndianMark = 0x01020304;
+constexpr std::size_t kArrayAlign = 64;
+
+// The arrays, in file order.
+enum FileArray { kCornerX, kCornerY, kGroups, kBlocks, kRunStarts, kWords, kVertices, kArrayCount };
+
+struct FileHeader {
+  char magic[8];
+  std::uint32_t version;
+  std::uint32_t endian;
+  double x0, y0, cell_size, margin, build_ms;
+  double extent[4];  // the map's: min_x, min_y, max_x, max_y
+  std::uint32_t nx, ny;
+  std::uint64_t polygons, edges;
+  std::uint64_t count[kArrayCount];   // elements
+  std::uint64_t offset[kArrayCount];  // bytes from the file's start
+  std::uint64_t file_size;
+};
+
+// A checksum fast enough to cover a mapped 100 MB file at load: eight FNV-1a-style lanes over
+// 64-bit words (independent multiplies), folded together with the tail bytes and the length.
+inline std::uint64_t file_checksum(const void* data, std::size_t n) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  constexpr std::uint64_t kPrime = 1099511628211ull;
+  std::uint64_t h[8];
+  for (int k = 0; k < 8; ++k) h[k] = 1469598103934665603ull + static_cast<std::uint64_t>(k);
+  std::size_t i = 0;
+  for (; i + 64 <= n; i += 64)
+    for (int k = 0; k < 8; ++k) {
+      std::uint64_t w;
+      __builtin_memcpy(&w, p + i + 8 * k, 8);
+      h[k] = (h[k] ^ w) * kPrime;
+      h[k] ^= h[k] >> 29;
+    }
+  std::uint64_t out = n;
+  for (int k = 0; k < 8; ++k) out = (out ^ h[k]) * kPrime;
+  for (; i < n; ++i) out = (out ^ p[i]) * kPrime;
+  return out;
+}
+
+}  // namespace catf::map::detail
