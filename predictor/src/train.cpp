@@ -143,13 +143,17 @@ struct RunState {
   int best_epoch = 0;
   double best_score = std::numeric_limits<double>::infinity();
   double elapsed = 0.0;
+  // The run's schedule, which a resumed run keeps (0 in files written before it was recorded).
+  int batch = 0, warmup_epochs = -1;
+  double learning_rate = 0.0;
   std::vector<EpochRecord> history;
 };
 
 std::string state_text(const RunState& s, std::uint64_t seed) {
   std::string out = "epochs_done=" + std::to_string(s.epochs_done) + "\nstep=" + std::to_string(s.step) +
                     "\nbest_epoch=" + std::to_string(s.best_epoch) + "\nbest_score=" + num(s.best_score) +
-                    "\nelapsed=" + num(s.elapsed) + "\nseed=" + std::to_string(seed) + "\n";
+                    "\nelapsed=" + num(s.elapsed) + "\nseed=" + std::to_string(seed) + "\nbatch=" + std::to_string(s.batch) +
+                    "\nlearning_rate=" + num(s.learning_rate) + "\nwarmup_epochs=" + std::to_string(s.warmup_epochs) + "\n";
   for (const EpochRecord& r : s.history) out += "record " + record_text(r) + "\n";
   return out;
 }
@@ -175,6 +179,9 @@ RunState parse_state(const std::string& text, const std::string& name, std::uint
   s.best_score = read.number(kv, "best_score", std::numeric_limits<double>::infinity());
   s.elapsed = read.number(kv, "elapsed");
   if (seed && kv.count("seed")) *seed = read.unsigned_integer(kv, "seed");
+  if (kv.count("batch")) s.batch = static_cast<int>(read.integer(kv, "batch"));
+  if (kv.count("learning_rate")) s.learning_rate = read.number(kv, "learning_rate");
+  if (kv.count("warmup_epochs")) s.warmup_epochs = static_cast<int>(read.integer(kv, "warmup_epochs"));
   return s;
 }
 
@@ -260,6 +267,9 @@ class Run {
       throw PredictorError("an ensemble is not trained as one: train its members (other seeds), then join them with catf ensemble");
     batch_ = options_.batch > 0 ? options_.batch : config_.batch;
     base_lr_ = options_.learning_rate > 0.0 ? options_.learning_rate : config_.learning_rate;
+    int warmup = options_.warmup_epochs >= 0 ? options_.warmup_epochs : config_.warmup_epochs;
+    if (options_.resume) keep_schedule(warmup);
+    state_.batch = batch_, state_.learning_rate = base_lr_, state_.warmup_epochs = warmup;
     if (batch_ < 2) throw PredictorError("training needs a batch of at least 2 (batch normalisation)");
     check_data();
     torch::manual_seed(seed_);
@@ -273,7 +283,6 @@ class Run {
       if (r.epoch == state_.best_epoch) report_.best = r.val;
     const std::size_t n = data_.train.count;
     steps_per_epoch_ = n / static_cast<std::size_t>(batch_) + ((n % batch_) >= 2 ? 1 : 0);  // a last batch of 1 is dropped
-    const int warmup = options_.warmup_epochs >= 0 ? options_.warmup_epochs : config_.warmup_epochs;
     warmup_steps_ = static_cast<std::int64_t>(warmup) * static_cast<std::int64_t>(steps_per_epoch_);
     choose_validation();
     // Data parallelism: R copies on one intra-op thread each while training; validation gets
@@ -285,6 +294,30 @@ class Run {
       throw PredictorError("distributed training: rank " + std::to_string(group_->rank()) + " runs " +
                            std::to_string(copies_) + " copies, rank 0 another number (give every rank the same --threads)");
     run_start_ = state_.elapsed;
+  }
+
+  // A resumed run continues the interrupted run's schedule: its batch, learning rate and
+  // warm-up (once, a resume without --warmup-epochs took the preset's 5 instead of the run's 1,
+  // and the learning rate jumped 2.2x). Asking for another is an error: --init fine-tunes.
+  void keep_schedule(int& warmup) {
+    auto keep = [&](bool given, bool differs, const std::string& what) {
+      if (given && differs)
+        throw PredictorError(resume_path() + ": " + what + " differs from the interrupted run's; a resumed run keeps its " +
+                             "schedule (start a new run with --init to fine-tune with another)");
+    };
+    if (state_.batch > 0) {
+      keep(options_.batch > 0, options_.batch != state_.batch, "--batch " + std::to_string(options_.batch));
+      batch_ = state_.batch;
+    }
+    if (state_.learning_rate > 0.0) {
+      keep(options_.learning_rate > 0.0, options_.learning_rate != state_.learning_rate, "--lr " + num(options_.learning_rate));
+      base_lr_ = state_.learning_rate;
+    }
+    if (state_.warmup_epochs >= 0) {
+      keep(options_.warmup_epochs >= 0, options_.warmup_epochs != state_.warmup_epochs,
+           "--warmup-epochs " + std::to_string(options_.warmup_epochs));
+      warmup = state_.warmup_epochs;
+    }
   }
 
   // Every rank starts from rank 0's weights and buffers; of the buffers, training changes only

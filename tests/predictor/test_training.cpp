@@ -171,6 +171,39 @@ TEST(PredictorTraining, SameSeedSameModelAndResumeContinuesExactly) {
   fs::remove_all(dir);
 }
 
+TEST(PredictorTraining, AResumedRunKeepsItsScheduleAndRefusesAnother) {
+  const World w;
+  const fs::path dir = catf::test::temp_dir("pred_resume_schedule");
+  cp::TrainOptions o;
+  o.model = catf::test::tiny_config(cp::ModelKind::Tf);  // its warm-up: 0 epochs
+  o.epochs = 2;
+  o.seed = 3;
+  o.warmup_epochs = 1;
+  o.learning_rate = 2e-3;
+  const cp::TrainData data = make_data(o.model, w);
+  o.out = (dir / "straight.catf").string();
+  cp::train(data, o);
+  // Interrupted in the second epoch, resumed without the schedule's flags: it keeps the run's
+  // warm-up and learning rate, not the model's.
+  o.out = (dir / "cut.catf").string();
+  int batches = 0;
+  o.interrupted = [&] { return ++batches > 6 + 2; };
+  ASSERT_TRUE(cp::train(data, o).interrupted);
+  o.interrupted = nullptr;
+  o.resume = true;
+  cp::TrainOptions again = o;
+  again.warmup_epochs = 2;
+  catf::test::expect_error<cp::PredictorError>([&] { cp::train(data, again); }, {"cut.catf.resume", "--warmup-epochs 2", "differs"});
+  again = o;
+  again.batch = 16;
+  EXPECT_THROW(cp::train(data, again), cp::PredictorError);
+  o.warmup_epochs = -1;
+  o.learning_rate = 0.0;
+  cp::train(data, o);
+  EXPECT_TRUE(same_weights(dir / "straight.catf.resume", dir / "cut.catf.resume"));
+  fs::remove_all(dir);
+}
+
 TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
   // Two or three copies on their own threads, each on its share of a batch: the summed gradient is
   // that of one network on the whole batch (float summation order aside); the loss likewise.
