@@ -75,6 +75,10 @@ set_tests_properties(install_and_embed_predict PROPERTIES TIMEOUT 600)
 add_test(NAME table1_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/table1_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(table1_quick PROPERTIES TIMEOUT 300)
+# The Fig. 4 pictures (scripts/fig4.sh) on a shared recording.
+add_test(NAME fig4_quick
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/fig4_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(fig4_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 # The benchmarks' smoke runs: they fail on a disagreement or a failed configuration, not on speed.
 if(TARGET map_bench)
