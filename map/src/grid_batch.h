@@ -17,8 +17,9 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   double x, y;
   std::size_t tile;
   std::uint32_t column, bit;
-  // Small grids stay in cache: no pipeline. (Nor without blocks, which the pipeline reads.)
-  if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{1} << 20) ||
+  // Tile groups and blocks that fit well within L2 need no pipeline (nor a grid without blocks,
+  // which the pipeline reads).
+  if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10) ||
       blocks.size == 0) {
     for (std::size_t k = 0; k < n; ++k) {
       get(k, x, y);
