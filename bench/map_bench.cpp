@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -24,10 +25,13 @@
 #include <utility>
 #include <vector>
 
+#include <unistd.h>
+
 #include "catf/map/error.h"
 #include "catf/map/grid_index.h"
 #include "catf/map/load.h"
 #include "support/geos_reference.h"
+#include "support/geos_strtree.h"
 #include "support/lane_network.h"
 #include "support/tiled_map.h"
 #include "support/workload.h"
@@ -47,6 +51,7 @@ struct Options {
   std::vector<std::string> maps;
   std::vector<int> tiled;  // --tiled N: the shared Argoverse 2 map in N x N copies
   bool generated = true;
+  bool city = false;  // --city: a generated network of about 100 km²
   std::size_t points = 10'000'000, geos_points = 1'000'000, brute_points = 2'000;
   unsigned threads = 2;
   std::uint64_t seed = 1;
@@ -111,6 +116,32 @@ std::size_t count_disagreements(const char* what, const char* set, const Points&
   return count;
 }
 
+struct SavedLoad {
+  std::size_t file_bytes = 0, mismatches = 0;
+  double load_ms = NAN;  // GridIndex::load (mapped) and its first query
+};
+
+// Saves the index to a temporary file, times loading it back (the file in the page cache, as
+// a service restarting finds it), and compares the loaded index's answers on n points.
+SavedLoad save_and_load(const GridIndex& index, const Points& pts, std::size_t n, const std::vector<std::uint8_t>& expected) {
+  SavedLoad r;
+  const std::string path = (std::filesystem::temp_directory_path() / ("map_bench_" + std::to_string(::getpid()) + ".catfidx")).string();
+  index.save(path);
+  r.file_bytes = static_cast<std::size_t>(std::filesystem::file_size(path));
+  std::uint8_t first = 0;
+  std::optional<GridIndex> loaded;
+  r.load_ms = 1e3 * seconds([&] {
+    loaded.emplace(GridIndex::load(path));
+    first = loaded->drivable(pts.xs[0], pts.ys[0]);
+  });
+  std::vector<std::uint8_t> out(n);
+  loaded->drivable(pts.xs.data(), pts.ys.data(), n, out.data());
+  out[0] = first;
+  for (std::size_t i = 0; i < n; ++i) r.mismatches += out[i] != expected[i];
+  std::filesystem::remove(path);
+  return r;
+}
+
 std::size_t count_ones(const std::vector<std::uint8_t>& v) { return static_cast<std::size_t>(std::count(v.begin(), v.end(), 1)); }
 
 // Returns the number of failures: brute-force disagreements, undrivable vertices, a parallel/serial mismatch.
@@ -166,6 +197,27 @@ std::size_t bench_map(const std::string& name, const DrivableMap& map, const Opt
     geos.reset();
   }
 
+  // GEOS again, each polygon prepared and found through an STRtree (no union).
+  double strtree_qps = NAN, strtree_traj_qps = NAN, strtree_build_ms = NAN, strtree_disagree = NAN;
+  try {
+    std::fprintf(stderr, "[%s] GEOS: STRtree of %zu prepared polygons\n", name.c_str(), map.polygons.size());
+    const catf::bench::GeosStrtreeReference tree(map);
+    strtree_build_ms = tree.build_ms;
+    std::vector<std::uint8_t> s_uni(ng), s_traj(ng);
+    strtree_qps = ng / seconds([&] { tree.covers(uni.xs.data(), uni.ys.data(), ng, s_uni.data()); });
+    strtree_traj_qps = ng / seconds([&] { tree.covers(traj.xs.data(), traj.ys.data(), ng, s_traj.data()); });
+    strtree_disagree = static_cast<double>(count_disagreements("geos_strtree", "uniform", uni, ng, out_uni, s_uni, map) +
+                                           count_disagreements("geos_strtree", "trajectory", traj, ng, out_traj, s_traj, map));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[%s] GEOS STRtree reference failed: %s\n", name.c_str(), e.what());
+  }
+
+  const SavedLoad saved = save_and_load(index, uni, std::min<std::size_t>(n, 100'000), out_uni);
+  if (saved.mismatches) {
+    std::fprintf(stderr, "[%s] ERROR: the loaded index answers %zu points differently\n", name.c_str(), saved.mismatches);
+    failures += saved.mismatches;
+  }
+
   // Every polygon vertex lies on a ring, so it is drivable by definition: a free exactness check
   // on points exactly on the boundary, where GEOS's noded union may differ.
   Points verts;
@@ -219,9 +271,17 @@ std::size_t bench_map(const std::string& name, const DrivableMap& map, const Opt
   j.add("cgal_bruteforce_qps", nb / t_brute, "%.1f");
   j.add("brute_points", nb);
   j.add("disagreements_vs_bruteforce", brute_disagree);
+  j.add("geos_strtree_qps", strtree_qps);
+  j.add("geos_strtree_traj_qps", strtree_traj_qps);
+  j.add("geos_strtree_build_ms", strtree_build_ms, "%.1f");
+  j.add("disagreements_vs_geos_strtree", strtree_disagree);
   j.add("speedup_vs_geos", (n / t_uni) / geos_qps, "%.1f");
   j.add("build_ms", st.build_ms, "%.1f");
   j.add("index_bytes", st.bytes);
+  j.add("file_bytes", saved.file_bytes);
+  j.add("load_ms", saved.load_ms, "%.2f");
+  j.add("tiles", st.tiles);
+  j.add("blocks", st.blocks);
   j.add("polygons", st.polygons);
   j.add("vertices", map.vertex_count());
   j.add("edges", st.edges);
@@ -244,7 +304,7 @@ std::string stem(const std::string& path) {
 
 [[noreturn]] void usage(int rc) {
   std::fprintf(rc ? stderr : stdout,
-               "usage: map_bench [--map FILE]... [--tiled N]... [--no-generated] [--points N] [--geos-points N]\n"
+               "usage: map_bench [--map FILE]... [--tiled N]... [--city] [--no-generated] [--points N] [--geos-points N]\n"
                "                 [--brute-points N] [--threads N] [--seed N] [--quick]\n"
                "  --quick: 200000 points, 20000 GEOS points, 500 brute-force points (explicit flags win)\n");
   std::exit(rc);
@@ -269,6 +329,7 @@ Options parse(int argc, char** argv) {
     };
     if (a == "--map") o.maps.push_back(value());
     else if (a == "--no-generated") o.generated = false;
+    else if (a == "--city") o.city = true;
     else if (a == "--tiled") o.tiled.push_back(static_cast<int>(number()));
     else if (a == "--points") points = number();
     else if (a == "--geos-points") geos = number();
@@ -317,6 +378,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "generated lane network in %.0f ms\n",
                    std::chrono::duration<double, std::milli>(Clock::now() - start).count());
       failures += bench_map("generated_lane_network_seed" + std::to_string(o.seed), map, o);
+    }
+    if (o.city) {
+      catf::bench::LaneNetworkOptions lo;
+      lo.seed = o.seed;
+      lo.size = 10100.0;  // 102 km²
+      const DrivableMap map = catf::bench::make_lane_network(lo);
+      failures += bench_map("generated_city_seed" + std::to_string(o.seed), map, o);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "map_bench: %s\n", e.what());

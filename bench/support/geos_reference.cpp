@@ -14,9 +14,60 @@ double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+}  // namespace
+
 void on_error(const char* message, void* user) { *static_cast<std::string*>(user) = message; }
 
-}  // namespace
+std::vector<GEOSGeometry*> valid_polygons(GEOSContextHandle_t ctx, const catf::map::DrivableMap& map,
+                                          const std::string& error, std::size_t& invalid) {
+  auto check = [&](GEOSGeometry* g, const char* what) {
+    if (!g) throw std::runtime_error(std::string("GEOS ") + what + " failed: " + error);
+    return g;
+  };
+  // Our rings are stored open; GEOS wants them closed.
+  auto ring = [&](const catf::map::Ring& r) {
+    std::vector<double> xy;
+    xy.reserve(2 * r.size() + 2);
+    for (const auto& p : r) xy.insert(xy.end(), {p.x, p.y});
+    xy.insert(xy.end(), {r.front().x, r.front().y});
+    GEOSCoordSequence* seq = GEOSCoordSeq_copyFromBuffer_r(ctx, xy.data(), r.size() + 1, 0, 0);
+    if (!seq) throw std::runtime_error("GEOS coordinate sequence failed: " + error);
+    return check(GEOSGeom_createLinearRing_r(ctx, seq), "linear ring");
+  };
+  std::vector<GEOSGeometry*> parts;
+  parts.reserve(map.polygons.size());
+  try {
+    for (const auto& polygon : map.polygons) {
+      std::vector<GEOSGeometry*> rings;  // shell, then holes; owned by the polygon once made
+      GEOSGeometry* g = nullptr;
+      try {
+        rings.push_back(ring(polygon.outer));
+        for (const auto& h : polygon.holes) rings.push_back(ring(h));
+        g = check(GEOSGeom_createPolygon_r(ctx, rings[0], rings.data() + 1, static_cast<unsigned>(rings.size() - 1)),
+                  "polygon");
+      } catch (...) {
+        for (GEOSGeometry* r : rings) GEOSGeom_destroy_r(ctx, r);
+        throw;
+      }
+      // Only invalid input (self-intersecting rings) pays for MakeValid.
+      if (GEOSisValid_r(ctx, g) != 1) {
+        if (++invalid <= 3) {
+          char* why = GEOSisValidReason_r(ctx, g);
+          std::fprintf(stderr, "  GEOS: %s is invalid (%s); using MakeValid\n", polygon.id.c_str(), why ? why : "?");
+          GEOSFree_r(ctx, why);
+        }
+        GEOSGeometry* valid = GEOSMakeValid_r(ctx, g);
+        GEOSGeom_destroy_r(ctx, g);
+        g = check(valid, "MakeValid");
+      }
+      parts.push_back(g);
+    }
+  } catch (...) {
+    for (GEOSGeometry* g : parts) GEOSGeom_destroy_r(ctx, g);
+    throw;
+  }
+  return parts;
+}
 
 GEOSGeometry* GeosReference::check(GEOSGeometry* g, const char* what) const {
   if (!g) throw std::runtime_error(std::string("GEOS ") + what + " failed: " + error_);
@@ -27,48 +78,7 @@ GeosReference::GeosReference(const catf::map::DrivableMap& map) : ctx_(GEOS_init
   GEOSContext_setErrorMessageHandler_r(ctx_, on_error, &error_);
   try {
     const auto start = std::chrono::steady_clock::now();
-    // Our rings are stored open; GEOS wants them closed.
-    auto ring = [&](const catf::map::Ring& r) {
-      std::vector<double> xy;
-      xy.reserve(2 * r.size() + 2);
-      for (const auto& p : r) xy.insert(xy.end(), {p.x, p.y});
-      xy.insert(xy.end(), {r.front().x, r.front().y});
-      GEOSCoordSequence* seq = GEOSCoordSeq_copyFromBuffer_r(ctx_, xy.data(), r.size() + 1, 0, 0);
-      if (!seq) throw std::runtime_error("GEOS coordinate sequence failed: " + error_);
-      return check(GEOSGeom_createLinearRing_r(ctx_, seq), "linear ring");
-    };
-    std::vector<GEOSGeometry*> parts;
-    parts.reserve(map.polygons.size());
-    try {
-      for (const auto& polygon : map.polygons) {
-        std::vector<GEOSGeometry*> rings;  // shell, then holes; owned by the polygon once made
-        GEOSGeometry* g = nullptr;
-        try {
-          rings.push_back(ring(polygon.outer));
-          for (const auto& h : polygon.holes) rings.push_back(ring(h));
-          g = check(GEOSGeom_createPolygon_r(ctx_, rings[0], rings.data() + 1, static_cast<unsigned>(rings.size() - 1)),
-                    "polygon");
-        } catch (...) {
-          for (GEOSGeometry* r : rings) GEOSGeom_destroy_r(ctx_, r);
-          throw;
-        }
-        // Only invalid input (self-intersecting rings) pays for MakeValid.
-        if (GEOSisValid_r(ctx_, g) != 1) {
-          if (++invalid_polygons <= 3) {
-            char* why = GEOSisValidReason_r(ctx_, g);
-            std::fprintf(stderr, "  GEOS: %s is invalid (%s); using MakeValid\n", polygon.id.c_str(), why ? why : "?");
-            GEOSFree_r(ctx_, why);
-          }
-          GEOSGeometry* valid = GEOSMakeValid_r(ctx_, g);
-          GEOSGeom_destroy_r(ctx_, g);
-          g = check(valid, "MakeValid");
-        }
-        parts.push_back(g);
-      }
-    } catch (...) {
-      for (GEOSGeometry* g : parts) GEOSGeom_destroy_r(ctx_, g);
-      throw;
-    }
+    std::vector<GEOSGeometry*> parts = valid_polygons(ctx_, map, error_, invalid_polygons);
     // A collection, not a multipolygon: MakeValid may return lines or collections. It takes
     // ownership of the parts.
     GEOSGeometry* all = check(GEOSGeom_createCollection_r(ctx_, GEOS_GEOMETRYCOLLECTION, parts.data(),

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "catf/map/drivable_map.h"
 
@@ -13,6 +14,14 @@ typedef struct GEOSGeom_t GEOSGeometry;
 typedef struct GEOSPrepGeom_t GEOSPreparedGeometry;
 
 namespace catf::bench {
+
+// GEOS's error handler for a context: stores the message in the std::string at `user`.
+void on_error(const char* message, void* user);
+
+// One GEOS polygon per map polygon, invalid ones (self-intersecting rings) through MakeValid
+// (counted in `invalid`); the caller owns them. `error` is the context's last message.
+std::vector<GEOSGeometry*> valid_polygons(GEOSContextHandle_t ctx, const catf::map::DrivableMap& map,
+                                          const std::string& error, std::size_t& invalid);
 
 class GeosReference {
  public:

@@ -406,6 +406,7 @@ GridIndex GridIndex::build(const DrivableMap& map, const GridOptions& options) {
   progress("done", 1.0);
   g.stats.polygons = map.polygons.size();
   g.stats.edges = flat.edges.size();
+  g.stats.boundary_edge_refs = g.count_edge_refs();
   g.finish();
   g.stats.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return GridIndex(std::move(impl));

@@ -23,29 +23,31 @@ struct FileHeader {
   double x0, y0, cell_size, margin, build_ms;
   double extent[4];  // the map's: min_x, min_y, max_x, max_y
   std::uint32_t nx, ny;
-  std::uint64_t polygons, edges;
+  std::uint64_t polygons, edges, edge_refs;  // edge_refs: GridStats::boundary_edge_refs
   std::uint64_t count[kArrayCount];   // elements
   std::uint64_t offset[kArrayCount];  // bytes from the file's start
   std::uint64_t file_size;
 };
 
-// A checksum fast enough to cover a mapped 100 MB file at load: eight FNV-1a-style lanes over
-// 64-bit words (independent multiplies), folded together with the tail bytes and the length.
+// A checksum fast enough to cover a mapped 100 MB file at load at memory speed: four
+// Fletcher-style pairs of sums over 64-bit words (a bit flip changes a sum, a move changes the
+// running sum of sums), folded by FNV-1a with the tail bytes and the length. Not cryptographic.
 inline std::uint64_t file_checksum(const void* data, std::size_t n) {
   const unsigned char* p = static_cast<const unsigned char*>(data);
-  constexpr std::uint64_t kPrime = 1099511628211ull;
-  std::uint64_t h[8];
-  for (int k = 0; k < 8; ++k) h[k] = 1469598103934665603ull + static_cast<std::uint64_t>(k);
+  std::uint64_t a[4] = {1, 2, 3, 4}, b[4] = {0, 0, 0, 0};
   std::size_t i = 0;
-  for (; i + 64 <= n; i += 64)
-    for (int k = 0; k < 8; ++k) {
+  for (; i + 32 <= n; i += 32) {
+    __builtin_prefetch(p + i + 2048);  // a mapped file's pages are scattered: no streaming prefetch across them
+    for (int k = 0; k < 4; ++k) {
       std::uint64_t w;
       __builtin_memcpy(&w, p + i + 8 * k, 8);
-      h[k] = (h[k] ^ w) * kPrime;
-      h[k] ^= h[k] >> 29;
+      a[k] += w;
+      b[k] += a[k];
     }
-  std::uint64_t out = n;
-  for (int k = 0; k < 8; ++k) out = (out ^ h[k]) * kPrime;
+  }
+  constexpr std::uint64_t kPrime = 1099511628211ull;
+  std::uint64_t out = 1469598103934665603ull ^ n;
+  for (int k = 0; k < 4; ++k) out = ((out ^ a[k]) * kPrime ^ b[k]) * kPrime;
   for (; i < n; ++i) out = (out ^ p[i]) * kPrime;
   return out;
 }

@@ -74,7 +74,7 @@ void GridIndex::save(const std::string& path) const {
   const double extent[4] = {g.map_extent.min_x, g.map_extent.min_y, g.map_extent.max_x, g.map_extent.max_y};
   std::memcpy(h.extent, extent, sizeof(extent));
   h.nx = g.nx, h.ny = g.ny;
-  h.polygons = g.stats.polygons, h.edges = g.stats.edges;
+  h.polygons = g.stats.polygons, h.edges = g.stats.edges, h.edge_refs = g.stats.boundary_edge_refs;
   std::string out(sizeof(FileHeader), '\0');
   place(out, h, detail::kCornerX, g.corner_x);
   place(out, h, detail::kCornerY, g.corner_y);

@@ -119,8 +119,10 @@ struct GridIndex::Impl {
   // The answer in the boundary cell of `column` whose run starts at words[word].
   bool query_run(std::size_t word, std::uint32_t column, double x, double y) const;
   std::size_t memory_bytes() const;
-  // Fills the cell counts and the size in stats from the arrays.
+  // Fills the cell counts and the size in stats from the arrays (not boundary_edge_refs).
   void finish();
+  // Edges over all boundary runs (a walk over every run).
+  std::size_t count_edge_refs() const;
 
   // The tile holding (x, y) and the cell's column and bit in it; false outside the grid.
   bool locate(double x, double y, std::size_t& tile, std::uint32_t& column, std::uint32_t& bit) const {

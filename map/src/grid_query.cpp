@@ -67,6 +67,19 @@ std::size_t GridIndex::Impl::memory_bytes() const {
          vertices.size * sizeof(Point);
 }
 
+std::size_t GridIndex::Impl::count_edge_refs() const {
+  std::size_t refs = 0;
+  for (std::size_t r = 0; r < run_starts.size; ++r) {
+    const std::uint32_t* w = &words[run_starts[r]];
+    for (std::uint32_t p = *w++; p > 0; --p)
+      for (std::uint32_t k = *w++ & detail::kRingCountMask; k > 0; --k) {
+        ++w;
+        for (std::uint32_t c = *w++ >> 1; c > 0; --c) refs += (*w++ >> detail::kChainShift) + 1;
+      }
+  }
+  return refs;
+}
+
 void GridIndex::Impl::finish() {
   stats.nx = nx;
   stats.ny = ny;
@@ -74,7 +87,6 @@ void GridIndex::Impl::finish() {
   stats.extent = {x0, y0, x0 + nx * cell_size, y0 + ny * cell_size};
   stats.map_extent = map_extent;
   stats.boundary_cells = stats.inside_cells = 0;
-  stats.boundary_edge_refs = 0;
   for (std::size_t k = 0; k < groups.size; ++k)  // only whole tiles are all inside
     stats.inside_cells += 64 * static_cast<std::size_t>(__builtin_popcountll(groups[k].inside));
   for (std::size_t k = 0; k < blocks.size; ++k) {
@@ -83,15 +95,6 @@ void GridIndex::Impl::finish() {
     stats.inside_cells += static_cast<std::size_t>(__builtin_popcountll(b.inside));
   }
   stats.outside_cells = static_cast<std::size_t>(nx) * ny - stats.boundary_cells - stats.inside_cells;
-  // Walk the runs to count edges (a cheap pass, done once).
-  for (std::size_t r = 0; r < run_starts.size; ++r) {
-    const std::uint32_t* w = &words[run_starts[r]];
-    for (std::uint32_t p = *w++; p > 0; --p)
-      for (std::uint32_t k = *w++ & detail::kRingCountMask; k > 0; --k) {
-        ++w;
-        for (std::uint32_t c = *w++ >> 1; c > 0; --c) stats.boundary_edge_refs += (*w++ >> detail::kChainShift) + 1;
-      }
-  }
   stats.tiles = static_cast<std::size_t>(bx) * by;
   stats.blocks = blocks.size;
   stats.bytes = memory_bytes();

@@ -72,10 +72,20 @@ void check_geometry(const GridIndex::Impl& g, const std::string& name) {
   if (!all_finite(g.corner_x) || !all_finite(g.corner_y) || !all_finite(g.vertices)) fail(name, "non-finite coordinate");
 }
 
-// Returns the word after the run starting at w; fails on any reference out of range.
-std::size_t check_run(const GridIndex::Impl& g, std::size_t w, const std::string& name) {
+// Returns the word after the run starting at w, adding its edges to `refs`; fails on any
+// reference out of range.
+std::size_t check_run(const GridIndex::Impl& g, std::size_t w, std::size_t& refs, const std::string& name) {
+  const std::size_t words = g.words.size, vertices = g.vertices.size;
+  // Most runs are one polygon, one ring, one chain: five words, checked in one go.
+  if (w + 5 <= words && g.words[w] == 1 && (g.words[w + 1] & kRingCountMask) == 1 && (g.words[w + 3] >> 1) == 1) {
+    const std::uint32_t chain = g.words[w + 4];
+    const std::size_t edges = (chain >> kChainShift) + 1;
+    if (std::size_t{chain & kChainVertexMask} + edges >= vertices) fail(name, "edge chain beyond the vertices");
+    refs += edges;
+    return w + 5;
+  }
   auto word = [&](std::size_t k) {
-    if (k >= g.words.size) fail(name, "boundary run out of range");
+    if (k >= words) fail(name, "boundary run out of range");
     return g.words[k];
   };
   const std::uint32_t polygons = word(w++);
@@ -89,8 +99,9 @@ std::size_t check_run(const GridIndex::Impl& g, std::size_t w, const std::string
       if (chains == 0) fail(name, "ring without edges in a boundary run");
       for (std::uint32_t c = 0; c < chains; ++c) {
         const std::uint32_t chain = word(w++);
-        const std::size_t last = std::size_t{chain & kChainVertexMask} + (chain >> kChainShift) + 1;
-        if (last >= g.vertices.size) fail(name, "edge chain beyond the vertices");
+        const std::size_t edges = (chain >> kChainShift) + 1;
+        if (std::size_t{chain & kChainVertexMask} + edges >= vertices) fail(name, "edge chain beyond the vertices");
+        refs += edges;
       }
     }
   }
@@ -107,36 +118,55 @@ void check_groups(const GridIndex::Impl& g, const std::string& name) {
     const std::uint64_t valid = here == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << here) - 1;
     if ((group.mixed & group.inside) || ((group.mixed | group.inside) & ~valid)) fail(name, "bad tile states");
     if (group.first_block != blocks) fail(name, "tile blocks out of order");
-    blocks += static_cast<std::size_t>(__builtin_popcountll(group.mixed));
+    blocks += popcount64(group.mixed);
   }
   if (blocks != g.blocks.size) fail(name, "tile blocks do not match the blocks");
 }
 
-// Bits only inside the grid, only whole tiles all inside, every run contiguous and checked.
-void check_cells(const GridIndex::Impl& g, const std::string& name) {
+// The cells of tile (ti, tj) inside the grid, as block bits.
+std::uint64_t cells_in_grid(const GridIndex::Impl& g, std::uint32_t ti, std::uint32_t tj) {
+  const std::uint32_t cols = std::min<std::uint32_t>(8, g.nx - ti * 8), rows = std::min<std::uint32_t>(8, g.ny - tj * 8);
+  const std::uint64_t row = (std::uint64_t{1} << cols) - 1;
+  std::uint64_t mask = 0;
+  for (std::uint32_t r = 0; r < rows; ++r) mask |= row << (8 * r);
+  return mask;
+}
+
+// Tiles cut by the grid's right or top side: never all inside, no block bits beyond the grid.
+void check_partial_tiles(const GridIndex::Impl& g, const std::string& name) {
+  auto check = [&](std::uint32_t ti, std::uint32_t tj) {
+    bool inside;
+    const Block* b = g.block_of(std::size_t{tj} * g.bx + ti, inside);
+    if (inside) fail(name, "a partial tile is all inside");
+    if (b && ((b->inside | b->boundary) & ~cells_in_grid(g, ti, tj))) fail(name, "state set beyond the grid");
+  };
+  if (g.nx % 8)
+    for (std::uint32_t tj = 0; tj < g.by; ++tj) check(g.bx - 1, tj);
+  if (g.ny % 8)
+    for (std::uint32_t ti = 0; ti < g.bx; ++ti) check(ti, g.by - 1);
+}
+
+// Every run contiguous and checked, in the order of the blocks; the edge count must match the
+// header's.
+void check_cells(const GridIndex::Impl& g, std::uint64_t edge_refs, const std::string& name) {
   check_groups(g, name);
-  std::size_t next_run = 0, next_word = 0;
-  for (std::uint32_t tj = 0; tj < g.by; ++tj)
-    for (std::uint32_t ti = 0; ti < g.bx; ++ti) {
-      bool inside;
-      const Block* block = g.block_of(std::size_t{tj} * g.bx + ti, inside);
-      const bool whole = (ti + 1) * 8 <= g.nx && (tj + 1) * 8 <= g.ny;
-      if (inside && !whole) fail(name, "a partial tile is all inside");
-      if (!block) continue;
-      const Block& b = *block;
-      if (b.inside & b.boundary) fail(name, "a cell is both inside and boundary");
-      for (std::uint32_t bit = 0; bit < 64; ++bit) {
-        const std::uint32_t i = ti * 8 + (bit & 7), j = tj * 8 + (bit >> 3);
-        if ((i >= g.nx || j >= g.ny) && (((b.inside | b.boundary) >> bit) & 1)) fail(name, "state set beyond the grid");
-      }
-      if (!b.boundary) continue;
-      if (b.first_run != next_run) fail(name, "block runs out of order");
-      for (int k = __builtin_popcountll(b.boundary); k > 0; --k, ++next_run) {
-        if (next_run >= g.run_starts.size || g.run_starts[next_run] != next_word) fail(name, "run start out of range");
-        next_word = check_run(g, next_word, name);
-      }
+  check_partial_tiles(g, name);
+  std::size_t next_run = 0, next_word = 0, refs = 0;
+  for (std::size_t k = 0; k < g.blocks.size; ++k) {
+    const Block& b = g.blocks[k];
+    if (b.inside & b.boundary) fail(name, "a cell is both inside and boundary");
+    if (!b.boundary) continue;
+    if (b.first_run != next_run) fail(name, "block runs out of order");
+    for (std::uint32_t c = popcount64(b.boundary); c > 0; --c, ++next_run) {
+      if (next_run >= g.run_starts.size || g.run_starts[next_run] != next_word) fail(name, "run start out of range");
+      // The file's pages are scattered: fetched ahead, the walk runs at memory speed.
+      __builtin_prefetch(g.words.data + std::min(next_word + 256, g.words.size - 1));
+      __builtin_prefetch(g.run_starts.data + std::min(next_run + 256, g.run_starts.size - 1));
+      next_word = check_run(g, next_word, refs, name);
     }
+  }
   if (next_run != g.run_starts.size || next_word != g.words.size) fail(name, "arrays not referenced by any cell");
+  if (refs != edge_refs) fail(name, "edge count does not match the header");
 }
 
 }  // namespace
@@ -159,10 +189,11 @@ void bind_file(GridIndex::Impl& g, const char* data, std::size_t size, const std
   g.vertices = array_at<Point>(data, size, h, kVertices, end, name);
   if ((end + kArrayAlign - 1) / kArrayAlign * kArrayAlign + sizeof(std::uint64_t) != size) fail(name, "trailing bytes");
   check_geometry(g, name);
-  check_cells(g, name);
+  check_cells(g, h.edge_refs, name);
   g.stats.polygons = static_cast<std::size_t>(h.polygons);
   g.stats.edges = static_cast<std::size_t>(h.edges);
   g.stats.build_ms = h.build_ms;
+  g.stats.boundary_edge_refs = static_cast<std::size_t>(h.edge_refs);
   g.finish();
 }
 
