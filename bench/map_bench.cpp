@@ -1,14 +1,18 @@
-// map_bench: catf GridIndex against GEOS prepared geometry and brute-force exact predicates.
+// map_bench: catf GridIndex against GEOS (a prepared union, and an STRtree of prepared
+// polygons) and brute-force exact predicates.
 //
-// For each map (the shared INTERACTION map, or --map files, and a generated lane network) it
-// builds the index, times batch queries on uniform points and on trajectory points (one thread,
-// warm-up then best of 3) and drivable_parallel, then answers the first --geos-points of each
-// point set with GEOS and the first --brute-points with catf::map::drivable_exact, counting
+// For each map (the shared INTERACTION map, or --map files; the shared Argoverse 2 map tiled
+// N x N by --tiled N; a generated lane network, and a 102 km² one with --city) it builds the
+// index, times batch queries on uniform points and on trajectory points (one thread, warm-up
+// then best of 3) and drivable_parallel, saves the index and times loading it back (mapped)
+// with its first query, then answers the first --geos-points of each point set with both GEOS
+// references and the first --brute-points with catf::map::drivable_exact, counting
 // disagreements. One JSON line per map goes to stdout, progress to stderr. The qps of GEOS and
 // brute force are on the uniform points; disagreement counts cover both point sets.
 // Every polygon vertex is also queried (drivable by definition) with catf and GEOS.
-// Exits 1 if brute force disagrees with catf anywhere, a vertex is not drivable, or
-// drivable_parallel differs from the serial batch (the index claims to be exact).
+// Exits 1 if brute force disagrees with catf anywhere, a vertex is not drivable, the loaded
+// index answers differently, or drivable_parallel differs from the serial batch (the index
+// claims to be exact).
 #include <algorithm>
 #include <chrono>
 #include <cmath>

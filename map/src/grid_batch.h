@@ -42,23 +42,25 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   auto locate_point = [&](std::size_t k) {
     Located& l = at(k);
     get(k, x, y);
+    l.tile = 0;
     l.valid = locate(x, y, l.tile, l.column, l.bit);
-    l.tile = l.valid ? l.tile : 0;
     __builtin_prefetch(&groups[l.tile >> 6]);
   };
+  // Masks, not ?:, which the compiler turns back into branches.
   auto fetch_block = [&](Located& l) {
     const detail::TileGroup& group = groups[l.tile >> 6];
     const std::uint64_t mask = std::uint64_t{1} << (l.tile & 63);
     l.mixed = (group.mixed & mask) != 0;
     l.verdict = l.valid & ((group.inside & mask) != 0);
     const std::size_t block = group.first_block + detail::popcount64(group.mixed & (mask - 1));
-    l.block = l.mixed ? block : 0;
+    l.block = block & (std::size_t{0} - l.mixed);
     __builtin_prefetch(&blocks[l.block]);
   };
   auto fetch_run_start = [&](Located& l) {
     const detail::Block& b = blocks[l.block];
-    const bool in_block = (b.inside >> l.bit) & 1;
-    l.verdict = l.mixed ? l.valid & in_block : l.verdict;
+    const std::uint8_t in_block = (b.inside >> l.bit) & 1;
+    const std::uint8_t keep = static_cast<std::uint8_t>(l.mixed - 1);  // 0xff if not mixed, else 0
+    l.verdict = static_cast<std::uint8_t>((l.verdict & keep) | (l.valid & in_block & ~keep));
     l.boundary = l.valid & l.mixed & ((b.boundary >> l.bit) & 1);
     if (l.boundary) {
       l.run = run_of(b, l.bit);

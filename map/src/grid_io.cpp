@@ -99,8 +99,9 @@ void GridIndex::save(const std::string& path) const {
 GridIndex GridIndex::load(const std::string& path) {
   std::size_t size = 0;
   std::shared_ptr<const void> mapping = map_file(path, size);
+  const char* data = static_cast<const char*>(static_cast<const Mapping*>(mapping.get())->address);
   auto impl = std::make_unique<Impl>();
-  detail::bind_file(*impl, static_cast<const char*>(static_cast<const Mapping*>(mapping.get())->address), size, path);
+  detail::bind_file(*impl, data, size, path);
   impl->mapping = std::move(mapping);
   return GridIndex(std::move(impl));
 }

@@ -85,7 +85,7 @@ struct Storage {
   std::vector<double> corner_x, corner_y;
   std::vector<TileGroup, HugePageAllocator<TileGroup>> groups;
   std::vector<Block, HugePageAllocator<Block>> blocks;
-  std::vector<std::uint32_t> run_starts;
+  std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> run_starts;
   std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> words;
   std::vector<Point, HugePageAllocator<Point>> vertices;
 };
