@@ -300,12 +300,11 @@ void flush_tile_row(const std::vector<detail::Block>& row, std::uint32_t tj, Gri
   }
 }
 
-// Lays the runs out block by block, in bit order, so a query finds its run by skipping.
+// Appends one row of tiles' runs block by block, in bit order, so a query finds its run by
+// skipping. Row by row, so the sweep's buffers stay one row of tiles long.
 void lay_out_runs(std::vector<BoundaryRun>& boundary, const std::vector<std::uint32_t>& runs, GridIndex::Impl& g) {
   std::sort(boundary.begin(), boundary.end(), [](const BoundaryRun& a, const BoundaryRun& b) { return a.key < b.key; });
-  if (runs.size() >= (std::size_t{1} << 32)) throw MapError("too many boundary words");
-  g.owned.words.reserve(runs.size());
-  g.owned.run_starts.reserve(boundary.size());
+  if (g.owned.words.size() + runs.size() >= (std::size_t{1} << 32)) throw MapError("too many boundary words");
   g.bind_owned();  // block_of reads the views
   for (const BoundaryRun& run : boundary) {
     bool inside;
@@ -321,6 +320,13 @@ template <typename Progress>
 void sweep_cells(const Flat& flat, std::size_t polygons, const std::vector<std::uint64_t>& pairs, GridIndex::Impl& g,
                  Progress& progress) {
   g.owned.groups.assign((static_cast<std::size_t>(g.bx) * g.by + 63) / 64, detail::TileGroup{0, 0, 0});
+  // Reserved from the cells with edges (an upper bound on boundary cells; the common run is 5
+  // words): growing by doubling would touch, so zero, every page about twice.
+  std::size_t cells_with_edges = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) cells_with_edges += k == 0 || cell_of(pairs[k]) != cell_of(pairs[k - 1]);
+  g.owned.run_starts.reserve(cells_with_edges);
+  g.owned.words.reserve(5 * cells_with_edges + cells_with_edges / 4);
+  g.owned.blocks.reserve(std::min(cells_with_edges, static_cast<std::size_t>(g.bx) * g.by));
   std::vector<detail::Block> row(g.bx);
   std::vector<std::uint32_t> runs;
   std::vector<BoundaryRun> boundary;
@@ -359,9 +365,13 @@ void sweep_cells(const Flat& flat, std::size_t polygons, const std::vector<std::
         boundary.back().size = runs.size() - boundary.back().start;
       }
     }
-    if ((j & detail::kBlockMask) == detail::kBlockMask || j + 1 == g.ny) flush_tile_row(row, j >> detail::kBlockShift, g);
+    if ((j & detail::kBlockMask) == detail::kBlockMask || j + 1 == g.ny) {
+      flush_tile_row(row, j >> detail::kBlockShift, g);
+      lay_out_runs(boundary, runs, g);
+      boundary.clear();
+      runs.clear();
+    }
   }
-  lay_out_runs(boundary, runs, g);
 }
 
 }  // namespace
