@@ -72,8 +72,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     l.run = run_starts[l.run];
     __builtin_prefetch(&words[l.run]);
   };
-  auto fetch_vertices = [&](Located& l) {  // a boundary cell's fifth word is its first chain
-    if (l.boundary) __builtin_prefetch(&vertices[words[l.run + 4] & detail::kChainVertexMask]);
+  auto fetch_vertices = [&](Located& l) {
+    if (l.boundary) __builtin_prefetch(&vertices[words[detail::first_chain(words.data, l.run)] & detail::kChainVertexMask]);
   };
   // Point k is located at step k - kAhead and answered at step k; steps below 0 are the warm-up.
   const std::ptrdiff_t total = static_cast<std::ptrdiff_t>(n);

@@ -202,6 +202,19 @@ class SweepState {
   long covering_ = 0;
 };
 
+// Rewrites the run at out[at] in the two-word form when it is one chain of one ring of one
+// polygon whose base fits.
+void compact_simple_run(std::vector<std::uint32_t>& out, std::size_t at) {
+  if (out.size() - at != 5 || out[at] != 1 || (out[at + 1] & detail::kRingCountMask) != 1 || (out[at + 3] >> 1) != 1) return;
+  const auto base = static_cast<std::int32_t>(out[at + 2]);
+  if (base >= detail::kSimpleBaseLimit || base < -detail::kSimpleBaseLimit) return;
+  const std::uint32_t polygon = out[at + 1], ring = out[at + 3], chain = out[at + 4];
+  out[at] = detail::kSimpleRun | (polygon >> 31) << 30 | ((polygon >> 30) & 1) << 29 | (ring & 1) << 28 |
+            (static_cast<std::uint32_t>(base) & ((std::uint32_t{1} << 28) - 1));
+  out[at + 1] = chain;
+  out.resize(at + 2);
+}
+
 // Appends the words of a boundary cell (grid_layout.h) whose local edges are pairs [b, e),
 // with reference corner (sx, sy).
 void add_boundary_run(const Flat& flat, const SweepState& sweep, const std::uint64_t* b, const std::uint64_t* e,
@@ -248,6 +261,7 @@ void add_boundary_run(const Flat& flat, const SweepState& sweep, const std::uint
     out[polygon_at] = ring_count | std::uint32_t{outer_inside} << 30 | std::uint32_t{can_cover} << 31;
     ++out[cell_at];
   }
+  compact_simple_run(out, cell_at);
 }
 
 // Counts the polygons among the cell's local edges that cover the corner.

@@ -53,6 +53,15 @@ constexpr std::uint32_t kChainShift = 27;
 constexpr std::uint32_t kChainVertexMask = (std::uint32_t{1} << kChainShift) - 1;
 constexpr std::uint32_t kMaxChainEdges = std::uint32_t{1} << (32 - kChainShift);
 constexpr std::uint32_t kRingCountMask = (std::uint32_t{1} << 30) - 1;
+// Most boundary cells hold one chain of one ring of one polygon: such a run is two words,
+//   kSimpleRun | can_cover << 30 | outer_inside << 29 | is_hole << 28 | base (28-bit signed), chain
+// (a polygon count never has bit 31 set).
+constexpr std::uint32_t kSimpleRun = std::uint32_t{1} << 31;
+constexpr std::int32_t kSimpleBaseLimit = std::int32_t{1} << 27;
+// The word of a run's first chain.
+inline std::size_t first_chain(const std::uint32_t* words, std::size_t run) {
+  return run + ((words[run] & kSimpleRun) ? 1 : 4);
+}
 
 // Set bits of v. The build does not assume the POPCNT instruction, and GCC's fallback is a
 // library call: this is a dozen inline operations.

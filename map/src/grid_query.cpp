@@ -18,8 +18,40 @@ namespace catf::map {
 
 using detail::Block;
 
+namespace {
+
+// The winding number change of the chain at `chain` from t = (tx, y) to q = (x, y) plus its
+// upward crossings from s down to t; sets `on_edge` when q lies on one of its edges.
+int chain_winding(const Point* vertices, std::uint32_t chain, double tx, double x, double y, bool& on_edge) {
+  int w = 0;
+  const Point* v = &vertices[chain & detail::kChainVertexMask];
+  for (const Point* end = v + (chain >> detail::kChainShift) + 1; v != end; ++v) {
+    const Point a = v[0], b = v[1];
+    if (detail::on_segment(a.x, a.y, b.x, b.y, x, y)) {
+      on_edge = true;
+      return 0;
+    }
+    w += detail::crossing_up(a.x, a.y, b.x, b.y, tx, y) + detail::crossing_right(a.x, a.y, b.x, b.y, x, y) -
+         detail::crossing_right(a.x, a.y, b.x, b.y, tx, y);
+  }
+  return w;
+}
+
+}  // namespace
+
 bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x, double y) const {
   const std::uint32_t* w = &words[word];
+  if (*w & detail::kSimpleRun) {  // one polygon, one ring, one chain
+    const std::uint32_t head = w[0];
+    bool on_edge = false;
+    const auto base = static_cast<std::int32_t>(head << 4) >> 4;  // 28-bit signed
+    const int winding = base + chain_winding(vertices.data, w[1], corner_x[column], x, y, on_edge);
+    if (on_edge) return true;
+    const bool is_hole = (head >> 28) & 1;
+    const bool outer_inside = is_hole ? ((head >> 29) & 1) : winding != 0;
+    const bool in_hole = is_hole && winding != 0;
+    return ((head >> 30) & 1) && outer_inside && !in_hole;
+  }
   const std::uint32_t polygon_count = *w++;
   const double tx = corner_x[column];  // t = (s.x, q.y)
   for (std::uint32_t p = 0; p < polygon_count; ++p) {
@@ -30,14 +62,9 @@ bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x
       int winding = static_cast<std::int32_t>(*w++);
       const std::uint32_t ring = *w++;
       for (std::uint32_t c = ring >> 1; c > 0; --c) {
-        const std::uint32_t chain = *w++;
-        const Point* v = &vertices[chain & detail::kChainVertexMask];
-        for (const Point* end = v + (chain >> detail::kChainShift) + 1; v != end; ++v) {
-          const Point a = v[0], b = v[1];
-          if (detail::on_segment(a.x, a.y, b.x, b.y, x, y)) return true;
-          winding += detail::crossing_up(a.x, a.y, b.x, b.y, tx, y) + detail::crossing_right(a.x, a.y, b.x, b.y, x, y) -
-                     detail::crossing_right(a.x, a.y, b.x, b.y, tx, y);
-        }
+        bool on_edge = false;
+        winding += chain_winding(vertices.data, *w++, tx, x, y, on_edge);
+        if (on_edge) return true;
       }
       if (ring & 1)
         in_hole = in_hole || winding != 0;
@@ -71,6 +98,10 @@ std::size_t GridIndex::Impl::count_edge_refs() const {
   std::size_t refs = 0;
   for (std::size_t r = 0; r < run_starts.size; ++r) {
     const std::uint32_t* w = &words[run_starts[r]];
+    if (*w & detail::kSimpleRun) {
+      refs += (w[1] >> detail::kChainShift) + 1;
+      continue;
+    }
     for (std::uint32_t p = *w++; p > 0; --p)
       for (std::uint32_t k = *w++ & detail::kRingCountMask; k > 0; --k) {
         ++w;

@@ -76,13 +76,13 @@ void check_geometry(const GridIndex::Impl& g, const std::string& name) {
 // reference out of range.
 std::size_t check_run(const GridIndex::Impl& g, std::size_t w, std::size_t& refs, const std::string& name) {
   const std::size_t words = g.words.size, vertices = g.vertices.size;
-  // Most runs are one polygon, one ring, one chain: five words, checked in one go.
-  if (w + 5 <= words && g.words[w] == 1 && (g.words[w + 1] & kRingCountMask) == 1 && (g.words[w + 3] >> 1) == 1) {
-    const std::uint32_t chain = g.words[w + 4];
+  if (w < words && (g.words[w] & kSimpleRun)) {  // two words: the head and one chain
+    if (w + 2 > words) fail(name, "boundary run out of range");
+    const std::uint32_t chain = g.words[w + 1];
     const std::size_t edges = (chain >> kChainShift) + 1;
     if (std::size_t{chain & kChainVertexMask} + edges >= vertices) fail(name, "edge chain beyond the vertices");
     refs += edges;
-    return w + 5;
+    return w + 2;
   }
   auto word = [&](std::size_t k) {
     if (k >= words) fail(name, "boundary run out of range");

@@ -99,8 +99,11 @@ TEST_F(GridFile, CraftedReferencesAreRefusedDespiteTheChecksum) {
   detail::FileHeader h;
   std::memcpy(&h, bytes_.data(), sizeof(h));
   ASSERT_GT(h.count[detail::kWords], 4u);
-  // Word 4 of the first run is its first chain: point it past the vertices.
-  expect_refused(crafted(detail::kWords, 4, detail::kChainVertexMask), "edge chain beyond the vertices");
+  // The first run's first chain, pointed past the vertices.
+  std::uint32_t head;
+  std::memcpy(&head, bytes_.data() + h.offset[detail::kWords], 4);
+  const std::size_t chain = detail::first_chain(&head, 0);
+  expect_refused(crafted(detail::kWords, chain, detail::kChainVertexMask), "edge chain beyond the vertices");
   expect_refused(crafted(detail::kRunStarts, 0, 3), "run start out of range");
   expect_refused(crafted(detail::kWords, 0, 0), "empty boundary run");
   expect_refused(crafted(detail::kWords, 0, 1u << 30), "");  // more polygons than words
