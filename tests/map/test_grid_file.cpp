@@ -34,13 +34,7 @@ class GridFile : public ::testing::Test {
   void expect_refused(const std::string& content, const std::string& why) {
     const std::string bad = (dir_ / "bad.catfidx").string();
     test::write_text(bad, content);
-    try {
-      GridIndex::load(bad);
-      ADD_FAILURE() << why << ": loaded a bad file";
-    } catch (const MapError& e) {
-      EXPECT_NE(std::string(e.what()).find("bad.catfidx"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
+    test::expect_error<MapError>([&] { GridIndex::load(bad); }, {"bad.catfidx", why});
   }
 
   // The file with one u32 of an array changed and the checksum made right again.

@@ -170,12 +170,8 @@ TEST(GridIndex, SaveLoadRoundTripAndCorruption) {
   auto expect_refused = [&](const std::string& content, const char* what) {
     const std::string bad = (dir / "bad.catfidx").string();
     test::write_text(bad, content);
-    try {
-      GridIndex::load(bad);
-      ADD_FAILURE() << what << ": loaded a bad file";
-    } catch (const MapError& e) {
-      EXPECT_NE(std::string(e.what()).find("bad.catfidx"), std::string::npos) << e.what();
-    }
+    SCOPED_TRACE(what);
+    test::expect_error<MapError>([&] { GridIndex::load(bad); }, {"bad.catfidx"});
   };
   expect_refused(bytes.substr(0, bytes.size() / 2), "truncated");
   expect_refused("", "empty");
