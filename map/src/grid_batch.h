@@ -42,7 +42,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   auto locate_point = [&](std::size_t k) {
     Located& l = at(k);
     get(k, x, y);
-    l.tile = 0;
+    l.tile = 0, l.column = 0, l.bit = 0;  // a point outside the grid keeps these: later stages shift by bit
     l.valid = locate(x, y, l.tile, l.column, l.bit);
     __builtin_prefetch(&groups[l.tile >> 6]);
   };
