@@ -109,7 +109,7 @@ GridIndex GridIndex::load(const std::string& path) {
 GridIndex GridIndex::load_from_memory(const std::string& bytes, const std::string& name) {
   // An aligned copy, so the views may point into it as into a mapped file.
   auto copy = std::make_shared<std::vector<std::uint64_t>>((bytes.size() + 7) / 8);
-  std::memcpy(copy->data(), bytes.data(), bytes.size());
+  if (!bytes.empty()) std::memcpy(copy->data(), bytes.data(), bytes.size());  // an empty vector's data() may be null
   auto impl = std::make_unique<Impl>();
   detail::bind_file(*impl, reinterpret_cast<const char*>(copy->data()), bytes.size(), name);
   impl->mapping = std::move(copy);
