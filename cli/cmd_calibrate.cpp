@@ -2,6 +2,7 @@
 // confidences measured on a split it was not trained on (predictor::calibrate_ranks).
 
 #include <cstdio>
+#include <map>
 
 #include "catf/predictor/predictor.h"
 #include "commands.h"
@@ -17,7 +18,9 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   switches.insert("--json");
-  const Args args(argv, valued, switches, kRecordingFlags);
+  std::map<std::string, int> multi = kRecordingFlags;
+  multi["--set"] = 1;
+  const Args args(argv, valued, switches, multi);
   if (!args.has("--out")) throw UsageError("--out FILE is required (the calibrated model)");
   const dataset::Split split = split_flag(args, "val");
   const long max_samples = args.integer("--max-samples", 0);
@@ -32,7 +35,13 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   LoadedData data = load_data(args, predictor::FeatureSpec::of(info.config, true));
   const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
   if (features.count == 0) data.no_samples(args.get("--split", "val"));
-  const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"));
+  std::vector<double> q;
+  try {
+    q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
+  } catch (const predictor::PredictorError& e) {
+    if (!args.has("--set")) throw;
+    throw UsageError(e.what());
+  }
   std::string list;
   for (double v : q) list += (list.empty() ? "" : ",") + json_number(v);
   if (args.has("--json")) {

@@ -207,12 +207,13 @@ std::vector<CommandHelp> make_table() {
                       {"--json", "one line: samples, minADE_1/3/6, minFDE_1/3/6, offroad_rate_1/3/6, nll, parked_stay_rate, ..."}}}),
                "catf eval --data data/manifests/DR_USA_Intersection_EP1.txt --split all --json", true});
   t.push_back({"calibrate", "choose a model's K outputs by coverage, their confidences measured per rank",
-               "catf calibrate [data flags] [--model catf_cpu] [--split val] --out FILE [--json]",
+               "catf calibrate [data flags] [--model catf_cpu] [--split val] [--set KEY=VALUE]... --out FILE [--json]",
                join({kData, kMap,
                      {{"--model M", "a model file or a bundled model's name (default catf_cpu); queries decoder"},
                       {"--split S", "test|val|train|all: samples the model was not trained on (default val)"},
                       {"--max-samples N", "at most N samples, evenly strided"},
                       {"--out FILE", "the calibrated model (the weights unchanged)"},
+                      {"--set KEY=VALUE", "repeatable: merge_radius, coverage_cap_moving or stationary_speed first"},
                       {"--threads N", "libtorch threads"},
                       {"--json", "one line: model, out, samples, split, rank_confidences"}}}),
                "catf calibrate --data data/manifests/DR_USA_Intersection_GL.txt --split val --out gl.catf", true});

@@ -153,6 +153,9 @@ void validate(const ModelConfig& c) {
     require(c.merge_radius >= 0.0 && c.merge_radius <= 100.0, "merge_radius must be 0..100 m");
     require(c.mode_selection == "confidence" || c.mode_selection == "coverage",
             "mode_selection must be confidence or coverage");
+    require(c.coverage_cap_moving == -1.0 || (c.coverage_cap_moving >= 0.0 && c.coverage_cap_moving <= 100.0),
+            "coverage_cap_moving must be -1 (merge_radius) or 0..100 m");
+    require(c.stationary_speed >= 0.0 && c.stationary_speed <= 100.0, "stationary_speed must be 0..100 m/s");
     require(c.mode_selection == "confidence" || c.decoder == "queries", "mode_selection coverage needs the queries decoder");
     require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
             "rank_confidences must be modes non-increasing numbers in (0, 1] that sum to 1");
@@ -256,6 +259,8 @@ const std::vector<Field>& fields() {
               }
             },
             Json::List},
+      CATF_DOUBLE_FIELD(coverage_cap_moving),
+      CATF_DOUBLE_FIELD(stationary_speed),
       CATF_INT_FIELD(ensemble),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),

@@ -720,7 +720,8 @@ NetOutput TransformerNetImpl::forward_hypotheses(const Batch& b) {
 NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
   if (queries()) {
     const NetOutput all = forward_queries(b);
-    if (config_.mode_selection == "coverage") return select_modes_by_coverage(all, config_.modes, config_.merge_radius, config_.rank_confidences);
+    if (config_.mode_selection == "coverage")
+      return select_modes_by_coverage(all, config_.modes, coverage_caps(b, config_), config_.rank_confidences);
     if (mode_emb_.size(0) == config_.modes) return all;
     return select_modes(all, config_.modes, config_.merge_radius);
   }
@@ -767,11 +768,30 @@ void pairwise_displacement(const float* t, std::int64_t M, std::int64_t H, doubl
 
 }  // namespace
 
+std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
+  const std::int64_t B = b.size(), T = b.history.size(1);
+  std::vector<double> caps(static_cast<std::size_t>(B), c.merge_radius);
+  if (c.coverage_cap_moving < 0.0) return caps;
+  const Tensor now = b.history.select(1, T - 1).contiguous();  // (B, 7): x, y, vx, vy, ...
+  const float* s = now.data_ptr<float>();
+  const std::int64_t n = now.size(1);
+  for (std::int64_t i = 0; i < B; ++i)
+    if (std::hypot(s[i * n + 2], s[i * n + 3]) >= c.stationary_speed) caps[static_cast<std::size_t>(i)] = c.coverage_cap_moving;
+  return caps;
+}
+
 NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
+                                   const std::vector<double>& rank_confidences) {
+  return select_modes_by_coverage(all, k, std::vector<double>(static_cast<std::size_t>(all.traj.size(0)), cap),
+                                  rank_confidences);
+}
+
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
                                    const std::vector<double>& rank_confidences) {
   const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).to(torch::kDouble).contiguous();
   const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
   if (k > M) throw PredictorError("select_modes_by_coverage: more outputs than hypotheses");
+  if (caps.size() != static_cast<std::size_t>(B)) throw PredictorError("select_modes_by_coverage: one cap per agent");
   Tensor out = torch::empty({B, k, H, 2});
   Tensor conf = torch::empty({B, k});
   float* c = conf.data_ptr<float>();
@@ -787,7 +807,7 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double 
   for (std::int64_t b = 0; b < B; ++b) {
     const float* tb = t + b * M * H * 2;
     const double* pb = p + b * M;
-    pairwise_displacement(tb, M, H, cap, d);
+    pairwise_displacement(tb, M, H, caps[static_cast<std::size_t>(b)], d);
     std::fill(nearest.begin(), nearest.end(), std::numeric_limits<double>::infinity());
     std::fill(taken.begin(), taken.end(), 0);
     for (std::int64_t s = 0; s < k; ++s) {
@@ -875,7 +895,7 @@ NetOutput EnsembleNetImpl::forward_hypotheses(const Batch& b) {
 }
 
 NetOutput EnsembleNetImpl::forward_infer(const Batch& b) {
-  return select_modes_by_coverage(forward_hypotheses(b), config_.modes, config_.merge_radius, config_.rank_confidences);
+  return select_modes_by_coverage(forward_hypotheses(b), config_.modes, coverage_caps(b, config_), config_.rank_confidences);
 }
 
 std::shared_ptr<NetImpl> make_net(const ModelConfig& c) {

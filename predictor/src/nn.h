@@ -83,6 +83,12 @@ NetOutput select_modes(const NetOutput& all, std::int64_t k, double radius);
 // the order chosen and log-confidences (B, K).
 NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
                                    const std::vector<double>& rank_confidences);
+// The same with a cap per agent (caps.size() == B).
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
+                                   const std::vector<double>& rank_confidences);
+// Each agent's coverage cap: merge_radius, or coverage_cap_moving when it moves at
+// stationary_speed or faster at t (its last history state).
+std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
 
 // Inverted dropout (training only) with masks from a per-thread stream; seed_dropout sets the
 // calling thread's stream, so a run that seeds it the same way repeats exactly.

@@ -234,10 +234,28 @@ std::vector<AgentForecast> Predictor::predict(const Features& features, std::siz
                                   static_cast<std::size_t>(config().future));
 }
 
+namespace {
+
+// The configuration with `selection`'s KEY=VALUE lines applied: the fields that choose outputs only.
+ModelConfig with_selection(const ModelConfig& config, const std::vector<std::string>& selection) {
+  if (selection.empty()) return config;
+  std::string text = to_text(config);
+  for (const std::string& kv : selection) {
+    const std::string key = kv.substr(0, kv.find('='));
+    if (kv.find('=') == std::string::npos ||
+        (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
+      throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), not '" + kv + "'");
+    text += kv + "\n";
+  }
+  return config_from_text(text, "the calibration's settings");
+}
+
+}  // namespace
+
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
-                                    std::size_t batch) {
+                                    std::size_t batch, const std::vector<std::string>& selection) {
   internal::CheckpointFile file = internal::read_checkpoint(path);
-  ModelConfig config = config_from_text(file.config, path);
+  ModelConfig config = with_selection(config_from_text(file.config, path), selection);
   if (!is_transformer(config.kind) || config.decoder != "queries")
     throw PredictorError(path + ": rank calibration needs a model with the queries decoder");
   config.mode_selection = "coverage";

@@ -63,6 +63,16 @@ TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
   EXPECT_NE(town.err.find("queries decoder"), std::string::npos) << town.err;
   EXPECT_EQ(catf::test::run_catf("calibrate --split val").status, 2);  // no --out
   EXPECT_EQ(catf::test::run_catf("calibrate --model cv --out " + out).status, 2);
+  // --set changes how outputs are chosen (here: moving agents uncapped), nothing else.
+  const catf::test::CliRun set = catf::test::run_catf("calibrate --split val --max-samples 100 --set coverage_cap_moving=0 --out " + out);
+  ASSERT_EQ(set.status, 0) << set.err;
+  const catf::test::CliRun info = catf::test::run_catf("model-info --json " + out);
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("\"coverage_cap_moving\":0"), std::string::npos) << info.out;
+  const catf::test::CliRun arch = catf::test::run_catf("calibrate --max-samples 50 --set d_model=32 --out " + out);
+  EXPECT_EQ(arch.status, 2);
+  EXPECT_NE(arch.err.find("not 'd_model=32'"), std::string::npos) << arch.err;
+  EXPECT_EQ(catf::test::run_catf("calibrate --max-samples 50 --set coverage_cap_moving=-3 --out " + out).status, 2);
   std::filesystem::remove_all(dir);
 }
 

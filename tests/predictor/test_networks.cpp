@@ -255,6 +255,37 @@ TEST(PredictorNetworks, CoverageChoosesTheBestSingleGuessFirstAndKeepsParkedCars
   EXPECT_THROW(ci::select_modes_by_coverage({stop, stop_logits}, 5, 2.0, {}), cp::PredictorError);
 }
 
+TEST(PredictorNetworks, CoverageCapsOnlyTheStoppedAgentsWhenAskedTo) {
+  // Two agents with the same hypotheses: one stopped at t (0.3 m/s), one moving (0.5 m/s, the
+  // threshold itself). Each history state: x, y, vx, vy, sin, cos, avail.
+  ci::Batch b;
+  b.history = torch::zeros({2, 3, 7});
+  b.history[0][2][2] = 0.3f;
+  b.history[1][2][3] = 0.5f;
+  cp::ModelConfig c;
+  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 2.0}));  // by default, merge_radius for all
+  c.coverage_cap_moving = 0.0;
+  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 0.0}));
+  c.stationary_speed = 0.6;
+  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 2.0}));
+  // With those caps the stopped agent stays and the moving one takes the compromise.
+  auto straight = [](const std::vector<float>& ends) {
+    Tensor t = torch::zeros({2, static_cast<std::int64_t>(ends.size()), 10, 2});
+    for (std::int64_t a = 0; a < 2; ++a)
+      for (std::size_t m = 0; m < ends.size(); ++m)
+        for (int h = 0; h < 10; ++h) t[a][static_cast<std::int64_t>(m)][h][0] = ends[m] * (h + 1) / 10.0f;
+    return t;
+  };
+  const Tensor logits = torch::log(torch::tensor({0.45, 0.2, 0.2, 0.15}, torch::kFloat)).repeat({2, 1});
+  const ci::NetOutput out = ci::select_modes_by_coverage({straight({0.0f, 6.0f, 8.0f, 10.0f}), logits}, 2, {2.0, 0.0}, {});
+  EXPECT_NEAR(out.traj[0][0][9][0].item<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(out.traj[1][0][9][0].item<double>(), 6.0, 1e-6);
+  EXPECT_THROW(ci::select_modes_by_coverage({straight({0.0f, 6.0f}), logits.narrow(1, 0, 2)}, 1, std::vector<double>{2.0}, {}),
+               cp::PredictorError);
+  c.coverage_cap_moving = -0.5;
+  EXPECT_THROW(cp::validate(c), cp::PredictorError);
+}
+
 TEST(PredictorNetworks, RankConfidencesCountTheClosestRankSmoothedAndNonIncreasing) {
   // Three ranks, eight samples of 2-step futures at the origin; the hypotheses of rank r sit at
   // distance 1 + r, except where a sample makes another rank the closest.

@@ -78,6 +78,12 @@ struct ModelConfig {
   // without them, linear in the rank.
   std::string mode_selection = "confidence";
   std::vector<double> rank_confidences;
+  // Coverage's cap for an agent moving at `stationary_speed` m/s or faster at t: -1 the same as
+  // merge_radius, 0 none. The cap exists for stopped cars (uncapped, their first output
+  // compromised between staying and starting); a moving car's best single guess is the uncapped
+  // medoid (docs/experiments/moving_cap.md).
+  double coverage_cap_moving = -1.0;
+  double stationary_speed = 0.5;
   // An ensemble: `ensemble` (> 1) networks of this configuration, trained separately (other
   // seeds) and joined by `catf ensemble`. Inference pools the members' hypotheses, each member's
   // confidences divided by their number, and chooses the K outputs from the pool by coverage;

@@ -98,9 +98,11 @@ ModelInfo read_model_info(const std::string& path);
 // Writes the model at `path` to `out` (atomically; the weights unchanged) with its K outputs
 // chosen by coverage (ModelConfig::mode_selection) and their rank confidences measured on
 // `features`, which need futures and should be samples the model was not trained on. Returns
-// the rank confidences. Needs a queries-decoder model; throws PredictorError otherwise.
+// the rank confidences. `selection` ("KEY=VALUE" lines of merge_radius, coverage_cap_moving or
+// stationary_speed) changes how the outputs are chosen first. Needs a queries-decoder model;
+// throws PredictorError otherwise.
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
-                                    std::size_t batch = 256);
+                                    std::size_t batch = 256, const std::vector<std::string>& selection = {});
 
 // Joins separately trained models (2..16 files of one configuration, queries decoder: e.g. one
 // recipe trained with other seeds) into an ensemble model at `out` (ModelConfig::ensemble),
