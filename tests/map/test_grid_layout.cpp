@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "catf/map/grid_index.h"
@@ -80,8 +81,8 @@ TEST(GridLayout, LongChainsInOneCellSplitAndStayExact) {
 }
 
 TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
-  // Cells fine enough that the batch uses its prefetch pipeline (tile groups and blocks over
-  // 256 KiB); lengths around the pipeline's depth exercise its start and end.
+  // Cells fine enough that the batch goes by chunks and stages (tile groups and blocks over
+  // 256 KiB); lengths around the chunk's 256 points exercise its start and end.
   const DrivableMap map = awkward_map(6);
   GridOptions options;
   options.cell_size = 0.01;
@@ -89,8 +90,10 @@ TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   const GridIndex index = GridIndex::build(map, options);
   ASSERT_GT(index.stats().blocks * 32 + index.stats().tiles * 24 / 64, std::size_t{256} << 10);
   std::vector<Point> pts = probe_points(map, index, 6);
+  for (int k = 0; k < 50; ++k)  // outside the grid every way
+    pts.insert(pts.end(), {{std::nan(""), 0.0}, {0.0, std::numeric_limits<double>::infinity()}, {-1e300, 1e300}});
   std::shuffle(pts.begin(), pts.end(), std::mt19937_64(6));
-  for (std::size_t n : {0u, 1u, 2u, 19u, 20u, 21u, 99u, 100u, 101u, 127u, 128u, 129u, 1000u}) {
+  for (std::size_t n : {0u, 1u, 2u, 19u, 100u, 255u, 256u, 257u, 511u, 512u, 513u, 1000u, 5000u}) {
     std::vector<std::uint8_t> out(n + 1, 7);
     index.drivable(pts.data(), n, out.data());
     for (std::size_t k = 0; k < n; ++k)
