@@ -320,16 +320,14 @@ class Run {
     }
   }
 
-  // Every rank starts from rank 0's weights and buffers; of the buffers, training changes only
-  // batch normalisation's statistics, which each step then takes from rank 0 too.
+  // Every rank starts from rank 0's weights and buffers. Of the buffers, training changes only
+  // batch normalisation's statistics; they are never synchronised again: only rank 0 validates
+  // and writes files, with its own, as one process keeps its first copy's (and a training
+  // forward does not read them).
   void take_rank0_weights() {
     std::vector<torch::Tensor> weights = net_->parameters();
     for (const torch::Tensor& b : net_->buffers()) weights.push_back(b);
     group_->broadcast(weights);
-    for (const auto& b : net_->named_buffers()) {
-      const std::string leaf = b.key().substr(b.key().rfind('.') + 1);  // npos + 1: the whole name
-      if (leaf == "running_mean" || leaf == "running_var") batch_norm_stats_.push_back(b.value());
-    }
   }
 
   // OUT.resume: rank 0 reads it and hands its bytes to the others.
@@ -474,8 +472,6 @@ class Run {
     }
     if (options_.clip_norm > 0.0) torch::nn::utils::clip_grad_norm_(net_->parameters(), options_.clip_norm);
     optimizer_->step();
-    // Batch normalisation's statistics: rank 0's, as one process keeps its first copy's.
-    if (group_ && !batch_norm_stats_.empty()) group_->broadcast(batch_norm_stats_);
     replicas_->sync();
     ++state_.step;
     ++report_.steps;
@@ -594,7 +590,6 @@ class Run {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<internal::Replicas> replicas_;
   std::unique_ptr<internal::Group> group_;  // distributed: this rank's group
-  std::vector<torch::Tensor> batch_norm_stats_;  // distributed: running means and variances
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;
