@@ -59,6 +59,7 @@ struct Options {
   std::size_t points = 10'000'000, geos_points = 1'000'000, brute_points = 2'000;
   unsigned threads = 2;
   std::uint64_t seed = 1;
+  double cells_per_edge = catf::map::GridOptions{}.cells_per_edge;  // --cells-per-edge: the cell rule
 };
 
 using Clock = std::chrono::steady_clock;
@@ -152,7 +153,9 @@ std::size_t count_ones(const std::vector<std::uint8_t>& v) { return static_cast<
 std::size_t bench_map(const std::string& name, const DrivableMap& map, const Options& o) {
   std::fprintf(stderr, "[%s] %zu polygons, %zu vertices; building index\n", name.c_str(), map.polygons.size(),
                map.vertex_count());
-  const GridIndex index = GridIndex::build(map);
+  catf::map::GridOptions options;
+  options.cells_per_edge = o.cells_per_edge;
+  const GridIndex index = GridIndex::build(map, options);
   const catf::map::GridStats& st = index.stats();
   std::fprintf(stderr, "[%s] grid %zux%zu, cell %.3g m, %zu boundary cells, %.1f ms, %.1f MiB\n", name.c_str(), st.nx,
                st.ny, st.cell_size, st.boundary_cells, st.build_ms, st.bytes / 1048576.0);
@@ -309,7 +312,7 @@ std::string stem(const std::string& path) {
 [[noreturn]] void usage(int rc) {
   std::fprintf(rc ? stderr : stdout,
                "usage: map_bench [--map FILE]... [--tiled N]... [--city] [--no-generated] [--points N] [--geos-points N]\n"
-               "                 [--brute-points N] [--threads N] [--seed N] [--quick]\n"
+               "                 [--brute-points N] [--threads N] [--seed N] [--cells-per-edge X] [--quick]\n"
                "  --quick: 200000 points, 20000 GEOS points, 500 brute-force points (explicit flags win)\n");
   std::exit(rc);
 }
@@ -340,6 +343,12 @@ Options parse(int argc, char** argv) {
     else if (a == "--brute-points") brute = number();
     else if (a == "--threads") o.threads = static_cast<unsigned>(number());
     else if (a == "--seed") o.seed = number();
+    else if (a == "--cells-per-edge") {
+      const std::string v = value();
+      char* end = nullptr;
+      o.cells_per_edge = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(o.cells_per_edge > 0.0)) usage(2);
+    }
     else if (a == "--quick") quick = true;
     else if (a == "--help" || a == "-h") usage(0);
     else usage(2);
