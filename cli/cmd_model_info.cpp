@@ -21,9 +21,11 @@ int cmd_model_info(const std::vector<std::string>& argv) {
   char checksum[17];
   std::snprintf(checksum, sizeof checksum, "%016" PRIx64, predictor::model_checksum(path));
   if (args.has("--json")) {
-    std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":%s,\"parameters\":%zu,\"param_l2\":%s,\"checksum\":\"%s\",\"config\":%s}\n",
+    std::string weights;
+    for (double w : model.loss_weights()) weights += (weights.empty() ? "" : ",") + json_number(w);
+    std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":%s,\"parameters\":%zu,\"param_l2\":%s,\"checksum\":\"%s\",\"loss_weights\":[%s],\"config\":%s}\n",
                 json_string(path).c_str(), predictor::kind_name(c.kind), json_string(c.preset).c_str(), model.parameters(),
-                json_number(model.parameter_l2()).c_str(), checksum, predictor::to_json(c).c_str());
+                json_number(model.parameter_l2()).c_str(), checksum, weights.c_str(), predictor::to_json(c).c_str());
     return 0;
   }
   std::printf("%s: %s, preset %s, %zu parameters, L2 norm %.9g, checksum %s\n", path.c_str(), predictor::kind_name(c.kind),

@@ -21,7 +21,9 @@ ROWS = ["cv", "mtp", "trajectron", "resnet50", "tf", "tf_offroad", "catf_no_offr
 NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
          "resnet50": "l5kit raster CNN (cpu preset: resnet_tiny, not ResNet-50)", "tf": "TF",
          "tf_offroad": "TF w/ off-road loss", "catf_no_offroad": "CATF w/o off-road loss", "catf": "CATF",
-         "catf_l": "CATF_l"}
+         "catf_l": "CATF_l", "tf_offroad_w1000": "TF w/ off-road loss, fixed weight 1000 (diagnostic)"}
+# Diagnostic rows: shown (and contrasted) when they have runs, never listed as missing.
+DIAGNOSTICS = ["tf_offroad_w1000"]
 METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll"]
 
 
@@ -60,7 +62,7 @@ datasets = [
 ]
 rows = []
 for d in datasets:
-    for model in ROWS:
+    for model in ROWS + DIAGNOSTICS:
         for filtered in (False, True):
             mine = [r for r in runs if r["dataset"] == d["name"] and r["model"] == model]
             if not mine:
@@ -117,11 +119,11 @@ for d in datasets:
     lines += [f"## {title}", "",
               "| model | filter | seeds | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | trained |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for model in ROWS:
+    for model in ROWS + DIAGNOSTICS:
         for filtered in (False, True):
             r = find(d["name"], model, filtered)
             if not r:
-                if not filtered:
+                if not filtered and model in ROWS:
                     lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | |")
                 continue
             trained = (f"{r['train_minutes']:.1f} min, {r['train_samples']:,} samples"
@@ -136,7 +138,7 @@ for d in datasets:
         ratio = catf["minADE_6"]["mean"] / cv["minADE_6"]["mean"]
         lines.append(f"- CATF far below constant velocity (paper: minADE_6 1.64 vs 4.72, 0.35x): "
                      f"{catf['minADE_6']['mean']:.3f} vs {cv['minADE_6']['mean']:.3f} ({ratio:.2f}x).")
-    for without, with_ in (("tf", "tf_offroad"), ("catf_no_offroad", "catf")):
+    for without, with_ in (("tf", "tf_offroad"), ("catf_no_offroad", "catf"), ("tf", "tf_offroad_w1000")):
         a, b = find(d["name"], without), find(d["name"], with_)
         if a and b:
             diff, spread, real = contrast(a, b, "offroad_rate_3")
@@ -150,7 +152,7 @@ for d in datasets:
         verdict = ("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)"
         lines.append(f"- CATF_l as accurate as CATF: minADE_6 {a['minADE_6']['mean']:.3f} vs {b['minADE_6']['mean']:.3f} "
                      f"({diff:+.3f}, spread ±{spread:.3f}): **{verdict}**.")
-    for model in ROWS:
+    for model in ROWS + DIAGNOSTICS:
         a, b = find(d["name"], model), find(d["name"], model, True)
         if a and b and model != "cv" and a["minADE_1"]["mean"] != a["minADE_6"]["mean"]:
             lines.append(f"- The filter on {NAMES[model]}: r_o,3 {a['offroad_rate_3']['mean']:.4f} -> "

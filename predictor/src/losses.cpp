@@ -91,14 +91,16 @@ LossTerms compute_loss(NetImpl& net, const Batch& b, const std::vector<const fea
     t.nll = mse_loss(out.traj, b.future, b.future_avail).mean();
     t.total = t.nll;
   } else {
-    // Eq. 9: L = L_c / s1^2 + L_o / s2^2 + log(s1 + 1) + log(s2 + 1), s = exp(log_sigma).
     t.nll = nll_loss(out.traj, out.logits, b.future, b.future_avail).mean();
+    if (c.offroad_loss) t.offroad = offroad_surrogate(out.traj, b.pose, b.map_id, sdfs, c.offroad_margin).mean();
+    if (c.offroad_weight > 0.0) {  // fixed: L = L_c + w L_o
+      t.total = c.offroad_loss ? t.nll + c.offroad_weight * t.offroad : t.nll;
+      return t;
+    }
+    // Eq. 9: L = L_c / s1^2 + L_o / s2^2 + log(s1 + 1) + log(s2 + 1), s = exp(log_sigma).
     const Tensor s = net.log_sigma;
     t.total = t.nll * torch::exp(-2.0 * s[0]) + torch::log1p(torch::exp(s[0]));
-    if (c.offroad_loss) {
-      t.offroad = offroad_surrogate(out.traj, b.pose, b.map_id, sdfs, c.offroad_margin).mean();
-      t.total = t.total + t.offroad * torch::exp(-2.0 * s[1]) + torch::log1p(torch::exp(s[1]));
-    }
+    if (c.offroad_loss) t.total = t.total + t.offroad * torch::exp(-2.0 * s[1]) + torch::log1p(torch::exp(s[1]));
   }
   return t;
 }

@@ -190,6 +190,13 @@ Predictor Predictor::untrained(const ModelConfig& config, std::uint64_t seed) {
 
 std::size_t Predictor::parameters() const { return impl_->net ? impl_->net->parameter_count() : 0; }
 
+std::vector<double> Predictor::loss_weights() const {
+  if (!impl_->net || !is_transformer(impl_->net->config().kind) || impl_->net->config().ensemble > 1) return {};
+  torch::NoGradGuard no_grad;
+  const torch::Tensor w = torch::exp(-2.0 * impl_->net->log_sigma.to(torch::kDouble));
+  return {w[0].item<double>(), w[1].item<double>()};
+}
+
 double Predictor::parameter_l2() const {
   if (!impl_->net) return 0.0;
   torch::NoGradGuard no_grad;

@@ -2,6 +2,8 @@
 // as one process, resuming across ranks, clean failures without a peer; catf model-info.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <unistd.h>
 
 #include <cmath>
@@ -134,6 +136,20 @@ TEST(CliModelInfo, KindPresetParametersNormAndChecksum) {
   const std::size_t at = info.out.find("\"checksum\":\"");
   ASSERT_NE(at, std::string::npos);
   EXPECT_EQ(info.out.find('"', at + 12) - (at + 12), 16u);  // 16 hex digits
+  // Eq. 9's learned weights: two positive numbers that training moved away from 1; none for an ensemble.
+  const std::size_t w = info.out.find("\"loss_weights\":[");
+  ASSERT_NE(w, std::string::npos) << info.out;
+  char* end = nullptr;
+  const double w_c = std::strtod(info.out.c_str() + w + 16, &end);
+  ASSERT_EQ(*end, ',') << info.out;
+  const double w_o = std::strtod(end + 1, &end);
+  ASSERT_EQ(*end, ']') << info.out;
+  EXPECT_GT(w_c, 0.0);
+  EXPECT_GT(w_o, 0.0);
+  EXPECT_NE(w_o, 1.0);
+  const catf::test::CliRun ensemble = catf::test::run_catf("model-info catf_cpu_ensemble --json");
+  ASSERT_EQ(ensemble.status, 0) << ensemble.err;
+  EXPECT_NE(ensemble.out.find("\"loss_weights\":[]"), std::string::npos) << ensemble.out;
   // A damaged file is refused, naming it.
   const fs::path dir = catf::test::temp_dir("model_info");
   const fs::path bad = dir / "bad.catf";

@@ -204,6 +204,36 @@ TEST(PredictorTraining, AResumedRunKeepsItsScheduleAndRefusesAnother) {
   fs::remove_all(dir);
 }
 
+TEST(PredictorTraining, AFixedOffroadWeightReplacesEq9) {
+  // offroad_weight > 0: L = L_c + w L_o exactly, and eq. 9's sigmas get no gradient.
+  namespace ci = catf::predictor::internal;
+  const World w;
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);
+  c.dropout = 0.0;
+  c.partial_history = 0.0;
+  c.offroad_loss = true;
+  c.offroad_weight = 50.0;
+  const cp::TrainData data = make_data(c, w, 9);
+  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = {w.sdf.get()};
+  std::vector<std::size_t> rows(9);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = i;
+  torch::manual_seed(3);
+  auto net = ci::make_net(c);
+  net->train();
+  ci::BatchBuilder builder;
+  const ci::LossTerms t = ci::compute_loss(*net, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  EXPECT_GT(t.offroad.item<double>(), 0.0);  // the tiny world's untrained hypotheses leave the road
+  EXPECT_NEAR(t.total.item<double>(), t.nll.item<double>() + 50.0 * t.offroad.item<double>(), 1e-4 * t.total.item<double>());
+  t.total.backward();
+  EXPECT_FALSE(net->log_sigma.grad().defined());
+  c.offroad_loss = false;
+  auto plain = ci::make_net(c);
+  const ci::LossTerms n = ci::compute_loss(*plain, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  EXPECT_DOUBLE_EQ(n.total.item<double>(), n.nll.item<double>());
+  c.offroad_weight = -1.0;
+  EXPECT_THROW(cp::validate(c), cp::PredictorError);
+}
+
 TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
   // Two or three copies on their own threads, each on its share of a batch: the summed gradient is
   // that of one network on the whole batch (float summation order aside); the loss likewise.

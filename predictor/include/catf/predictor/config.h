@@ -102,6 +102,9 @@ struct ModelConfig {
   // Losses (transformers): the off-road surrogate L_o (eq. 9 weighting) and its margin.
   bool offroad_loss = true;
   double offroad_margin = 0.25;  // metres: hinge(d + margin), d the signed distance to the drivable area
+  // 0: eq. 9's learned weighting of L_c and L_o. Above 0: a fixed one, L = L_c + offroad_weight x L_o
+  // (to test whether the learned weights keep the off-road term too weak; docs/results.md).
+  double offroad_weight = 0.0;
 
   // Outside the map's extent the map says nothing: recordings' maps often end a little past the
   // recorded area, and a raster that shows "not drivable" there reads as the end of the road

@@ -61,6 +61,9 @@ class Predictor {
   const ModelInfo& info() const;
   std::size_t parameters() const;  // learnable numbers (0 for the constant-velocity baseline)
   double parameter_l2() const;     // the L2 norm of all of them together
+  // Eq. 9's learned weights of the transformer kinds' losses, 1 / sigma^2: {L_c, L_o} (L_o's
+  // stays 1 when trained without the off-road loss); empty for the other kinds and ensembles.
+  std::vector<double> loss_weights() const;
   // The features this model reads (without futures).
   FeatureSpec feature_spec() const;
 
