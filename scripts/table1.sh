@@ -40,7 +40,7 @@ train_args() {  # the catf train flags of a row
     catf_no_offroad) echo "--kind catf --no-offroad-loss" ;;
     catf) echo "--kind catf --offroad-loss" ;;
     catf_l) echo "--kind catf_l --offroad-loss" ;;
-    # Diagnostic: eq. 9's learned weights put L_o at 180-200x L_c on the town; this fixes 1000x.
+    # Diagnostic: eq. 9's learned weights put L_o at 170-195x L_c on the town (catf model-info); this fixes 1000x.
     tf_offroad_w1000) echo "--kind tf --offroad-loss --set offroad_weight=1000" ;;
     *) echo "table1: no row '$1'" >&2; return 1 ;;
   esac
