@@ -204,31 +204,52 @@ TEST(PredictorTraining, AResumedRunKeepsItsScheduleAndRefusesAnother) {
   fs::remove_all(dir);
 }
 
-TEST(PredictorTraining, AFixedOffroadWeightReplacesEq9) {
-  // offroad_weight > 0: L = L_c + w L_o exactly, and eq. 9's sigmas get no gradient.
-  namespace ci = catf::predictor::internal;
-  const World w;
+namespace {
+
+// A tiny TF with the off-road loss, deterministic per sample (no dropout, whole histories: each
+// data-parallel copy would cut its own share's), and the first nine samples of its world.
+cp::ModelConfig offroad_tf() {
   cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);
   c.dropout = 0.0;
   c.partial_history = 0.0;
   c.offroad_loss = true;
+  return c;
+}
+const std::vector<std::size_t> kNineRows = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+
+// A network of `c` (seed 3, training mode) and its loss on nine samples of the world.
+struct NineSamples {
+  NineSamples(const cp::ModelConfig& c, const World& w) : data(make_data(c, w, 9)), sdfs{w.sdf.get()} {
+    torch::manual_seed(3);
+    net = catf::predictor::internal::make_net(c);
+    net->train();
+    loss = catf::predictor::internal::compute_loss(*net, batch(), sdfs);
+  }
+  catf::predictor::internal::Batch batch() { return builder.build(data.train, kNineRows.data(), kNineRows.size(), true); }
+  cp::TrainData data;
+  std::vector<const catf::feasibility::SignedDistanceField*> sdfs;
+  catf::predictor::internal::BatchBuilder builder;
+  std::shared_ptr<catf::predictor::internal::NetImpl> net;
+  catf::predictor::internal::LossTerms loss;
+};
+
+}  // namespace
+
+TEST(PredictorTraining, AFixedOffroadWeightReplacesEq9) {
+  // offroad_weight > 0: L = L_c + w L_o exactly, and eq. 9's sigmas get no gradient.
+  namespace ci = catf::predictor::internal;
+  const World w;
+  cp::ModelConfig c = offroad_tf();
   c.offroad_weight = 50.0;
-  const cp::TrainData data = make_data(c, w, 9);
-  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = {w.sdf.get()};
-  std::vector<std::size_t> rows(9);
-  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = i;
-  torch::manual_seed(3);
-  auto net = ci::make_net(c);
-  net->train();
-  ci::BatchBuilder builder;
-  const ci::LossTerms t = ci::compute_loss(*net, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  NineSamples nine(c, w);
+  const ci::LossTerms& t = nine.loss;
   EXPECT_GT(t.offroad.item<double>(), 0.0);  // the tiny world's untrained hypotheses leave the road
   EXPECT_NEAR(t.total.item<double>(), t.nll.item<double>() + 50.0 * t.offroad.item<double>(), 1e-4 * t.total.item<double>());
   t.total.backward();
-  EXPECT_FALSE(net->log_sigma.grad().defined());
+  EXPECT_FALSE(nine.net->log_sigma.grad().defined());
   c.offroad_loss = false;
   auto plain = ci::make_net(c);
-  const ci::LossTerms n = ci::compute_loss(*plain, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  const ci::LossTerms n = ci::compute_loss(*plain, nine.batch(), nine.sdfs);
   EXPECT_DOUBLE_EQ(n.total.item<double>(), n.nll.item<double>());
   c.offroad_weight = -1.0;
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
@@ -239,19 +260,10 @@ TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
   // that of one network on the whole batch (float summation order aside); the loss likewise.
   namespace ci = catf::predictor::internal;
   const World w;
-  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Tf);
-  c.dropout = 0.0;
-  c.partial_history = 0.0;  // each copy cuts its own share's histories
-  c.offroad_loss = true;
-  const cp::TrainData data = make_data(c, w, 9);
-  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = {w.sdf.get()};
-  std::vector<std::size_t> rows(9);
-  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = i;
-  torch::manual_seed(3);
-  auto net = ci::make_net(c);
-  net->train();
-  ci::BatchBuilder builder;
-  const ci::LossTerms whole = ci::compute_loss(*net, builder.build(data.train, rows.data(), rows.size(), true), sdfs);
+  NineSamples nine(offroad_tf(), w);
+  const std::shared_ptr<ci::NetImpl>& net = nine.net;
+  const ci::LossTerms& whole = nine.loss;
+  const std::vector<std::size_t>& rows = kNineRows;
   whole.total.backward();
   std::vector<torch::Tensor> want;
   for (const auto& p : net->parameters()) want.push_back(p.grad().clone());
@@ -259,7 +271,7 @@ TEST(PredictorTraining, DataParallelCopiesGiveTheWholeBatchsGradient) {
     net->zero_grad();
     ci::Replicas replicas(net, copies);
     replicas.train(true);
-    const ci::StepLoss got = replicas.forward_backward(data.train, rows.data(), rows.size(), sdfs, 1);
+    const ci::StepLoss got = replicas.forward_backward(nine.data.train, rows.data(), rows.size(), nine.sdfs, 1);
     EXPECT_NEAR(got.total, whole.total.item<double>(), 1e-4 * std::fabs(got.total));
     EXPECT_NEAR(got.offroad, whole.offroad.item<double>(), 1e-5);
     const auto params = net->parameters();
