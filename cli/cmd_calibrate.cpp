@@ -32,16 +32,15 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
   const std::string path = model_path(name);
   const predictor::ModelInfo info = predictor::read_model_info(path);
+  try {  // a refused --set is a usage error, found before any data is read
+    predictor::with_selection(info.config, args.all("--set"));
+  } catch (const predictor::PredictorError& e) {
+    throw UsageError(e.what());
+  }
   LoadedData data = load_data(args, predictor::FeatureSpec::of(info.config, true));
   const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
   if (features.count == 0) data.no_samples(args.get("--split", "val"));
-  std::vector<double> q;
-  try {
-    q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
-  } catch (const predictor::PredictorError& e) {
-    if (!args.has("--set")) throw;
-    throw UsageError(e.what());
-  }
+  const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
   std::string list;
   for (double v : q) list += (list.empty() ? "" : ",") + json_number(v);
   if (args.has("--json")) {

@@ -193,6 +193,7 @@ std::size_t Predictor::parameters() const { return impl_->net ? impl_->net->para
 std::vector<double> Predictor::loss_weights() const {
   if (!impl_->net || !is_transformer(impl_->net->config().kind) || impl_->net->config().ensemble > 1) return {};
   torch::NoGradGuard no_grad;
+  if (impl_->net->config().offroad_weight > 0.0) return {1.0, impl_->net->config().offroad_weight};  // fixed
   const torch::Tensor w = torch::exp(-2.0 * impl_->net->log_sigma.to(torch::kDouble));
   return {w[0].item<double>(), w[1].item<double>()};
 }
@@ -241,23 +242,18 @@ std::vector<AgentForecast> Predictor::predict(const Features& features, std::siz
                                   static_cast<std::size_t>(config().future));
 }
 
-namespace {
-
-// The configuration with `selection`'s KEY=VALUE lines applied: the fields that choose outputs only.
 ModelConfig with_selection(const ModelConfig& config, const std::vector<std::string>& selection) {
   if (selection.empty()) return config;
   std::string text = to_text(config);
   for (const std::string& kv : selection) {
-    const std::string key = kv.substr(0, kv.find('='));
-    if (kv.find('=') == std::string::npos ||
-        (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
+    const std::size_t eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    if (eq == std::string::npos || (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
       throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), not '" + kv + "'");
     text += kv + "\n";
   }
   return config_from_text(text, "the calibration's settings");
 }
-
-}  // namespace
 
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
                                     std::size_t batch, const std::vector<std::string>& selection) {

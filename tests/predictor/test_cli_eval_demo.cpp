@@ -73,6 +73,8 @@ TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
   EXPECT_EQ(arch.status, 2);
   EXPECT_NE(arch.err.find("not 'd_model=32'"), std::string::npos) << arch.err;
   EXPECT_EQ(catf::test::run_catf("calibrate --max-samples 50 --set coverage_cap_moving=-3 --out " + out).status, 2);
+  // A refused --set is a usage error even for a model that could not be calibrated anyway.
+  EXPECT_EQ(catf::test::run_catf("calibrate --model catf_town_cpu --set d_model=32 --out " + out).status, 2);
   std::filesystem::remove_all(dir);
 }
 

@@ -251,6 +251,11 @@ TEST(PredictorTraining, AFixedOffroadWeightReplacesEq9) {
   auto plain = ci::make_net(c);
   const ci::LossTerms n = ci::compute_loss(*plain, nine.batch(), nine.sdfs);
   EXPECT_DOUBLE_EQ(n.total.item<double>(), n.nll.item<double>());
+  // The weights a model reports are the ones in effect: fixed {1, w}, else eq. 9's (1 untrained).
+  EXPECT_EQ(cp::Predictor::untrained(c, 1).loss_weights(), (std::vector<double>{1.0, 50.0}));
+  c.offroad_weight = 0.0;
+  EXPECT_EQ(cp::Predictor::untrained(c, 1).loss_weights(), (std::vector<double>{1.0, 1.0}));
+  EXPECT_TRUE(cp::Predictor::untrained(catf::test::tiny_config(cp::ModelKind::Mtp), 1).loss_weights().empty());
   c.offroad_weight = -1.0;
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
 }

@@ -61,8 +61,9 @@ class Predictor {
   const ModelInfo& info() const;
   std::size_t parameters() const;  // learnable numbers (0 for the constant-velocity baseline)
   double parameter_l2() const;     // the L2 norm of all of them together
-  // Eq. 9's learned weights of the transformer kinds' losses, 1 / sigma^2: {L_c, L_o} (L_o's
-  // stays 1 when trained without the off-road loss); empty for the other kinds and ensembles.
+  // The weights of the transformer kinds' losses {L_c, L_o}: eq. 9's learned 1 / sigma^2 (L_o's
+  // stays 1 when trained without the off-road loss), or {1, offroad_weight} when that is fixed;
+  // empty for the other kinds and ensembles.
   std::vector<double> loss_weights() const;
   // The features this model reads (without futures).
   FeatureSpec feature_spec() const;
@@ -106,6 +107,9 @@ ModelInfo read_model_info(const std::string& path);
 // throws PredictorError otherwise.
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
                                     std::size_t batch = 256, const std::vector<std::string>& selection = {});
+// `config` with `selection`'s KEY=VALUE lines applied (merge_radius, coverage_cap_moving or
+// stationary_speed only); throws PredictorError naming a line it refuses.
+ModelConfig with_selection(const ModelConfig& config, const std::vector<std::string>& selection);
 
 // Joins separately trained models (2..16 files of one configuration, queries decoder: e.g. one
 // recipe trained with other seeds) into an ensemble model at `out` (ModelConfig::ensemble),
