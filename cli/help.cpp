@@ -138,7 +138,7 @@ std::vector<CommandHelp> make_table() {
   t.push_back({"train", "train CATF, CATF_l or a baseline on recordings or the synthetic town",
                "catf train [data flags] [--kind catf] [--preset cpu] [--epochs 20] [--out model.catf] [options]",
                join({kData, kMap,
-                     {{"--kind K", "catf|catf_l|tf|mtp|raster_cnn (resnet50: the same; default catf)"},
+                     {{"--kind K", "catf|catf_l|tf|mtp|raster_cnn|trajectron (resnet50: the same as raster_cnn; default catf)"},
                       {"--preset P", "cpu|paper (default cpu)"},
                       {"--epochs N", "epochs (default 20)"},
                       {"--max-minutes M", "stop after the epoch that passes M minutes (default: no limit)"},

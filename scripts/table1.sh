@@ -13,7 +13,7 @@
 # US-101, tested on every sample of two whole locations it never saw: DR_USA_Intersection_EP1
 # and DR_DEU_Merging_MT).
 #
-#   bash scripts/table1.sh                      # everything: 2 data sets x 8 rows x 3 seeds
+#   bash scripts/table1.sh                      # everything: 2 data sets x 9 rows x 3 seeds
 #   DATASETS=town ROWS="cv catf" SEEDS="1 2" BUDGET_MINUTES=60 bash scripts/table1.sh
 #   bash scripts/table1.sh --report             # merge what is there
 # Settings (environment): DATASETS, ROWS, SEEDS, JOBS (2), BUDGET_MINUTES (110), TOWN_MINUTES
@@ -34,6 +34,7 @@ test_manifests="DR_USA_Intersection_EP1 DR_DEU_Merging_MT"
 train_args() {  # the catf train flags of a row
   case $1 in
     mtp) echo "--kind mtp" ;;
+    trajectron) echo "--kind trajectron" ;;
     resnet50) echo "--kind resnet50" ;;  # the cpu preset's backbone is resnet_tiny (the report says so)
     tf) echo "--kind tf --no-offroad-loss" ;;
     tf_offroad) echo "--kind tf --offroad-loss" ;;
@@ -112,7 +113,7 @@ mkdir -p "$runs" "$work/models" "$work/locks" "$CATF_CACHE_DIR"
 echo $(( $(date +%s) + ${BUDGET_MINUTES:-110} * 60 )) > "$work/deadline"
 seeds=${SEEDS:-1 2 3}
 for d in ${DATASETS:-town interaction}; do
-  for row in ${ROWS:-cv mtp resnet50 tf tf_offroad catf_no_offroad catf catf_l}; do
+  for row in ${ROWS:-cv mtp trajectron resnet50 tf tf_offroad catf_no_offroad catf catf_l}; do
     for seed in $seeds; do
       [ "$row" = cv ] && [ "$seed" != "${seeds%% *}" ] && continue  # nothing random in cv
       echo "$d $row $seed"

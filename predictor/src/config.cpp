@@ -18,8 +18,9 @@ ModelKind parse_kind(const std::string& name) {
   // resnet50: the l5kit baseline's name (Houston et al. 2020); its backbone is the preset's
   // (paper: ResNet-50; cpu: resnet_tiny).
   if (name == "raster_cnn" || name == "raster-cnn" || name == "resnet50") return ModelKind::RasterCnn;
+  if (name == "trajectron") return ModelKind::Trajectron;
   if (name == "cv" || name == "constant_velocity") return ModelKind::ConstantVelocity;
-  throw PredictorError("unknown model kind '" + name + "' (catf, catf_l, tf, mtp, raster_cnn or resnet50, cv)");
+  throw PredictorError("unknown model kind '" + name + "' (catf, catf_l, tf, mtp, raster_cnn or resnet50, trajectron, cv)");
 }
 
 const char* kind_name(ModelKind kind) {
@@ -29,6 +30,7 @@ const char* kind_name(ModelKind kind) {
     case ModelKind::Tf: return "tf";
     case ModelKind::Mtp: return "mtp";
     case ModelKind::RasterCnn: return "raster_cnn";
+    case ModelKind::Trajectron: return "trajectron";
     case ModelKind::ConstantVelocity: return "cv";
   }
   return "?";
@@ -42,6 +44,8 @@ bool uses_raster(ModelKind kind) {
   return kind == ModelKind::Catf || kind == ModelKind::CatfLinear || kind == ModelKind::Mtp ||
          kind == ModelKind::RasterCnn;
 }
+
+bool uses_neighbours(ModelKind kind) { return kind == ModelKind::Trajectron; }
 
 int ModelConfig::hypotheses() const {
   return (kind == ModelKind::RasterCnn || kind == ModelKind::ConstantVelocity) ? 1 : modes;
@@ -93,6 +97,11 @@ ModelConfig make_config(ModelKind kind, const std::string& preset) {
   if (!uses_raster(kind)) c.raster_size = 0;
   c.offroad_loss = kind == ModelKind::Catf || kind == ModelKind::CatfLinear;
   if (kind == ModelKind::RasterCnn) c.modes = 1;
+  if (kind == ModelKind::Trajectron) {
+    // Its own sizes: the paper's d_model (512) is a transformer's; Trajectron's recurrent layers are far narrower.
+    c.backbone = "none";
+    c.d_model = preset == "paper" ? 128 : 64;
+  }
   if (kind == ModelKind::ConstantVelocity) {
     c.modes = 1;
     c.raster_size = 0;
@@ -138,6 +147,7 @@ void validate(const ModelConfig& c) {
     require(c.backbone == "conv_tiny" || c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small",
             "backbone: conv_tiny, mnv3_tiny or mnv3_small");
   }
+  if (c.kind == ModelKind::Trajectron) require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
   if (is_transformer(c.kind)) {
     require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
     require(c.heads >= 1 && c.d_model % c.heads == 0, "d_model must be a multiple of heads");

@@ -135,7 +135,8 @@ Corpus::Part Corpus::load(std::size_t i) {
       << file_hash(file.tracks, "tracks file") << '\n'
       << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
-      << " partial " << spec_.partial_history << (spec_.unknown_outside_map ? " unmapped" : "");
+      << " partial " << spec_.partial_history << (spec_.unknown_outside_map ? " unmapped" : "")
+      << (spec_.neighbours ? " neighbours" : "");
   for (const std::string& t : options_.types) key << " type " << t;
   const std::string k = key.str();
   const std::string cache =

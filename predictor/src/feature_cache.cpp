@@ -10,12 +10,16 @@ namespace {
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the feature cache stores arrays as little-endian");
 
 const ContainerFormat kFormat = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 1, 11, "feature cache"};
+// With the neighbours' states (FeatureSpec::neighbours): one section more, after the history.
+// Caches without them keep version 1, so files written before neighbours existed still read.
+const ContainerFormat kFormatNeighbours = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 2, 12, "feature cache"};
 
 std::string spec_text(const FeatureSpec& s, std::size_t count) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "count=%zu history=%d future=%d raster=%d resolution=%.17g partial=%d%s", count,
                 s.history, s.future, s.raster_size, s.raster_resolution, s.partial_history ? 1 : 0,
                 s.unknown_outside_map ? " unmapped=1" : "");
+  if (s.neighbours) std::strncat(buf, " neighbours=1", sizeof buf - std::strlen(buf) - 1);
   return buf;
 }
 
@@ -64,13 +68,17 @@ std::string encode_part(const FilePart& p) {
   const std::string spec = spec_text(f.spec, f.count);
   const std::string stats =
       std::to_string(p.positions) + " " + std::to_string(p.outside) + " " + std::to_string(p.longest);
-  return encode_sections(kFormat, {spec, bytes_of(f.history), bytes_of(f.raster), bytes_of(f.future),
-                                   bytes_of(f.future_avail), bytes_of(f.pose), bytes_of(f.frame_id),
-                                   bytes_of(p.recording), bytes_of(p.frame), ids + recordings, stats});
+  const std::string names = ids + recordings;
+  std::vector<std::string_view> sections = {spec, bytes_of(f.history), bytes_of(f.raster), bytes_of(f.future),
+                                            bytes_of(f.future_avail), bytes_of(f.pose), bytes_of(f.frame_id),
+                                            bytes_of(p.recording), bytes_of(p.frame), names, stats};
+  if (!f.spec.neighbours) return encode_sections(kFormat, sections);
+  sections.push_back(bytes_of(f.neighbours));
+  return encode_sections(kFormatNeighbours, sections);
 }
 
 FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& name) {
-  const std::vector<std::string_view> s = decode_sections(kFormat, bytes, name);
+  const std::vector<std::string_view> s = decode_sections(spec.neighbours ? kFormatNeighbours : kFormat, bytes, name);
   FilePart p;
   Features& f = p.features;
   f.spec = spec;
@@ -80,6 +88,7 @@ FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const st
   f.count = count;
   const std::size_t T = static_cast<std::size_t>(spec.tokens()), H = static_cast<std::size_t>(spec.future);
   read_array(s[1], count * T * kStateSize, f.history, "history", name);
+  if (spec.neighbours) read_array(s[11], count * T * kStateSize, f.neighbours, "neighbours", name);
   read_array(s[2], count * f.raster_bytes(), f.raster, "raster", name);
   read_array(s[3], count * H * 2, f.future, "future", name);
   read_array(s[4], count * H, f.future_avail, "future availability", name);

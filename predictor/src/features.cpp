@@ -18,6 +18,7 @@ FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   // evaluation, whose samples have the whole history and future).
   s.partial_history = !with_future && config.partial_history > 0.0;
   s.unknown_outside_map = s.raster_size > 0 && config.unknown_outside_map;
+  s.neighbours = uses_neighbours(config.kind);
   return s;
 }
 
@@ -26,7 +27,7 @@ std::size_t Features::raster_bytes() const {
 }
 
 std::size_t Features::bytes() const {
-  std::size_t b = history.size() * sizeof(float) + raster.size() + future.size() * sizeof(float) + future_avail.size() +
+  std::size_t b = (history.size() + neighbours.size()) * sizeof(float) + raster.size() + future.size() * sizeof(float) + future_avail.size() +
                   pose.size() * sizeof(double) + map_id.size() * sizeof(std::uint16_t) + frame_id.size() * 8;
   for (std::size_t i = 0; i < scene_id.size(); ++i) b += scene_id[i].capacity() + agent_id[i].capacity();
   return b;
@@ -35,6 +36,7 @@ std::size_t Features::bytes() const {
 void Features::clear() {
   count = 0;
   history.clear();
+  neighbours.clear();
   raster.clear();
   future.clear();
   future_avail.clear();
@@ -47,6 +49,7 @@ void Features::clear() {
 
 void Features::reserve(std::size_t n) {
   history.reserve(n * spec.tokens() * kStateSize);
+  if (spec.neighbours) neighbours.reserve(n * spec.tokens() * kStateSize);
   raster.reserve(n * raster_bytes());
   future.reserve(n * spec.future * 2);
   future_avail.reserve(n * spec.future);
@@ -62,6 +65,7 @@ void Features::append(const Features& o, std::uint16_t map_offset) {
     throw PredictorError("features: cannot append features of another spec");
   count += o.count;
   history.insert(history.end(), o.history.begin(), o.history.end());
+  neighbours.insert(neighbours.end(), o.neighbours.begin(), o.neighbours.end());
   raster.insert(raster.end(), o.raster.begin(), o.raster.end());
   future.insert(future.end(), o.future.begin(), o.future.end());
   future_avail.insert(future_avail.end(), o.future_avail.begin(), o.future_avail.end());
@@ -84,6 +88,7 @@ Features Features::subset(const std::vector<std::size_t>& rows) const {
   for (std::size_t r : rows) {
     if (r >= count) throw PredictorError("features: subset row out of range");
     copy(out.history, history, r, T);
+    if (spec.neighbours) copy(out.neighbours, neighbours, r, T);
     if (R && !raster.empty()) copy(out.raster, raster, r, R);
     if (H && !future.empty()) {
       copy(out.future, future, r, 2 * H);
@@ -141,6 +146,36 @@ void history_features(const dataset::Track& track, std::int64_t frame, int histo
   pose[2] = now->heading;
 }
 
+void neighbour_features(const dataset::Recording& recording, std::size_t track, std::int64_t frame, int history,
+                        float* out) {
+  const dataset::Track& self = recording.tracks.at(track);
+  const dataset::AgentState* now = self.at(frame);
+  if (!now) throw PredictorError("features: track " + self.id + " is not present at its frame");
+  const double c = std::cos(now->heading), s = std::sin(now->heading), r2 = kNeighbourRadius * kNeighbourRadius;
+  std::fill(out, out + static_cast<std::ptrdiff_t>(history + 1) * kStateSize, 0.0f);
+  for (int k = 0; k <= history; ++k) {
+    const std::int64_t f = frame - history + k;
+    const dataset::AgentState* me = self.at(f);
+    if (!me) continue;
+    double sum[kStateSize] = {};
+    for (const auto* p = recording.frame_begin(f); p != recording.frame_end(f); ++p) {
+      if (p->track == track) continue;
+      const dataset::AgentState& o = recording.tracks[p->track].states[p->offset];
+      const double dx = o.x - me->x, dy = o.y - me->y;
+      if (dx * dx + dy * dy > r2) continue;
+      const double dvx = o.vx - me->vx, dvy = o.vy - me->vy, rel = dataset::wrap_angle(o.heading - now->heading);
+      sum[0] += c * dx + s * dy;
+      sum[1] += -s * dx + c * dy;
+      sum[2] += c * dvx + s * dvy;
+      sum[3] += -s * dvx + c * dvy;
+      sum[4] += std::sin(rel);
+      sum[5] += std::cos(rel);
+      sum[6] += 1.0;
+    }
+    for (int j = 0; j < kStateSize; ++j) out[k * kStateSize + j] = static_cast<float>(sum[j]);
+  }
+}
+
 void append_features(Features& out, const std::vector<dataset::Recording>& recordings,
                      const std::vector<dataset::SampleRef>& refs, const MapContext& context, std::uint16_t map_id,
                      unsigned threads) {
@@ -154,6 +189,7 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
   const std::size_t steps = static_cast<std::size_t>(spec.future);
   out.count += n;
   out.history.resize(out.count * tokens * kStateSize);
+  if (spec.neighbours) out.neighbours.resize(out.count * tokens * kStateSize);
   out.raster.resize(out.count * out.raster_bytes());
   out.future.resize(out.count * steps * 2);
   out.future_avail.resize(out.count * steps);
@@ -168,6 +204,8 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
     const std::size_t row = first + i;
     history_features(track, ref.frame, spec.history, out.history.data() + row * tokens * kStateSize,
                      out.pose.data() + row * 3);
+    if (spec.neighbours)
+      neighbour_features(rec, ref.track, ref.frame, spec.history, out.neighbours.data() + row * tokens * kStateSize);
     const double* pose = out.pose.data() + row * 3;
     const double c = std::cos(pose[2]), s = std::sin(pose[2]);
     for (std::size_t k = 0; k < steps; ++k) {

@@ -82,8 +82,13 @@ Tensor mse_loss(const Tensor& traj, const Tensor& gt, const Tensor& avail) {
 
 LossTerms compute_loss(NetImpl& net, const Batch& b, const std::vector<const feasibility::SignedDistanceField*>& sdfs) {
   const ModelConfig& c = net.config();
-  const NetOutput out = net.forward_train(b);
   LossTerms t;
+  if (c.kind == ModelKind::Trajectron) {  // its ELBO needs more than the outputs
+    t.nll = dynamic_cast<TrajectronNetImpl&>(net).elbo_loss(b).mean();
+    t.total = t.nll;
+    return t;
+  }
+  const NetOutput out = net.forward_train(b);
   if (c.kind == ModelKind::Mtp) {
     t.nll = mtp_loss(out.traj, out.logits, b.future, b.future_avail).mean();
     t.total = t.nll;

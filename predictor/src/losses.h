@@ -27,7 +27,7 @@ torch::Tensor mse_loss(const torch::Tensor& traj, const torch::Tensor& gt, const
 struct LossTerms {
   torch::Tensor total, nll, offroad;  // offroad undefined without the off-road loss
 };
-// One training forward pass and its loss (eq. 9 for the transformers).
+// One training forward pass and its loss (eq. 9 for the transformers, the ELBO for Trajectron).
 LossTerms compute_loss(NetImpl& net, const Batch& batch, const std::vector<const feasibility::SignedDistanceField*>& sdfs);
 
 }  // namespace catf::predictor::internal

@@ -28,6 +28,13 @@ Batch BatchBuilder::build(const Features& f, const std::size_t* rows, std::size_
   Batch b;
   b.history = torch::from_blob(history_.data(), {B, T, kStateSize}, torch::kFloat32);
   b.pose = torch::from_blob(pose_.data(), {B, 3}, torch::kFloat32);
+  if (f.spec.neighbours) {
+    neighbours_.resize(n * hs);
+    for (std::size_t i = 0; i < n; ++i) std::copy_n(f.neighbours_of(rows[i]), hs, neighbours_.data() + i * hs);
+    b.neighbours = torch::from_blob(neighbours_.data(), {B, T, kStateSize}, torch::kFloat32);
+  } else {
+    neighbours_.clear();
+  }
   b.map_id.resize(n);
   for (std::size_t i = 0; i < n; ++i) b.map_id[i] = f.map_id.empty() ? 0 : f.map_id[rows[i]];
   if (with_future) {
@@ -110,6 +117,7 @@ void BatchBuilder::cut_histories(double fraction, std::uint64_t seed, std::int64
     if (splitmix64_uniform(state) >= fraction) continue;
     const std::size_t cut = 1 + static_cast<std::size_t>(splitmix64(state) % (T - 1));  // 1..T-1 oldest states
     std::fill_n(history_.data() + static_cast<std::size_t>(i) * hs, cut * kStateSize, 0.0f);
+    if (!neighbours_.empty()) std::fill_n(neighbours_.data() + static_cast<std::size_t>(i) * hs, cut * kStateSize, 0.0f);
   }
 }
 
@@ -907,6 +915,7 @@ std::shared_ptr<NetImpl> make_net(const ModelConfig& c) {
     case ModelKind::Tf: return std::make_shared<TransformerNetImpl>(c);
     case ModelKind::Mtp: return std::make_shared<MtpNetImpl>(c);
     case ModelKind::RasterCnn: return std::make_shared<RasterCnnNetImpl>(c);
+    case ModelKind::Trajectron: return std::make_shared<TrajectronNetImpl>(c);
     case ModelKind::ConstantVelocity: break;
   }
   throw PredictorError(std::string("no network for model kind ") + kind_name(c.kind));

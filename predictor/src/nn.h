@@ -16,6 +16,7 @@ namespace catf::predictor::internal {
 
 struct Batch {
   torch::Tensor history;       // (B, T, 7) float, agent frame, physical units
+  torch::Tensor neighbours;    // (B, T, 7) float, the neighbours' summed states (features.h), or undefined
   torch::Tensor raster;        // (B, 3, S, S) float in [0, 1], or undefined
   torch::Tensor future;        // (B, H, 2) float, or undefined
   torch::Tensor future_avail;  // (B, H) float 0/1, or undefined
@@ -30,7 +31,8 @@ class BatchBuilder {
  public:
   Batch build(const Features& f, const std::size_t* rows, std::size_t n, bool with_future);
   // Training augmentation: in about `fraction` of the rows, the oldest 1..history states are
-  // blanked (zeros, observed 0), as for an agent seen for a shorter time; drawn from `seed`.
+  // blanked (zeros, observed 0), as for an agent seen for a shorter time, and their neighbours
+  // with them; drawn from `seed`.
   void cut_histories(double fraction, std::uint64_t seed, std::int64_t rows);
   // Training augmentation: in about `fraction` of the rows' rasters, everything outside a random
   // rectangle around the agent (4-60 m half-sides, any orientation: as a small map's extent
@@ -39,7 +41,7 @@ class BatchBuilder {
   void crop_maps(double fraction, std::uint64_t seed, std::int64_t rows, double resolution);
 
  private:
-  std::vector<float> history_, future_, avail_, pose_;
+  std::vector<float> history_, neighbours_, future_, avail_, pose_;
   torch::Tensor raster_u8_, raster_f_;
 };
 
@@ -240,6 +242,34 @@ class RasterCnnNetImpl : public NetImpl {
  private:
   Backbone backbone_{nullptr};
   torch::nn::Linear fc_{nullptr};
+};
+
+// Trajectron (Ivanovic & Pavone 2019), its CVAE with a discrete latent z of `modes` values:
+// x = an LSTM over the history and an edge LSTM over the history with the neighbours' mean
+// relative state and count at each step; p(z|x) from x; in training q(z|x,y) from x and a
+// bidirectional LSTM over the true future. A GRU decodes each z into per-step Gaussian
+// displacements (each step's mean is the previous one plus a change, so a zero change is
+// constant velocity), summed into positions whose variances add. Training maximises the ELBO
+// with z summed out exactly (there are only `modes` values); inference decodes every z's mean
+// trajectory, its confidence p(z|x).
+class TrajectronNetImpl : public NetImpl {
+ public:
+  explicit TrajectronNetImpl(const ModelConfig& c);
+  NetOutput forward_train(const Batch& batch) override { return forward_infer(batch); }
+  NetOutput forward_infer(const Batch& batch) override;
+  // -ELBO per agent (B): -sum_z q(z|x,y) log p(y|x,z) + KL(q(z|x,y) || p(z|x)).
+  torch::Tensor elbo_loss(const Batch& batch);
+
+ private:
+  torch::Tensor encode(const Batch& batch);  // x (B, 2D)
+  struct Decoded {
+    torch::Tensor mean, var;  // (B, Z, H, 2): positions, agent frame, and their variances
+  };
+  Decoded decode(const Batch& batch, const torch::Tensor& x);
+
+  torch::nn::LSTM history_{nullptr}, edge_{nullptr}, future_{nullptr};
+  torch::nn::Linear prior_{nullptr}, posterior_{nullptr}, init_{nullptr}, out_{nullptr};
+  torch::nn::GRUCell gru_{nullptr};
 };
 
 // ModelConfig::ensemble members of one configuration; inference pools their hypotheses (each

@@ -108,6 +108,7 @@ inline predictor::Features arc_features(const predictor::FeatureSpec& spec, std:
     f.frame_id.push_back(0);
     ++f.count;
   }
+  if (spec.neighbours) f.neighbours.assign(n * T * predictor::kStateSize, 0.0f);  // alone on their arcs
   return f;
 }
 

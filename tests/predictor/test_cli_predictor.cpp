@@ -136,6 +136,25 @@ TEST_F(PredictorCli, ConstantVelocityNeedsNoModelFileAndIsExactOnTheRoad) {
   }
 }
 
+TEST_F(PredictorCli, TrajectronTrainsAndPredicts) {
+  const std::string model = (dir / "t.catf").string();
+  CliRun r = run("train --map " + map + " --tracks " + tracks + " --kind trajectron --epochs 1 --batch 16 --max-samples 64 --out " +
+                     model + " --json --quiet",
+                 dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"kind\":\"trajectron\""), std::string::npos) << r.out;
+  const std::string pred = (dir / "t.csv").string();
+  r = run("predict --model " + model + " --map " + map + " --tracks " + tracks + " --frame 100 --out " + pred + " --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_value(r.out, "hypotheses"), 6);
+  const catf::feasibility::Predictions p = catf::feasibility::read_predictions(pred);
+  ASSERT_FALSE(p.agents.empty());
+  for (const auto& a : p.agents) EXPECT_EQ(a.hypotheses(), 6u);
+  r = run("model-info " + model + " --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"kind\":\"trajectron\""), std::string::npos) << r.out;
+}
+
 TEST_F(PredictorCli, SyntheticTownByDefault) {
   const std::string model = (dir / "town.catf").string();
   const CliRun r = run("train --kind tf --town-size 3 --town-duration 90 --town-vehicles 20 --epochs 1 --max-samples 96 "

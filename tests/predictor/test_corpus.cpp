@@ -1,6 +1,7 @@
 // Corpora of recordings: manifests, splits by whole file, the feature cache, weights and strides.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,6 +124,16 @@ TEST(Corpus, WholeFilesGoToOneSplitAndTheCacheGivesTheSameFeatures) {
   cp::Corpus no_raster(cp::read_manifest(files.manifest), other, o);
   EXPECT_EQ(no_raster.features(catf::dataset::Split::None).count, all.count);
   EXPECT_EQ(no_raster.cache_misses(), 12u);
+  // With the neighbours' states: another entry, which reads back the same.
+  other.neighbours = true;
+  cp::Corpus with_neighbours(cp::read_manifest(files.manifest), other, o);
+  const cp::Features n = with_neighbours.features(catf::dataset::Split::None);
+  EXPECT_EQ(with_neighbours.cache_misses(), 12u);
+  ASSERT_EQ(n.neighbours.size(), n.history.size());
+  EXPECT_GT(*std::max_element(n.neighbours.begin(), n.neighbours.end()), 0.0f);
+  cp::Corpus neighbours_again(cp::read_manifest(files.manifest), other, o);
+  EXPECT_EQ(neighbours_again.features(catf::dataset::Split::None).neighbours, n.neighbours);
+  EXPECT_EQ(neighbours_again.cache_hits(), 12u);
 }
 
 TEST(Corpus, FewFilesAreSplitInTimeAndWeightsRepeatTrainingSamples) {

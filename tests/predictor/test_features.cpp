@@ -26,7 +26,7 @@ TEST(PredictorConfig, PresetsAndTextRoundTrip) {
   EXPECT_EQ(paper.activation, "sigmoid");
   EXPECT_DOUBLE_EQ(paper.dropout, 0.1);
   for (cp::ModelKind k : {cp::ModelKind::Catf, cp::ModelKind::CatfLinear, cp::ModelKind::Tf, cp::ModelKind::Mtp,
-                          cp::ModelKind::RasterCnn, cp::ModelKind::ConstantVelocity})
+                          cp::ModelKind::RasterCnn, cp::ModelKind::Trajectron, cp::ModelKind::ConstantVelocity})
     for (const char* preset : {"cpu", "paper"}) {
       cp::ModelConfig c = cp::make_config(k, preset);
       EXPECT_NO_THROW(cp::validate(c)) << cp::kind_name(k) << " " << preset;
@@ -84,6 +84,63 @@ TEST(PredictorFeatures, HistoryAndFutureInTheAgentFrame) {
   EXPECT_DOUBLE_EQ(f.pose[2], now.heading);
   EXPECT_EQ(f.agent_id[0], "101");
   EXPECT_EQ(f.raster.size(), 0u);
+}
+
+TEST(PredictorFeatures, NeighboursAreSummedRelativeStatesWithinTheRadius) {
+  // A drives north from the origin; B is 5 m away (3 east, 4 north), driving east at 10 m/s,
+  // for frames 1..2 only; C is 100 m east, beyond kNeighbourRadius.
+  catf::dataset::Recording rec;
+  rec.frame_count = 3;
+  const auto track = [](const std::string& id, std::int64_t first, int n, double x, double y, double heading,
+                        double vx, double vy) {
+    catf::dataset::Track t;
+    t.id = id;
+    t.first_frame = first;
+    for (int k = 0; k < n; ++k) {
+      catf::dataset::AgentState s;
+      s.x = x + vx * 0.1 * k;
+      s.y = y + vy * 0.1 * k;
+      s.heading = heading;
+      s.vx = vx;
+      s.vy = vy;
+      t.states.push_back(s);
+      t.present.push_back(1);
+    }
+    return t;
+  };
+  rec.tracks.push_back(track("A", 0, 3, 0.0, 0.0, M_PI / 2, 0.0, 5.0));
+  rec.tracks.push_back(track("B", 1, 2, 3.0, 4.5, 0.0, 10.0, 0.0));
+  rec.tracks.push_back(track("C", 0, 3, 100.0, 0.0, 0.0, 0.0, 5.0));
+  rec.index_frames();
+  float n[3 * cp::kStateSize];
+  cp::neighbour_features(rec, 0, 2, 2, n);
+  for (int j = 0; j < cp::kStateSize; ++j) EXPECT_EQ(n[j], 0.0f) << "frame 0: B absent, C too far";
+  // Frame 1: A at (0, 0.5), B at (3, 4.5): 3 east and 4 north of A. A's frame at t: x north, y west.
+  const float* s = n + cp::kStateSize;
+  EXPECT_NEAR(s[0], 4.0, 1e-5);
+  EXPECT_NEAR(s[1], -3.0, 1e-5);
+  EXPECT_NEAR(s[2], -5.0, 1e-5);   // relative velocity (10, -5): 5 m/s slower northwards
+  EXPECT_NEAR(s[3], -10.0, 1e-5);  // and 10 m/s eastwards, A's right
+  EXPECT_NEAR(s[4], -1.0, 1e-6);   // B heads pi/2 to A's right
+  EXPECT_NEAR(s[5], 0.0, 1e-6);
+  EXPECT_EQ(s[6], 1.0f);
+  // Frame 2: B has moved 1 m east, A 0.5 m north.
+  EXPECT_NEAR(n[2 * cp::kStateSize + 0], 3.5, 1e-5);
+  EXPECT_NEAR(n[2 * cp::kStateSize + 1], -4.0, 1e-5);
+  // Through append_features with a spec that asks for them.
+  const catf::map::DrivableMap map = catf::test::road_map();
+  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+  cp::FeatureSpec spec;
+  spec.history = 2;
+  spec.future = 0;
+  spec.neighbours = true;
+  cp::Features f{spec};
+  cp::append_features(f, {rec}, {{0, 0, 2}}, cp::MapContext(&map, index, spec), 0);
+  ASSERT_EQ(f.neighbours.size(), 3u * cp::kStateSize);
+  EXPECT_EQ(std::vector<float>(f.neighbours_of(0), f.neighbours_of(0) + 3 * cp::kStateSize),
+            std::vector<float>(n, n + 3 * cp::kStateSize));
+  EXPECT_TRUE(cp::FeatureSpec::of(cp::make_config(cp::ModelKind::Trajectron), true).neighbours);
+  EXPECT_FALSE(cp::FeatureSpec::of(cp::make_config(cp::ModelKind::Catf), true).neighbours);
 }
 
 TEST(PredictorFeatures, AgentsAtFrameNeedTheirHistory) {

@@ -489,7 +489,7 @@ TEST(PredictorNetworks, LinearAttentionProjectionShapes) {
 
 TEST(PredictorNetworks, EveryKindMapsABatchToConfidentHypotheses) {
   for (cp::ModelKind kind : {cp::ModelKind::Catf, cp::ModelKind::CatfLinear, cp::ModelKind::Tf, cp::ModelKind::Mtp,
-                             cp::ModelKind::RasterCnn}) {
+                             cp::ModelKind::RasterCnn, cp::ModelKind::Trajectron}) {
     const cp::ModelConfig c = catf::test::tiny_config(kind);
     torch::manual_seed(2);
     auto net = ci::make_net(c);
@@ -513,7 +513,8 @@ TEST(PredictorNetworks, EveryKindMapsABatchToConfidentHypotheses) {
 }
 
 TEST(PredictorNetworks, ATinyBatchOverfits) {
-  for (cp::ModelKind kind : {cp::ModelKind::Catf, cp::ModelKind::Tf, cp::ModelKind::Mtp, cp::ModelKind::RasterCnn}) {
+  for (cp::ModelKind kind : {cp::ModelKind::Catf, cp::ModelKind::Tf, cp::ModelKind::Mtp, cp::ModelKind::RasterCnn,
+                             cp::ModelKind::Trajectron}) {
     cp::ModelConfig c = catf::test::tiny_config(kind);
     c.dropout = 0.0;
     torch::manual_seed(7);
@@ -551,6 +552,56 @@ TEST(PredictorNetworks, ATinyBatchOverfits) {
       ade += best / 8;
     }
     EXPECT_LT(ade, 0.5) << cp::kind_name(kind);
+  }
+}
+
+TEST(PredictorNetworks, TrajectronReadsItsNeighbours) {
+  // Sixteen agents with the same history (straight on at 8 m/s); for the odd ones a car stands
+  // 6 m ahead and they brake to a stop, the even ones drive on. Only the neighbours tell them
+  // apart, so a model blind to them cannot put its top hypothesis near both futures.
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Trajectron);
+  c.dropout = 0.0;
+  cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(c, true), 16, 5);
+  const int T = c.tokens(), H = c.future;
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const bool blocked = i % 2 == 1;
+    for (int j = 0; j < T; ++j) {
+      float* h = f.history.data() + (i * T + j) * cp::kStateSize;
+      const float state[cp::kStateSize] = {0.8f * (j - (T - 1)), 0.0f, 8.0f, 0.0f, 0.0f, 1.0f, 1.0f};
+      std::copy_n(state, cp::kStateSize, h);
+      float* n = f.neighbours.data() + (i * T + j) * cp::kStateSize;
+      const float car[cp::kStateSize] = {6.0f - 0.8f * (j - (T - 1)), 0.0f, -8.0f, 0.0f, 0.0f, 1.0f, 1.0f};
+      if (blocked) std::copy_n(car, cp::kStateSize, n);
+    }
+    for (int t = 0; t < H; ++t) {
+      const double s = 0.1 * (t + 1), x = blocked ? 8.0 * s - 4.0 * s * s : 8.0 * s;  // brakes at 8 m/s^2
+      f.future[(i * H + t) * 2] = static_cast<float>(x);
+      f.future[(i * H + t) * 2 + 1] = 0.0f;
+    }
+  }
+  torch::manual_seed(3);
+  auto net = ci::make_net(c);
+  ci::BatchBuilder builder;
+  const ci::Batch b = make_batch(f, builder, f.count);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(3e-3));
+  net->train();
+  for (int step = 0; step < 300; ++step) {
+    opt.zero_grad();
+    ci::compute_loss(*net, b, {}).total.backward();
+    opt.step();
+  }
+  std::vector<float> xy, conf;
+  std::vector<ci::BatchBuilder> builders(1);
+  ci::run_network(*net, builders, f, f.count, xy, conf);
+  const std::size_t K = c.hypotheses();
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const std::size_t top = static_cast<std::size_t>(std::max_element(conf.begin() + i * K, conf.begin() + (i + 1) * K) -
+                                                     (conf.begin() + i * K));
+    double ade = 0.0;
+    for (int t = 0; t < H; ++t)
+      ade += std::hypot(xy[((i * K + top) * H + t) * 2] - f.future_of(i)[2 * t],
+                        xy[((i * K + top) * H + t) * 2 + 1] - f.future_of(i)[2 * t + 1]) / H;
+    EXPECT_LT(ade, 0.25) << "agent " << i << (i % 2 ? " (blocked)" : " (free)");  // blind, the best common guess is 0.77 m off
   }
 }
 

@@ -17,13 +17,15 @@ enum class ModelKind : std::uint8_t {
   Mtp,               // Cui et al.'s MTP: CNN over the raster + agent state -> K trajectories, best-mode loss
   RasterCnn,         // l5kit's raster-only ResNet regressor, one trajectory
   ConstantVelocity,  // the last step's displacement repeated; nothing to train
+  Trajectron,        // Ivanovic & Pavone's Trajectron: LSTMs over the history and the neighbours, a discrete CVAE, a GRU decoder
 };
 
-// "catf", "catf_l", "tf", "mtp", "raster_cnn", "cv"; throws PredictorError otherwise.
+// "catf", "catf_l", "tf", "mtp", "raster_cnn", "trajectron", "cv"; throws PredictorError otherwise.
 ModelKind parse_kind(const std::string& name);
 const char* kind_name(ModelKind kind);
 bool is_transformer(ModelKind kind);  // Catf, CatfLinear, Tf
 bool uses_raster(ModelKind kind);     // Catf, CatfLinear, Mtp, RasterCnn
+bool uses_neighbours(ModelKind kind); // Trajectron (features.h: the neighbours' summed states)
 
 struct ModelConfig {
   ModelKind kind = ModelKind::Catf;
@@ -45,6 +47,8 @@ struct ModelConfig {
   std::string backbone = "conv_tiny";
 
   // Transformer: d_model = heads x d_k, feed-forward width ffn, `layers` encoder and decoder layers.
+  // Trajectron: d_model is the width of its history and neighbour LSTMs and of its future
+  // encoder; its GRU decoder is twice as wide; its latent variable takes `modes` values.
   int d_model = 64;
   int layers = 2;
   int heads = 4;

@@ -5,6 +5,13 @@
 // The agent frame: origin at the agent's centre at t, x along its heading, y to its left
 // (catf/dataset/transform.h). Each history state is 7 numbers: x, y (m), vx, vy (m/s), sin and
 // cos of the heading relative to the heading at t, and 1 where observed (else all 0).
+//
+// Neighbours (models that read them, FeatureSpec::neighbours): per history state, the sums over
+// the other agents present at that frame within kNeighbourRadius of the agent of their states
+// relative to the agent's own at that frame, in the same frame and layout: x, y, vx, vy (their
+// differences), sin and cos of their heading relative to the agent's heading at t, and their
+// count. Sums, so any number of neighbours fits in one fixed-size state (Trajectron++'s
+// additive aggregation); all 0 where the agent itself was not observed.
 #pragma once
 
 #include <cstddef>
@@ -23,6 +30,7 @@
 namespace catf::predictor {
 
 constexpr int kStateSize = 7;
+constexpr double kNeighbourRadius = 30.0;  // metres
 
 // What the features of a model hold.
 // The raster's colour beyond the map's extent for models with unknown_outside_map (distinct from
@@ -36,12 +44,14 @@ struct FeatureSpec {
   double raster_resolution = 1.0;
   bool partial_history = false;  // agents with missing history frames (t itself always present)
   bool unknown_outside_map = false;  // the raster paints beyond the map's extent kUnmappedColour
+  bool neighbours = false;           // the neighbours' summed states per history state
 
   int tokens() const { return history + 1; }
-  // The same arrays: history, future and raster sizes, and the raster's colours beyond the map.
+  // The same arrays: history, future and raster sizes, the raster's colours beyond the map, and
+  // whether neighbours are there.
   bool same_layout(const FeatureSpec& o) const {
     return history == o.history && future == o.future && raster_size == o.raster_size &&
-           (raster_size == 0 || unknown_outside_map == o.unknown_outside_map);
+           (raster_size == 0 || unknown_outside_map == o.unknown_outside_map) && neighbours == o.neighbours;
   }
   static FeatureSpec of(const ModelConfig& config, bool with_future);
 };
@@ -53,6 +63,7 @@ struct Features {
   FeatureSpec spec;
   std::size_t count = 0;
   std::vector<float> history;              // count x tokens x kStateSize
+  std::vector<float> neighbours;           // count x tokens x kStateSize (spec.neighbours), or empty
   std::vector<std::uint8_t> raster;        // count x raster_size x raster_size x 3 (RGB), or empty
   std::vector<float> future;               // count x future x 2 (agent frame), or empty
   std::vector<std::uint8_t> future_avail;  // count x future
@@ -63,6 +74,7 @@ struct Features {
 
   std::size_t raster_bytes() const;        // per agent
   const float* history_of(std::size_t i) const { return history.data() + i * spec.tokens() * kStateSize; }
+  const float* neighbours_of(std::size_t i) const { return neighbours.data() + i * spec.tokens() * kStateSize; }
   const std::uint8_t* raster_of(std::size_t i) const { return raster.data() + i * raster_bytes(); }
   const float* future_of(std::size_t i) const { return future.data() + i * spec.future * 2; }
   const std::uint8_t* future_avail_of(std::size_t i) const { return future_avail.data() + i * spec.future; }
@@ -93,6 +105,11 @@ class MapContext {
 // The history of track `track` at local frame `frame`: tokens x kStateSize into out, and the
 // agent's pose at t. The agent must be present at t.
 void history_features(const dataset::Track& track, std::int64_t frame, int history, float* out, double pose[3]);
+
+// The neighbours of track `track` of `recording` over the same states as history_features:
+// tokens x kStateSize into out (see the top of this file).
+void neighbour_features(const dataset::Recording& recording, std::size_t track, std::int64_t frame, int history,
+                        float* out);
 
 // Appends the features of the samples `refs` (dataset::enumerate_samples) to out. Futures are
 // taken when out.spec.future > 0 (a missing future step has avail 0). Rasters are rendered with
