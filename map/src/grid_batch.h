@@ -58,8 +58,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
       __builtin_prefetch(&vertices[words[detail::first_chain(words.data, edge_run[e])] & detail::kChainVertexMask]);
     for (std::size_t e = 0; e < edges; ++e) {
       get(begin + edge_at[e], x, y);
-      std::size_t tile;
-      std::uint32_t column, bit;
+      std::size_t tile = 0;
+      std::uint32_t column = 0, bit = 0;
       locate(x, y, tile, column, bit);  // its column again (valid: it reached a block)
       o[edge_at[e]] = query_run(edge_run[e], column, x, y);
     }
