@@ -133,26 +133,31 @@ bool Group::any(bool flag) {
   return t[0].item<double>() > 0.0;
 }
 
-void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars) {
+void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars,
+                          torch::Tensor& flat) {
   // One float buffer: every gradient (zeros where absent), a has-gradient flag per parameter,
   // then the scalars.
   torch::NoGradGuard no_grad;
-  std::vector<torch::Tensor> parts;
-  for (const torch::Tensor& p : params)
-    parts.push_back(p.grad().defined() ? p.grad().detach().flatten() : torch::zeros({p.numel()}, torch::kFloat));
-  torch::Tensor tail = torch::empty({static_cast<std::int64_t>(params.size() + scalars.size())}, torch::kFloat);
-  float* f = tail.data_ptr<float>();
+  std::int64_t total = static_cast<std::int64_t>(params.size() + scalars.size());
+  for (const torch::Tensor& p : params) total += p.numel();
+  if (!flat.defined() || flat.numel() != total) flat = torch::empty({total}, torch::kFloat);
+  std::int64_t at = 0;
+  for (const torch::Tensor& p : params) {
+    torch::Tensor part = flat.narrow(0, at, p.numel());
+    if (p.grad().defined()) part.copy_(p.grad().detach().flatten());
+    else part.zero_();
+    at += p.numel();
+  }
+  float* f = flat.data_ptr<float>() + at;
   for (std::size_t i = 0; i < params.size(); ++i) f[i] = params[i].grad().defined() ? 1.0f : 0.0f;
   for (std::size_t i = 0; i < scalars.size(); ++i) f[params.size() + i] = static_cast<float>(scalars[i]);
-  parts.push_back(tail);
-  std::vector<torch::Tensor> buffer = {torch::cat(parts)};
+  std::vector<torch::Tensor> buffer = {flat};
   group.all_reduce_sum(buffer);
-  const float* sum = buffer[0].data_ptr<float>();
-  const float* had = sum + buffer[0].numel() - tail.numel();
-  std::int64_t at = 0;
+  const float* had = flat.data_ptr<float>() + at;
+  at = 0;
   for (std::size_t i = 0; i < params.size(); ++i) {
     torch::Tensor p = params[i];
-    const torch::Tensor g = buffer[0].narrow(0, at, p.numel()).view_as(p);
+    const torch::Tensor g = flat.narrow(0, at, p.numel()).view_as(p);
     at += p.numel();
     if (had[i] == 0.0f) p.mutable_grad() = torch::Tensor();
     else if (p.grad().defined()) p.mutable_grad().copy_(g);

@@ -41,6 +41,9 @@ class Group {
 
 // The gradients of `params` summed over the ranks (a parameter keeps no gradient only where no
 // rank had one), with `scalars` (loss sums, flags; as floats) summed in the same buffer.
-void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars);
+// `buffer` is kept by the caller from step to step: one flat float tensor, reused (a fresh one
+// per step would fault in its pages every step).
+void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars,
+                          torch::Tensor& buffer);
 
 }  // namespace catf::predictor::internal

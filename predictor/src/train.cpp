@@ -466,7 +466,7 @@ class Run {
                                                        step_seed(static_cast<std::uint64_t>(state_.step)), first, shares);
     if (group_) {
       std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};
-      internal::all_reduce_gradients(*group_, net_->parameters(), terms);
+      internal::all_reduce_gradients(*group_, net_->parameters(), terms, reduce_buffer_);
       if (terms[3] > 0.0) return false;
       t = {terms[0], terms[1], terms[2]};
     }
@@ -590,6 +590,7 @@ class Run {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<internal::Replicas> replicas_;
   std::unique_ptr<internal::Group> group_;  // distributed: this rank's group
+  torch::Tensor reduce_buffer_;             // distributed: the gradients' all-reduce buffer, reused
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;
