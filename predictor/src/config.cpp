@@ -183,6 +183,7 @@ void validate(const ModelConfig& c) {
   require(c.offroad_margin >= -10.0 && c.offroad_margin <= 10.0, "offroad_margin must be within 10 m");
   require(c.offroad_weight >= 0.0 && c.offroad_weight <= 1e6, "offroad_weight must be 0 (learned, eq. 9) or up to 1e6");
   require(c.mtp_hidden >= 1, "mtp_hidden must be positive");
+  require(c.information_weight >= 0.0 && c.information_weight <= 1e3, "information_weight must be 0..1000");
   require(c.batch >= 1, "batch must be positive");
   require(c.learning_rate > 0.0 && std::isfinite(c.learning_rate), "learning_rate must be positive");
   require(c.warmup_epochs >= 0, "warmup_epochs must be >= 0");
@@ -276,6 +277,7 @@ const std::vector<Field>& fields() {
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),
       CATF_INT_FIELD(mtp_hidden),
+      CATF_DOUBLE_FIELD(information_weight),
       CATF_DOUBLE_FIELD(partial_history),
       CATF_DOUBLE_FIELD(map_crop),
       Field{"offroad_loss", [](const ModelConfig& c) { return std::string(c.offroad_loss ? "1" : "0"); },

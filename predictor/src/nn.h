@@ -257,7 +257,8 @@ class TrajectronNetImpl : public NetImpl {
   explicit TrajectronNetImpl(const ModelConfig& c);
   NetOutput forward_train(const Batch& batch) override { return forward_infer(batch); }
   NetOutput forward_infer(const Batch& batch) override;
-  // -ELBO per agent (B): -sum_z q(z|x,y) log p(y|x,z) + KL(q(z|x,y) || p(z|x)).
+  // Per agent (B): -ELBO = -sum_z q(z|x,y) log p(y|x,z) + KL(q(z|x,y) || p(z|x)), less
+  // information_weight x the batch's I(x; z) under p (Trajectron++'s term against collapse).
   torch::Tensor elbo_loss(const Batch& batch);
 
  private:

@@ -82,7 +82,12 @@ Tensor TrajectronNetImpl::elbo_loss(const Batch& b) {
   const Tensor err = (d.mean - b.future.unsqueeze(1)).pow(2);
   const Tensor ll = ((-0.5 * (err / d.var + torch::log(2.0 * M_PI * d.var))).sum(3) * avail.unsqueeze(1)).sum(2);  // (B, Z)
   const Tensor q = log_q.exp();
-  return -(q * ll).sum(1) + (q * (log_q - log_p)).sum(1);
+  const Tensor elbo = (q * ll).sum(1) - (q * (log_q - log_p)).sum(1);
+  if (config_.information_weight == 0.0) return -elbo;
+  // I(x; z) under p over the batch: the entropy of the mean p(z|x) less the mean entropy.
+  const Tensor p = log_p.exp(), mean = p.mean(0);
+  const Tensor information = -(mean * torch::log(mean + 1e-12)).sum() + (p * log_p).sum(1).mean();
+  return -elbo - config_.information_weight * information;
 }
 
 }  // namespace catf::predictor::internal

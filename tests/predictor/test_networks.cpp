@@ -555,6 +555,34 @@ TEST(PredictorNetworks, ATinyBatchOverfits) {
   }
 }
 
+TEST(PredictorNetworks, TrajectronsInformationTermIsTheBatchsMutualInformation) {
+  cp::ModelConfig plain = catf::test::tiny_config(cp::ModelKind::Trajectron);
+  plain.information_weight = 0.0;
+  cp::ModelConfig with = plain;
+  with.information_weight = 2.0;
+  torch::manual_seed(4);
+  auto a = ci::make_net(plain);
+  torch::manual_seed(4);
+  auto b = ci::make_net(with);
+  const cp::Features f = catf::test::arc_features(cp::FeatureSpec::of(plain, true), 6, 8);
+  ci::BatchBuilder builder;
+  const ci::Batch batch = make_batch(f, builder, 6);
+  torch::NoGradGuard no_grad;
+  // A confident prior that differs between the agents (a fresh one is nearly uniform).
+  for (auto* net : {&a, &b})
+    for (auto& kv : (*net)->named_parameters())
+      if (kv.key() == "prior.weight") kv.value().mul_(10.0);
+  auto& ta = dynamic_cast<ci::TrajectronNetImpl&>(*a);
+  auto& tb = dynamic_cast<ci::TrajectronNetImpl&>(*b);
+  const double gap = (ta.elbo_loss(batch) - tb.elbo_loss(batch)).mean().item<double>();
+  // I(x; z) = H(mean p) - mean H(p), from the prior's confidences.
+  const Tensor p = torch::softmax(ta.forward_infer(batch).logits, 1), m = p.mean(0);
+  const double information = (-(m * m.log()).sum() + (p * p.log()).sum(1).mean()).item<double>();
+  EXPECT_GT(information, 1e-3) << "too small to tell the term from none" << p;
+  EXPECT_LE(information, std::log(3.0) + 1e-6);
+  EXPECT_NEAR(gap, 2.0 * information, 1e-4);
+}
+
 TEST(PredictorNetworks, TrajectronReadsItsNeighbours) {
   // Sixteen agents with the same history (straight on at 8 m/s); for the odd ones a car stands
   // 6 m ahead and they brake to a stop, the even ones drive on. Only the neighbours tell them

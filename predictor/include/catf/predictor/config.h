@@ -103,6 +103,12 @@ struct ModelConfig {
   // MTP's hidden layer.
   int mtp_hidden = 256;
 
+  // Trajectron: the weight of Trajectron++'s mutual-information term, I(x; z) under p(z|x) over
+  // a batch, added to the ELBO. Without it the latent values collapsed onto one trajectory on
+  // real traffic (minADE_6 within 0.2 m of minADE_1 after an epoch): at the start every value
+  // decodes alike, so nothing makes q, and then the decoders, tell them apart. 0 = plain ELBO.
+  double information_weight = 1.0;
+
   // Losses (transformers): the off-road surrogate L_o (eq. 9 weighting) and its margin.
   bool offroad_loss = true;
   double offroad_margin = 0.25;  // metres: hinge(d + margin), d the signed distance to the drivable area
