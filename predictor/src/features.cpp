@@ -27,8 +27,9 @@ std::size_t Features::raster_bytes() const {
 }
 
 std::size_t Features::bytes() const {
-  std::size_t b = (history.size() + neighbours.size()) * sizeof(float) + raster.size() + future.size() * sizeof(float) + future_avail.size() +
-                  pose.size() * sizeof(double) + map_id.size() * sizeof(std::uint16_t) + frame_id.size() * 8;
+  std::size_t b = (history.size() + neighbours.size() + future.size()) * sizeof(float) + raster.size() +
+                  future_avail.size() + pose.size() * sizeof(double) + map_id.size() * sizeof(std::uint16_t) +
+                  frame_id.size() * 8;
   for (std::size_t i = 0; i < scene_id.size(); ++i) b += scene_id[i].capacity() + agent_id[i].capacity();
   return b;
 }
