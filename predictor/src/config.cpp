@@ -147,9 +147,9 @@ void validate(const ModelConfig& c) {
     require(c.backbone == "conv_tiny" || c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small",
             "backbone: conv_tiny, mnv3_tiny or mnv3_small");
   }
-  if (c.kind == ModelKind::Trajectron) require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
-  if (is_transformer(c.kind)) {
+  if (is_transformer(c.kind) || c.kind == ModelKind::Trajectron)
     require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
+  if (is_transformer(c.kind)) {
     require(c.heads >= 1 && c.d_model % c.heads == 0, "d_model must be a multiple of heads");
     require(c.layers >= 1 && c.layers <= 48, "layers must be 1..48");
     require(c.ffn >= 1 && c.ffn <= 65536, "ffn must be 1..65536");

@@ -8,6 +8,16 @@
 
 namespace catf::predictor {
 
+namespace {
+
+// A map-frame vector (dx, dy) in the frame of an agent whose heading has cosine c and sine s.
+struct Vec2 {
+  double x, y;
+};
+Vec2 into_agent_frame(double c, double s, double dx, double dy) { return {c * dx + s * dy, -s * dx + c * dy}; }
+
+}  // namespace
+
 FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   FeatureSpec s;
   s.history = config.history;
@@ -132,11 +142,12 @@ void history_features(const dataset::Track& track, std::int64_t frame, int histo
       std::fill(o, o + kStateSize, 0.0f);
       continue;
     }
-    const double dx = st->x - now->x, dy = st->y - now->y;
-    o[0] = static_cast<float>(c * dx + s * dy);
-    o[1] = static_cast<float>(-s * dx + c * dy);
-    o[2] = static_cast<float>(c * st->vx + s * st->vy);
-    o[3] = static_cast<float>(-s * st->vx + c * st->vy);
+    const Vec2 p = into_agent_frame(c, s, st->x - now->x, st->y - now->y);
+    const Vec2 v = into_agent_frame(c, s, st->vx, st->vy);
+    o[0] = static_cast<float>(p.x);
+    o[1] = static_cast<float>(p.y);
+    o[2] = static_cast<float>(v.x);
+    o[3] = static_cast<float>(v.y);
     const double rel = dataset::wrap_angle(st->heading - now->heading);
     o[4] = static_cast<float>(std::sin(rel));
     o[5] = static_cast<float>(std::cos(rel));
@@ -164,11 +175,12 @@ void neighbour_features(const dataset::Recording& recording, std::size_t track, 
       const dataset::AgentState& o = recording.tracks[p->track].states[p->offset];
       const double dx = o.x - me->x, dy = o.y - me->y;
       if (dx * dx + dy * dy > r2) continue;
-      const double dvx = o.vx - me->vx, dvy = o.vy - me->vy, rel = dataset::wrap_angle(o.heading - now->heading);
-      sum[0] += c * dx + s * dy;
-      sum[1] += -s * dx + c * dy;
-      sum[2] += c * dvx + s * dvy;
-      sum[3] += -s * dvx + c * dvy;
+      const Vec2 d = into_agent_frame(c, s, dx, dy), v = into_agent_frame(c, s, o.vx - me->vx, o.vy - me->vy);
+      const double rel = dataset::wrap_angle(o.heading - now->heading);
+      sum[0] += d.x;
+      sum[1] += d.y;
+      sum[2] += v.x;
+      sum[3] += v.y;
       sum[4] += std::sin(rel);
       sum[5] += std::cos(rel);
       sum[6] += 1.0;
@@ -217,9 +229,9 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
         out.future_avail[row * steps + k] = 0;
         continue;
       }
-      const double dx = st->x - pose[0], dy = st->y - pose[1];
-      f[0] = static_cast<float>(c * dx + s * dy);
-      f[1] = static_cast<float>(-s * dx + c * dy);
+      const Vec2 p = into_agent_frame(c, s, st->x - pose[0], st->y - pose[1]);
+      f[0] = static_cast<float>(p.x);
+      f[1] = static_cast<float>(p.y);
       out.future_avail[row * steps + k] = 1;
     }
     out.scene_id.push_back(rec.scene_id);
