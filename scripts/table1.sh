@@ -6,7 +6,7 @@
 # started again, and two copies may share $WORK and $RUNS (each run is claimed by a lock).
 # Runs JOBS at a time, one libtorch thread each, and starts none after BUDGET_MINUTES. At the
 # end (and with --report alone) scripts/table1_report.py merges every result so far into
-# $OUT/results.md and $OUT/results.json.
+# $OUT/results.md and $OUT/results.json (docs/table1_findings.md, written by hand, appended).
 #
 # Data sets: "town" (the synthetic town, seed 1: its train split, tested on its test split) and
 # "interaction" (trained on the training recordings of five INTERACTION locations and NGSIM

@@ -2,7 +2,8 @@
 """Merges table1.sh's runs (RUNS/*.json, one per data set, row and seed) into
 OUT/results.json (the issue's format: mean and standard deviation over the seeds of every
 metric) and OUT/results.md (the tables, the paper's claims judged against the spread, the
-commands, the machine). Rows without runs yet are listed as missing.
+commands, the machine, the run time) with docs/table1_findings.md, the hand-written reading of the
+numbers, appended. Rows without runs yet are listed as missing.
 
   table1_report.py RUNS OUT MANIFESTS "TRAIN LOCATIONS" "TEST LOCATIONS" TOWN_MINUTES REAL_MINUTES
 """
@@ -45,6 +46,10 @@ def recordings(locations):
     return out_list
 
 
+def mean(values):
+    return sum(values) / len(values) if values else 0.0
+
+
 def stats(values):
     n = len(values)
     mean = sum(values) / n
@@ -64,17 +69,21 @@ rows = []
 for d in datasets:
     for model in ROWS + DIAGNOSTICS:
         for filtered in (False, True):
-            mine = [r for r in runs if r["dataset"] == d["name"] and r["model"] == model]
+            mine = sorted((r for r in runs if r["dataset"] == d["name"] and r["model"] == model), key=lambda r: r["seed"])
             if not mine:
                 continue
             evals = [r["evals"][1 if filtered else 0] for r in mine]
             trains = [r["train"] for r in mine if r["train"]]
             row = {"dataset": d["name"], "model": model, "filter": filtered, "preset": "cpu",
                    "seeds": sorted(r["seed"] for r in mine), "samples": evals[0]["samples"],
-                   "train_minutes": (sum(t["report"]["seconds"] for t in trains) / len(trains) / 60.0) if trains else 0.0,
-                   "train_samples": trains[0]["train_samples"] if trains else 0}
+                   "train_minutes": mean([t["report"]["seconds"] for t in trains]) / 60.0,
+                   "train_samples": trains[0]["train_samples"] if trains else 0,
+                   "epochs": mean([t["report"]["epochs_run"] for t in trains]),
+                   "samples_seen": mean([t["report"]["train_samples"] for t in trains])}
             for m in METRICS:
                 row[m] = stats([e[m] for e in evals])
+            # Per seed, the filtered minus the unfiltered value of the same model (a paired contrast).
+            row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}
             rows.append(row)
 cpu = sh("lscpu | sed -n 's/^Model name: *//p'")
 machine = f"{platform.node()}: {cpu}, {sh('nproc')} cores"
@@ -99,6 +108,30 @@ def contrast(a, b, metric):
     return diff, spread, abs(diff) > spread and min(len(a["seeds"]), len(b["seeds"])) > 1
 
 
+def paired(a, b, metric):
+    """The mean and spread (two standard errors) of b - a over the seeds both rows share."""
+    diffs = [y - x for x, y in zip(a["per_seed"][metric], b["per_seed"][metric])]
+    s = stats(diffs)
+    return s["mean"], 2.0 * s["std"] / math.sqrt(len(diffs)), len(diffs)
+
+
+def filter_claim(model, a, b):
+    """The filter lowers r_o,3 at little minADE_1 cost: paired over the seeds (the same models,
+    filtered or not). Little cost: minADE_1 up by at most 2 %, spread included."""
+    d_off, s_off, n = paired(a, b, "offroad_rate_3")
+    d_ade, s_ade, _ = paired(a, b, "minADE_1")
+    if n < 2:
+        verdict = "one seed, not judged"
+    elif d_off < 0 and -d_off > s_off:
+        verdict = "holds" if d_ade + s_ade <= 0.02 * a["minADE_1"]["mean"] else "lowers r_o,3, at a minADE_1 cost"
+    else:
+        verdict = "does not lower r_o,3 beyond the spread"
+    return (f"- The filter on {NAMES[model]}: r_o,3 {a['offroad_rate_3']['mean']:.4f} -> "
+            f"{b['offroad_rate_3']['mean']:.4f} ({d_off:+.4f} ± {s_off:.4f}), minADE_1 {a['minADE_1']['mean']:.3f} -> "
+            f"{b['minADE_1']['mean']:.3f} ({d_ade:+.3f} ± {s_ade:.3f}), paired over {n} seed{'s' if n > 1 else ''}: "
+            f"**{verdict}**.")
+
+
 def cell(row, metric, digits=3):
     v = row[metric]
     return f"{v['mean']:.{digits}f} ± {v['std']:.{digits}f}" if len(row["seeds"]) > 1 else f"{v['mean']:.{digits}f}"
@@ -116,7 +149,10 @@ for d in datasets:
     title = ("Synthetic town (seed 1): trained on its train split, tested on its test split" if d["name"] == "town" else
              f"Real traffic: trained on {len(d['train'])} recordings ({train_locations}), tested on every sample of "
              f"{len(d['test'])} recordings of locations never trained on ({test_locations})")
-    lines += [f"## {title}", "",
+    mine = [r for r in runs if r["dataset"] == d["name"]]
+    hours = sum(r["seconds"] for r in mine) / 3600.0
+    lines += [f"## {title}", "", f"{len(mine)} runs so far, {hours:.1f} hours of run time in all (training and "
+              "both evaluations; two runs at a time).", "",
               "| model | filter | seeds | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | trained |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for model in ROWS + DIAGNOSTICS:
@@ -126,8 +162,8 @@ for d in datasets:
                 if not filtered and model in ROWS:
                     lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | |")
                 continue
-            trained = (f"{r['train_minutes']:.1f} min, {r['train_samples']:,} samples"
-                       if r["train_minutes"] and not filtered else "-")
+            trained = (f"{r['train_minutes']:.1f} min, {r['epochs']:.1f} epochs, {r['samples_seen'] / 1e6:.2f} M samples "
+                       f"seen (of {r['train_samples']:,})" if r["train_minutes"] and not filtered else "-")
             lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(r['seeds'])} | {r['samples']:,} | "
                          + " | ".join(cell(r, m) for m in ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_6"])
                          + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {trained} |")
@@ -136,8 +172,13 @@ for d in datasets:
     cv, catf = find(d["name"], "cv"), find(d["name"], "catf")
     if cv and catf:
         ratio = catf["minADE_6"]["mean"] / cv["minADE_6"]["mean"]
+        spread = 2.0 * se(catf, "minADE_6")  # constant velocity has no spread: nothing random in it
+        real = cv["minADE_6"]["mean"] - catf["minADE_6"]["mean"] > spread
+        verdict = ("holds" if real and ratio <= 0.5 else "does not hold") if len(catf["seeds"]) > 1 else "one seed, not judged"
         lines.append(f"- CATF far below constant velocity (paper: minADE_6 1.64 vs 4.72, 0.35x): "
-                     f"{catf['minADE_6']['mean']:.3f} vs {cv['minADE_6']['mean']:.3f} ({ratio:.2f}x).")
+                     f"{catf['minADE_6']['mean']:.3f} vs {cv['minADE_6']['mean']:.3f} ({ratio:.2f}x; spread "
+                     f"±{spread:.3f}; minADE_1 {catf['minADE_1']['mean']:.3f} vs {cv['minADE_1']['mean']:.3f}): "
+                     f"**{verdict}** (far: at most half, beyond the spread).")
     for without, with_ in (("tf", "tf_offroad"), ("catf_no_offroad", "catf"), ("tf", "tf_offroad_w1000")):
         a, b = find(d["name"], without), find(d["name"], with_)
         if a and b:
@@ -145,23 +186,25 @@ for d in datasets:
             verdict = ("lower" if diff < 0 else "higher") if real else "no difference beyond the spread"
             lines.append(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} -> {NAMES[with_]}: "
                          f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
-                         f"({diff:+.4f}, spread ±{spread:.4f}): **{verdict}**.")
+                         f"({diff:+.4f}, spread ±{spread:.4f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): "
+                         f"**{verdict}**.")
     a, b = find(d["name"], "catf"), find(d["name"], "catf_l")
     if a and b:
         diff, spread, real = contrast(a, b, "minADE_6")
         verdict = ("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)"
         lines.append(f"- CATF_l as accurate as CATF: minADE_6 {a['minADE_6']['mean']:.3f} vs {b['minADE_6']['mean']:.3f} "
-                     f"({diff:+.3f}, spread ±{spread:.3f}): **{verdict}**.")
+                     f"({diff:+.3f}, spread ±{spread:.3f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): **{verdict}**.")
     for model in ROWS + DIAGNOSTICS:
         a, b = find(d["name"], model), find(d["name"], model, True)
         if a and b and model != "cv" and a["minADE_1"]["mean"] != a["minADE_6"]["mean"]:
-            lines.append(f"- The filter on {NAMES[model]}: r_o,3 {a['offroad_rate_3']['mean']:.4f} -> "
-                         f"{b['offroad_rate_3']['mean']:.4f}, minADE_1 {a['minADE_1']['mean']:.3f} -> "
-                         f"{b['minADE_1']['mean']:.3f}.")
+            lines.append(filter_claim(model, a, b))
     lines.append("")
 missing = [m for m in ROWS if not any(r["model"] == m for r in rows)]
 if missing:
     lines += [f"Rows without runs yet: {', '.join(NAMES[m] for m in missing)}.", ""]
+findings = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "table1_findings.md")
+if os.path.exists(findings):  # the hand-written part: what the numbers mean and what was tried
+    lines += [open(findings).read().rstrip(), ""]
 lines += ["## Commands", "", "```", "bash scripts/setup.sh", "bash scripts/table1.sh   # again until every run is there",
           "```", "", "Each run, as the script runs it (`data/manifests/LOCATION.txt`; the town needs no data flags):", "",
           "```", "catf train [--data TRAIN.txt]... --kind KIND [--offroad-loss|--no-offroad-loss] --seed S --threads 1 "

@@ -29,6 +29,9 @@ assert catf["seeds"] == [1, 2] and catf["samples"] == 100 and catf["preset"] == 
 for m in ("minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll"):
     assert set(catf[m]) == {"mean", "std"} and catf[m]["std"] >= 0, (m, catf[m])
 assert rows[("town", "cv", False)]["seeds"] == [1] and rows[("town", "cv", False)]["minADE_1"]["std"] == 0
+assert catf["epochs"] >= 1 and catf["samples_seen"] > 0, catf
+assert len(catf["per_seed"]["offroad_rate_3"]) == 2, catf["per_seed"]
 print("table1_quick: ok")
 PY
 grep -q "Rows without runs yet" "$work/out/results.md"
+grep -q "The filter on CATF: .*paired over 2 seeds: \*\*" "$work/out/results.md"  # the filter judged on both seeds
