@@ -25,7 +25,8 @@ NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
          "catf_l": "CATF_l", "tf_offroad_w1000": "TF w/ off-road loss, fixed weight 1000 (diagnostic)"}
 # Diagnostic rows: shown (and contrasted) when they have runs, never listed as missing.
 DIAGNOSTICS = ["tf_offroad_w1000"]
-METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll"]
+METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll",
+           "parked_stay_rate"]  # the last: of the parked agents, those whose most confident hypothesis stays
 
 
 def sh(command):
@@ -143,7 +144,8 @@ lines = ["# Table 1 on our data", "",
          f"until the epoch that passes {town_minutes} minutes (town) or {real_minutes} minutes (real), the best "
          "validation epoch kept. Values are mean ± standard deviation over the seeds listed; minADE/minFDE in "
          "metres over the K most confident hypotheses, r_o,3 the off-road rate of eq. 12 over the 3 most confident, "
-         "NLL l5kit's. The filter is `--filter` (exp(-10 x off-road fraction)). `docs/results.json` has every "
+         "NLL l5kit's, parked stay the fraction of parked cars (under 0.5 m/s, truly moving less than 1 m) whose most "
+         "confident hypothesis ends within 2 m of them. The filter is `--filter` (exp(-10 x off-road fraction)). `docs/results.json` has every "
          "number.", ""]
 for d in datasets:
     title = ("Synthetic town (seed 1): trained on its train split, tested on its test split" if d["name"] == "town" else
@@ -153,20 +155,20 @@ for d in datasets:
     hours = sum(r["seconds"] for r in mine) / 3600.0
     lines += [f"## {title}", "", f"{len(mine)} runs so far, {hours:.1f} hours of run time in all (training and "
               "both evaluations; two runs at a time).", "",
-              "| model | filter | seeds | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | trained |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| model | filter | seeds | samples | minADE_1 | minADE_3 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | NLL | parked stay | trained |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for model in ROWS + DIAGNOSTICS:
         for filtered in (False, True):
             r = find(d["name"], model, filtered)
             if not r:
                 if not filtered and model in ROWS:
-                    lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | |")
+                    lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | | |")
                 continue
             trained = (f"{r['train_minutes']:.1f} min, {r['epochs']:.1f} epochs, {r['samples_seen'] / 1e6:.2f} M samples "
                        f"seen (of {r['train_samples']:,})" if r["train_minutes"] and not filtered else "-")
             lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(r['seeds'])} | {r['samples']:,} | "
                          + " | ".join(cell(r, m) for m in ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_6"])
-                         + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {trained} |")
+                         + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {cell(r, 'parked_stay_rate', 2)} | {trained} |")
     lines += ["", "The paper's claims, judged against the spread (a difference counts when it exceeds two standard "
               "errors of the difference of the means):", ""]
     cv, catf = find(d["name"], "cv"), find(d["name"], "catf")
