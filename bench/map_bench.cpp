@@ -294,6 +294,7 @@ std::size_t bench_map(const std::string& name, const DrivableMap& map, const Opt
   j.add("edges", st.edges);
   j.add("cells", st.nx * st.ny);
   j.add("boundary_cells", st.boundary_cells);
+  j.add("decided_subcells", st.decided_subcells);  // of boundary_cells x 16
   j.add("cell_size", st.cell_size, "%.6g");
   j.add("extent_km2", box.width() * box.height() / 1e6, "%.3f");
   j.add("uniform_drivable", n ? static_cast<double>(count_ones(out_uni)) / n : NAN, "%.4f");

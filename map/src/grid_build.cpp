@@ -264,6 +264,62 @@ void add_boundary_run(const Flat& flat, const SweepState& sweep, const std::uint
   compact_simple_run(out, cell_at);
 }
 
+// The sub-cell states (grid_layout.h, RunStart) of boundary cell (i, j) with local edges [b, e)
+// and run `run` (vertices as in `flat`). A sub-cell no edge meets (shared edges aside: the
+// drivable area lies on both sides of them) is all inside or all outside: its centre says which.
+std::uint32_t subcell_states(const Flat& flat, const GridIndex::Impl& g, std::uint32_t i, std::uint32_t j,
+                             const std::uint64_t* b, const std::uint64_t* e, const std::uint32_t* run) {
+  constexpr std::uint32_t S = detail::kSubcells;
+  const double step = g.cell_size / S, lx = lo_x(g, i), ly = lo_y(g, j);
+  // Sub-cell k's rectangle grown by the margin, kept inside the cell's (whose edges are [b, e)).
+  auto lo = [&](double low, std::uint32_t k) { return low + k * step; };
+  auto hi = [&](double low, std::uint32_t k, double top) { return std::min(top, low + (k + 1) * step + 2.0 * g.margin); };
+  // The sub-cells an edge's bounding box may reach, one more each side (the exact test decides).
+  auto first = [&](double low, double v) { return static_cast<std::uint32_t>(std::clamp(std::floor((v - low) / step) - 2.0, 0.0, S - 1.0)); };
+  auto last = [&](double low, double v) { return static_cast<std::uint32_t>(std::clamp(std::floor((v - low) / step) + 1.0, 0.0, S - 1.0)); };
+  std::uint32_t met = 0;
+  for (const std::uint64_t* p = b; p != e; ++p) {
+    const FlatEdge& edge = flat.edges[edge_of(*p)];
+    if (edge.interior) continue;
+    const std::uint32_t a0 = first(lx, std::min(edge.ax, edge.bx)), a1 = last(lx, std::max(edge.ax, edge.bx));
+    const std::uint32_t c0 = first(ly, std::min(edge.ay, edge.by)), c1 = last(ly, std::max(edge.ay, edge.by));
+    for (std::uint32_t c = c0; c <= c1; ++c)
+      for (std::uint32_t a = a0; a <= a1; ++a) {
+        const std::uint32_t k = c * S + a;
+        if (!((met >> k) & 1) && segment_meets_rect(edge, lo(lx, a), lo(ly, c), hi(lx, a, g.corner_x[i]), hi(ly, c, g.corner_y[j])))
+          met |= std::uint32_t{1} << k;
+      }
+  }
+  // Neighbouring free sub-cells' grown rectangles overlap, and no edge meets their union: they
+  // share a state. So one exact answer per group of them, passed on to its neighbours.
+  std::uint32_t states = 0, todo = ~met & 0xffffu;
+  std::uint32_t stack[S * S];
+  while (todo) {
+    const std::uint32_t first = static_cast<std::uint32_t>(__builtin_ctz(todo));
+    const double x = lx + g.margin + (first % S + 0.5) * step, y = ly + g.margin + (first / S + 0.5) * step;
+    const std::uint32_t state = detail::run_answer(run, flat.vertices.data(), g.corner_x[i], x, y) ? 2u : 1u;
+    std::size_t top = 0;
+    stack[top++] = first;
+    todo &= ~(std::uint32_t{1} << first);
+    while (top) {
+      const std::uint32_t k = stack[--top];
+      states |= state << (2 * k);
+      const std::uint32_t a = k % S, c = k / S;
+      std::uint32_t near = 0;
+      if (a > 0) near |= std::uint32_t{1} << (k - 1);
+      if (a + 1 < S) near |= std::uint32_t{1} << (k + 1);
+      if (c > 0) near |= std::uint32_t{1} << (k - S);
+      if (c + 1 < S) near |= std::uint32_t{1} << (k + S);
+      for (near &= todo; near; near &= near - 1) {
+        const std::uint32_t m = static_cast<std::uint32_t>(__builtin_ctz(near));
+        todo &= ~(std::uint32_t{1} << m);
+        stack[top++] = m;
+      }
+    }
+  }
+  return states;
+}
+
 // Counts the polygons among the cell's local edges that cover the corner.
 long local_covering(const Flat& flat, const SweepState& sweep, const std::uint64_t* b, const std::uint64_t* e) {
   long count = 0;
@@ -293,6 +349,7 @@ detail::BoundaryMeasure measure_boundary(const Flat& flat) {
 struct BoundaryRun {
   std::uint64_t key;
   std::size_t start, size;
+  std::uint32_t subcells;
 };
 
 // Stores a finished row of tiles: all outside, all inside (only whole tiles), else a block.
@@ -324,7 +381,7 @@ void lay_out_runs(std::vector<BoundaryRun>& boundary, const std::vector<std::uin
     bool inside;
     detail::Block& block = g.owned.blocks[static_cast<std::size_t>(g.block_of(run.key >> 6, inside) - g.blocks.data)];
     if ((block.boundary & ((std::uint64_t{1} << (run.key & 63)) - 1)) == 0) block.first_run = g.owned.run_starts.size();
-    g.owned.run_starts.push_back(static_cast<std::uint32_t>(g.owned.words.size()));
+    g.owned.run_starts.push_back({static_cast<std::uint32_t>(g.owned.words.size()), run.subcells});
     g.owned.words.insert(g.owned.words.end(), runs.begin() + run.start, runs.begin() + run.start + run.size);
   }
 }
@@ -374,9 +431,10 @@ void sweep_cells(const Flat& flat, std::size_t polygons, const std::vector<std::
       } else {
         block.boundary |= std::uint64_t{1} << bit;
         const std::size_t tile = static_cast<std::size_t>(j >> detail::kBlockShift) * g.bx + (i >> detail::kBlockShift);
-        boundary.push_back({static_cast<std::uint64_t>(tile) << 6 | bit, runs.size(), 0});
+        boundary.push_back({static_cast<std::uint64_t>(tile) << 6 | bit, runs.size(), 0, 0});
         add_boundary_run(flat, sweep, b, p, sx, sy, runs);
         boundary.back().size = runs.size() - boundary.back().start;
+        boundary.back().subcells = subcell_states(flat, g, i, j, b, p, runs.data() + boundary.back().start);
       }
     }
     if ((j & detail::kBlockMask) == detail::kBlockMask || j + 1 == g.ny) {

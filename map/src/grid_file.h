@@ -9,7 +9,8 @@
 namespace catf::map::detail {
 
 constexpr char kFileMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
-constexpr std::uint32_t kFileVersion = 3;  // 3: tile groups, words and shared vertices, mapped in place
+// 3: tile groups, words and shared vertices, mapped in place; 4: run starts carry sub-cell states
+constexpr std::uint32_t kFileVersion = 4;
 constexpr std::uint32_t kEndianMark = 0x01020304;
 constexpr std::size_t kArrayAlign = 64;
 

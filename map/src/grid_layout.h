@@ -8,6 +8,7 @@
 // either into vectors owned by the index (built) or into a mapped file (loaded).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -38,8 +39,20 @@ struct Block {
 };
 static_assert(sizeof(Block) == 32, "blocks are 32 bytes");
 
-// A boundary cell's run of words (the k-th boundary cell of a block, in bit order, starts at
-// words[run_starts[block.first_run + k]]):
+// The k-th boundary cell of a block, in bit order, is run_starts[block.first_run + k]: where its
+// run of words starts, and the states of its 4 x 4 sub-cells, two bits each (bit 2 * (row * 4 +
+// column) on): 0 when an edge bounding the drivable area meets the sub-cell's rectangle grown by
+// the margin (the run's exact test decides), 1 all outside, 2 all inside. Most points in a
+// boundary cell are answered there, without reading the run.
+struct RunStart {
+  std::uint32_t word;
+  std::uint32_t subcells;
+};
+static_assert(sizeof(RunStart) == 8, "run starts are 8 bytes");
+constexpr std::uint32_t kSubcellShift = 2;  // 4 x 4 sub-cells
+constexpr std::uint32_t kSubcells = std::uint32_t{1} << kSubcellShift;
+
+// A boundary cell's run of words:
 //   polygon count
 //   per polygon with edges in the cell: ring count | outer_inside << 30 | can_cover << 31
 //     per ring of it with edges in the cell: base (i32), chain count << 1 | is_hole
@@ -58,6 +71,9 @@ constexpr std::uint32_t kRingCountMask = (std::uint32_t{1} << 30) - 1;
 // (a polygon count never has bit 31 set).
 constexpr std::uint32_t kSimpleRun = std::uint32_t{1} << 31;
 constexpr std::int32_t kSimpleBaseLimit = std::int32_t{1} << 27;
+// The answer of the run at w for q = (x, y) in its cell, whose t is (tx, y) (grid_query.cpp).
+bool run_answer(const std::uint32_t* w, const Point* vertices, double tx, double x, double y);
+
 // The word of a run's first chain.
 inline std::size_t first_chain(const std::uint32_t* words, std::size_t run) {
   return run + ((words[run] & kSimpleRun) ? 1 : 4);
@@ -94,7 +110,7 @@ struct Storage {
   std::vector<double> corner_x, corner_y;
   std::vector<TileGroup, HugePageAllocator<TileGroup>> groups;
   std::vector<Block, HugePageAllocator<Block>> blocks;
-  std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> run_starts;
+  std::vector<RunStart, HugePageAllocator<RunStart>> run_starts;
   std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> words;
   std::vector<Point, HugePageAllocator<Point>> vertices;
 };
@@ -113,7 +129,7 @@ struct GridIndex::Impl {
   detail::View<double> corner_y;  // per row: y of the expanded rectangle's top side
   detail::View<detail::TileGroup> groups;  // ceil(bx * by / 64)
   detail::View<detail::Block> blocks;
-  detail::View<std::uint32_t> run_starts;  // per boundary cell, block by block, in bit order
+  detail::View<detail::RunStart> run_starts;  // per boundary cell, block by block, in bit order
   detail::View<std::uint32_t> words;
   detail::View<Point> vertices;
   detail::Storage owned;                 // a built index's arrays
@@ -123,10 +139,23 @@ struct GridIndex::Impl {
   // Points the views at `owned`.
   void bind_owned();
   bool query_boundary(const detail::Block& block, std::uint32_t bit, std::uint32_t column, double x, double y) const {
-    return query_run(run_starts[run_of(block, bit)], column, x, y);
+    const detail::RunStart r = run_starts[run_of(block, bit)];
+    const std::uint32_t state = subcell_state(r.subcells, x, y);
+    return state ? state == 2 : query_run(r.word, column, x, y);
   }
   // The answer in the boundary cell of `column` whose run starts at words[word].
-  bool query_run(std::size_t word, std::uint32_t column, double x, double y) const;
+  bool query_run(std::size_t word, std::uint32_t column, double x, double y) const {
+    return detail::run_answer(&words[word], vertices.data, corner_x[column], x, y);
+  }
+  // The state of (x, y)'s sub-cell (RunStart) in its cell's `subcells`; (x, y) in the grid.
+  std::uint32_t subcell_state(std::uint32_t subcells, double x, double y) const {
+    const double fx = (x - x0) * inv_cell_size, fy = (y - y0) * inv_cell_size;
+    // fx - floor(fx) is exact, and so is its product by 4: a point's sub-cell is decided exactly
+    // as its cell is, and the margin covers the rounding of fx itself.
+    const auto a = std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((fx - static_cast<std::uint32_t>(fx)) * detail::kSubcells));
+    const auto b = std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((fy - static_cast<std::uint32_t>(fy)) * detail::kSubcells));
+    return (subcells >> (2 * (b * detail::kSubcells + a))) & 3;
+  }
   std::size_t memory_bytes() const;
   // Fills the cell counts and the size in stats from the arrays (not boundary_edge_refs).
   void finish();

@@ -39,13 +39,12 @@ int chain_winding(const Point* vertices, std::uint32_t chain, double tx, double 
 
 }  // namespace
 
-bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x, double y) const {
-  const std::uint32_t* w = &words[word];
+bool detail::run_answer(const std::uint32_t* w, const Point* vertices, double tx, double x, double y) {
   if (*w & detail::kSimpleRun) {  // one polygon, one ring, one chain
     const std::uint32_t head = w[0];
     bool on_edge = false;
     const auto base = static_cast<std::int32_t>(head << 4) >> 4;  // 28-bit signed
-    const int winding = base + chain_winding(vertices.data, w[1], corner_x[column], x, y, on_edge);
+    const int winding = base + chain_winding(vertices, w[1], tx, x, y, on_edge);
     if (on_edge) return true;
     const bool is_hole = (head >> 28) & 1;
     const bool outer_inside = is_hole ? ((head >> 29) & 1) : winding != 0;
@@ -53,7 +52,6 @@ bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x
     return ((head >> 30) & 1) && outer_inside && !in_hole;
   }
   const std::uint32_t polygon_count = *w++;
-  const double tx = corner_x[column];  // t = (s.x, q.y)
   for (std::uint32_t p = 0; p < polygon_count; ++p) {
     const std::uint32_t polygon = *w++;
     bool outer_inside = (polygon >> 30) & 1;
@@ -63,7 +61,7 @@ bool GridIndex::Impl::query_run(std::size_t word, std::uint32_t column, double x
       const std::uint32_t ring = *w++;
       for (std::uint32_t c = ring >> 1; c > 0; --c) {
         bool on_edge = false;
-        winding += chain_winding(vertices.data, *w++, tx, x, y, on_edge);
+        winding += chain_winding(vertices, *w++, tx, x, y, on_edge);
         if (on_edge) return true;
       }
       if (ring & 1)
@@ -82,7 +80,7 @@ void GridIndex::Impl::bind_owned() {
   corner_y = View<double>::of(owned.corner_y);
   groups = View<detail::TileGroup>::of(owned.groups);
   blocks = View<Block>::of(owned.blocks);
-  run_starts = View<std::uint32_t>::of(owned.run_starts);
+  run_starts = View<detail::RunStart>::of(owned.run_starts);
   words = View<std::uint32_t>::of(owned.words);
   vertices = View<Point>::of(owned.vertices);
 }
@@ -90,14 +88,14 @@ void GridIndex::Impl::bind_owned() {
 // What the queries read (a loaded index's views cover its mapped file).
 std::size_t GridIndex::Impl::memory_bytes() const {
   return sizeof(*this) + (corner_x.size + corner_y.size) * sizeof(double) + groups.size * sizeof(detail::TileGroup) +
-         blocks.size * sizeof(Block) + (run_starts.size + words.size) * sizeof(std::uint32_t) +
+         blocks.size * sizeof(Block) + run_starts.size * sizeof(detail::RunStart) + words.size * sizeof(std::uint32_t) +
          vertices.size * sizeof(Point);
 }
 
 std::size_t GridIndex::Impl::count_edge_refs() const {
   std::size_t refs = 0;
   for (std::size_t r = 0; r < run_starts.size; ++r) {
-    const std::uint32_t* w = &words[run_starts[r]];
+    const std::uint32_t* w = &words[run_starts[r].word];
     if (*w & detail::kSimpleRun) {
       refs += (w[1] >> detail::kChainShift) + 1;
       continue;
@@ -126,6 +124,11 @@ void GridIndex::Impl::finish() {
     stats.inside_cells += static_cast<std::size_t>(__builtin_popcountll(b.inside));
   }
   stats.outside_cells = static_cast<std::size_t>(nx) * ny - stats.boundary_cells - stats.inside_cells;
+  stats.decided_subcells = 0;
+  for (std::size_t r = 0; r < run_starts.size; ++r) {
+    const std::uint32_t s = run_starts[r].subcells;
+    stats.decided_subcells += static_cast<std::size_t>(__builtin_popcount((s | s >> 1) & 0x55555555u));
+  }
   stats.tiles = static_cast<std::size_t>(bx) * by;
   stats.blocks = blocks.size;
   stats.bytes = memory_bytes();

@@ -158,7 +158,9 @@ void check_cells(const GridIndex::Impl& g, std::uint64_t edge_refs, const std::s
     if (!b.boundary) continue;
     if (b.first_run != next_run) fail(name, "block runs out of order");
     for (std::uint32_t c = popcount64(b.boundary); c > 0; --c, ++next_run) {
-      if (next_run >= g.run_starts.size || g.run_starts[next_run] != next_word) fail(name, "run start out of range");
+      if (next_run >= g.run_starts.size || g.run_starts[next_run].word != next_word) fail(name, "run start out of range");
+      const std::uint32_t subcells = g.run_starts[next_run].subcells;
+      if (subcells & subcells >> 1 & 0x55555555u) fail(name, "bad sub-cell states");
       // The file's pages are scattered: fetched ahead, the walk runs at memory speed.
       __builtin_prefetch(g.words.data + std::min(next_word + 256, g.words.size - 1));
       __builtin_prefetch(g.run_starts.data + std::min(next_run + 256, g.run_starts.size - 1));
@@ -184,7 +186,7 @@ void bind_file(GridIndex::Impl& g, const char* data, std::size_t size, const std
   g.corner_y = array_at<double>(data, size, h, kCornerY, end, name);
   g.groups = array_at<TileGroup>(data, size, h, kGroups, end, name);
   g.blocks = array_at<Block>(data, size, h, kBlocks, end, name);
-  g.run_starts = array_at<std::uint32_t>(data, size, h, kRunStarts, end, name);
+  g.run_starts = array_at<RunStart>(data, size, h, kRunStarts, end, name);
   g.words = array_at<std::uint32_t>(data, size, h, kWords, end, name);
   g.vertices = array_at<Point>(data, size, h, kVertices, end, name);
   if ((end + kArrayAlign - 1) / kArrayAlign * kArrayAlign + sizeof(std::uint64_t) != size) fail(name, "trailing bytes");

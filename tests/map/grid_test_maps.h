@@ -107,8 +107,27 @@ inline std::vector<Point> probe_points(const DrivableMap& map, const GridIndex& 
     add_ring(p.outer);
     for (const Ring& h : p.holes) add_ring(h);
   }
-  // Points on cell boundaries and corners, where a lookup could round either way.
   const GridStats& s = index.stats();
+  // Around every vertex: random points within two cells, and the corners of the quarter-cells
+  // (a boundary cell's sub-cells) of its cell, exactly and one ulp off, where a sub-cell lookup
+  // could round either way.
+  std::uniform_real_distribution<double> near(-2.0 * s.cell_size, 2.0 * s.cell_size);
+  auto add_near = [&](const Point& v) {
+    for (int k = 0; k < 4; ++k) pts.push_back({v.x + near(rng), v.y + near(rng)});
+    const double i = std::floor((v.x - s.extent.min_x) / s.cell_size), j = std::floor((v.y - s.extent.min_y) / s.cell_size);
+    for (int a = 0; a <= 4; ++a)
+      for (int c = 0; c <= 4; ++c) {
+        const double x = s.extent.min_x + (i + a / 4.0) * s.cell_size, y = s.extent.min_y + (j + c / 4.0) * s.cell_size;
+        pts.push_back({x, y});
+        pts.push_back({std::nextafter(x, -1e300), std::nextafter(y, 1e300)});
+      }
+  };
+  for (const Polygon& p : map.polygons) {
+    for (const Point& v : p.outer) add_near(v);
+    for (const Ring& h : p.holes)
+      for (const Point& v : h) add_near(v);
+  }
+  // Points on cell boundaries and corners, where a lookup could round either way.
   for (std::size_t i = 0; i <= s.nx; i += 1 + s.nx / 97)
     for (std::size_t j = 0; j <= s.ny; j += 1 + s.ny / 89) {
       const double x = s.extent.min_x + i * s.cell_size, y = s.extent.min_y + j * s.cell_size;
@@ -136,6 +155,7 @@ inline void expect_agrees(const DrivableMap& map, const GridOptions& options, st
   EXPECT_EQ(disagreements, 0u) << "of " << pts.size() << " points, cell size " << index.stats().cell_size;
   EXPECT_GE(drivable, min_drivable * pts.size()) << "the probes should hit the drivable area often";
   EXPECT_GT(index.stats().boundary_cells, 0u);
+  EXPECT_GT(index.stats().decided_subcells, 0u) << "boundary cells should answer most points without the exact test";
 }
 
 }  // namespace catf::map::test_grid

@@ -74,7 +74,9 @@ TEST_F(GridFile, MappedRoundTripAnswersTheSame) {
 TEST_F(GridFile, OldVersionsAreRefusedWithAdvice) {
   std::string old = bytes_;
   old[8] = 2;  // version 2: the layout before tiles
-  expect_refused(old, "version 2, this build reads version 3 (written by an older catf; rebuild it with `catf index`)");
+  expect_refused(old, "version 2, this build reads version 4 (written by an older catf; rebuild it with `catf index`)");
+  old[8] = 3;  // version 3: run starts without sub-cells
+  expect_refused(old, "version 3, this build reads version 4 (written by an older catf");
   expect_refused(std::string("CATFGRID\x02\0\0\0", 12), "version 2");
 }
 
@@ -99,6 +101,7 @@ TEST_F(GridFile, CraftedReferencesAreRefusedDespiteTheChecksum) {
   const std::size_t chain = detail::first_chain(&head, 0);
   expect_refused(crafted(detail::kWords, chain, detail::kChainVertexMask), "edge chain beyond the vertices");
   expect_refused(crafted(detail::kRunStarts, 0, 3), "run start out of range");
+  expect_refused(crafted(detail::kRunStarts, 1, 0xffffffffu), "bad sub-cell states");  // the first run's sub-cells
   expect_refused(crafted(detail::kWords, 0, 0), "empty boundary run");
   expect_refused(crafted(detail::kWords, 0, 1u << 30), "");  // more polygons than words
   expect_refused(crafted(detail::kGroups, 4, 5), "tile blocks out of order");  // group 0's first_block

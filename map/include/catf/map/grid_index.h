@@ -41,6 +41,8 @@ struct GridStats {
   Box map_extent;  // the map's extent: the bounding box of its drivable polygons
   std::size_t inside_cells = 0, outside_cells = 0, boundary_cells = 0;
   std::size_t boundary_edge_refs = 0;  // edges referenced over all boundary cells
+  // Of the boundary cells' 4 x 4 sub-cells, those no edge meets: answered without the exact test.
+  std::size_t decided_subcells = 0;
   std::size_t tiles = 0, blocks = 0;   // 8 x 8 tiles, and those with a block (mixed)
   std::size_t polygons = 0, edges = 0;
   std::size_t bytes = 0;               // memory held by the index
