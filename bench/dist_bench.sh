@@ -20,7 +20,8 @@ rate() {  # rate NAME FILE: rank 0's training samples (every rank's) over its tr
 import json, sys
 r = json.load(open(sys.argv[2]))["report"]
 print(json.dumps({"config": sys.argv[1], "steps": r["steps"], "batch": r["train_samples"] // max(r["steps"], 1), "train_seconds": round(r["train_seconds"], 3),
-                  "train_samples_per_s": round(r["train_samples"] / r["train_seconds"], 1)}))
+                  "train_samples_per_s": round(r["train_samples"] / r["train_seconds"], 1),
+                  "allreduce_share": round(r["allreduce_seconds"] / r["train_seconds"], 4)}))
 PY
 }
 "$catf" $common --batch 64 --threads 1 --out "$tmp/one.catf" > "$tmp/one.json"

@@ -211,7 +211,7 @@ std::string TrainReport::json() const {
          ",\"best_epoch\":" + std::to_string(best_epoch) + ",\"interrupted\":" + (interrupted ? "true" : "false") +
          ",\"resumed\":" + (resumed ? "true" : "false") + ",\"seconds\":" + num(seconds) +
          ",\"steps\":" + std::to_string(steps) + ",\"train_samples\":" + std::to_string(train_samples) +
-         ",\"train_seconds\":" + num(train_seconds) +
+         ",\"train_seconds\":" + num(train_seconds) + ",\"allreduce_seconds\":" + num(allreduce_seconds) +
          ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
 }
 
@@ -466,7 +466,9 @@ class Run {
                                                        step_seed(static_cast<std::uint64_t>(state_.step)), first, shares);
     if (group_) {
       std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};
+      const double reduce_start = seconds();
       internal::all_reduce_gradients(*group_, net_->parameters(), terms, reduce_buffer_);
+      report_.allreduce_seconds += seconds() - reduce_start;
       if (terms[3] > 0.0) return false;
       t = {terms[0], terms[1], terms[2]};
     }

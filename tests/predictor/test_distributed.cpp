@@ -78,6 +78,11 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   // Rank 0 alone writes the files: rank 1 printed nothing.
   EXPECT_TRUE(fs::exists(dir / "two.catf.resume"));
   EXPECT_EQ(read_text(dir / "rank1.out"), "");
+  // The all-reduce's time: part of a rank's training time, none in one process.
+  const std::string rank0 = read_text(dir / "rank0.out");
+  EXPECT_GT(json_value(rank0, "allreduce_seconds"), 0.0);
+  EXPECT_LT(json_value(rank0, "allreduce_seconds"), json_value(rank0, "train_seconds"));
+  EXPECT_EQ(json_value(one.out, "allreduce_seconds"), 0.0);
   // 20 steps, then nothing more (the epoch it cut counts).
   EXPECT_EQ(json_value(read_text(dir / "rank0.out"), "last_epoch"), json_value(one.out, "last_epoch"));
   // Resuming across ranks: 10 steps, then --resume to 20, on both ranks, and as one process.

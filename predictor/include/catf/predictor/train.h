@@ -108,6 +108,9 @@ struct TrainReport {
   std::int64_t steps = 0;
   std::size_t train_samples = 0;
   double train_seconds = 0.0;
+  // Distributed: this rank's seconds in the gradients' all-reduce, waiting for the slower rank
+  // included (0 in one process).
+  double allreduce_seconds = 0.0;
   std::size_t parameters = 0;
   Metrics best;
   std::vector<EpochRecord> history;  // every epoch so far (including ones before a resume)
