@@ -80,7 +80,11 @@ for d in datasets:
                    "train_minutes": mean([t["report"]["seconds"] for t in trains]) / 60.0,
                    "train_samples": trains[0]["train_samples"] if trains else 0,
                    "epochs": mean([t["report"]["epochs_run"] for t in trains]),
-                   "samples_seen": mean([t["report"]["train_samples"] for t in trains])}
+                   "samples_seen": mean([t["report"]["train_samples"] for t in trains]),
+                   "epochs_range": [min((t["report"]["epochs_run"] for t in trains), default=0),
+                                    max((t["report"]["epochs_run"] for t in trains), default=0)],
+                   "samples_seen_range": [min((t["report"]["train_samples"] for t in trains), default=0),
+                                          max((t["report"]["train_samples"] for t in trains), default=0)]}
             for m in METRICS:
                 row[m] = stats([e[m] for e in evals])
             # Per seed, the filtered minus the unfiltered value of the same model (a paired contrast).
@@ -164,8 +168,11 @@ for d in datasets:
                 if not filtered and model in ROWS:
                     lines.append(f"| {NAMES[model]} | | missing | | | | | | | | | | |")
                 continue
-            trained = (f"{r['train_minutes']:.1f} min, {r['epochs']:.1f} epochs, {r['samples_seen'] / 1e6:.2f} M samples "
-                       f"seen (of {r['train_samples']:,})" if r["train_minutes"] and not filtered else "-")
+            e0, e1 = r["epochs_range"]
+            s0, s1 = (v / 1e6 for v in r["samples_seen_range"])
+            trained = (f"{r['train_minutes']:.1f} min, {e0 if e0 == e1 else f'{e0}-{e1}'} epochs, "
+                       f"{f'{s0:.2f}' if s0 == s1 else f'{s0:.2f}-{s1:.2f}'} M samples seen (of {r['train_samples']:,})"
+                       if r["train_minutes"] and not filtered else "-")
             lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(r['seeds'])} | {r['samples']:,} | "
                          + " | ".join(cell(r, m) for m in ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_6"])
                          + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {cell(r, 'parked_stay_rate', 2)} | {trained} |")
