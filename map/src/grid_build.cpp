@@ -274,19 +274,21 @@ std::uint32_t subcell_states(const Flat& flat, const GridIndex::Impl& g, std::ui
   // Sub-cell k's rectangle grown by the margin, kept inside the cell's (whose edges are [b, e)).
   auto lo = [&](double low, std::uint32_t k) { return low + k * step; };
   auto hi = [&](double low, std::uint32_t k, double top) { return std::min(top, low + (k + 1) * step + 2.0 * g.margin); };
-  // The sub-cells an edge's bounding box may reach, one more each side (the exact test decides).
-  auto first = [&](double low, double v) { return static_cast<std::uint32_t>(std::clamp(std::floor((v - low) / step) - 2.0, 0.0, S - 1.0)); };
-  auto last = [&](double low, double v) { return static_cast<std::uint32_t>(std::clamp(std::floor((v - low) / step) + 1.0, 0.0, S - 1.0)); };
+  // The sub-cells an edge's bounding box [v0, v1] may reach, and more (the exact test decides).
+  auto reach = [&](double low, double v, double extra) {
+    return static_cast<std::uint32_t>(std::clamp(std::floor((v - low) / step) + extra, 0.0, S - 1.0));
+  };
   std::uint32_t met = 0;
   for (const std::uint64_t* p = b; p != e; ++p) {
     const FlatEdge& edge = flat.edges[edge_of(*p)];
     if (edge.interior) continue;
-    const std::uint32_t a0 = first(lx, std::min(edge.ax, edge.bx)), a1 = last(lx, std::max(edge.ax, edge.bx));
-    const std::uint32_t c0 = first(ly, std::min(edge.ay, edge.by)), c1 = last(ly, std::max(edge.ay, edge.by));
+    const std::uint32_t a0 = reach(lx, std::min(edge.ax, edge.bx), -2.0), a1 = reach(lx, std::max(edge.ax, edge.bx), 1.0);
+    const std::uint32_t c0 = reach(ly, std::min(edge.ay, edge.by), -2.0), c1 = reach(ly, std::max(edge.ay, edge.by), 1.0);
     for (std::uint32_t c = c0; c <= c1; ++c)
       for (std::uint32_t a = a0; a <= a1; ++a) {
         const std::uint32_t k = c * S + a;
-        if (!((met >> k) & 1) && segment_meets_rect(edge, lo(lx, a), lo(ly, c), hi(lx, a, g.corner_x[i]), hi(ly, c, g.corner_y[j])))
+        if (!((met >> k) & 1) &&
+            segment_meets_rect(edge, lo(lx, a), lo(ly, c), hi(lx, a, g.corner_x[i]), hi(ly, c, g.corner_y[j])))
           met |= std::uint32_t{1} << k;
       }
   }
@@ -295,12 +297,12 @@ std::uint32_t subcell_states(const Flat& flat, const GridIndex::Impl& g, std::ui
   std::uint32_t states = 0, todo = ~met & 0xffffu;
   std::uint32_t stack[S * S];
   while (todo) {
-    const std::uint32_t first = static_cast<std::uint32_t>(__builtin_ctz(todo));
-    const double x = lx + g.margin + (first % S + 0.5) * step, y = ly + g.margin + (first / S + 0.5) * step;
+    const std::uint32_t start = static_cast<std::uint32_t>(__builtin_ctz(todo));
+    const double x = lx + g.margin + (start % S + 0.5) * step, y = ly + g.margin + (start / S + 0.5) * step;
     const std::uint32_t state = detail::run_answer(run, flat.vertices.data(), g.corner_x[i], x, y) ? 2u : 1u;
     std::size_t top = 0;
-    stack[top++] = first;
-    todo &= ~(std::uint32_t{1} << first);
+    stack[top++] = start;
+    todo &= ~(std::uint32_t{1} << start);
     while (top) {
       const std::uint32_t k = stack[--top];
       states |= state << (2 * k);

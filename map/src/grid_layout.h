@@ -152,9 +152,10 @@ struct GridIndex::Impl {
     const double fx = (x - x0) * inv_cell_size, fy = (y - y0) * inv_cell_size;
     // fx - floor(fx) is exact, and so is its product by 4: a point's sub-cell is decided exactly
     // as its cell is, and the margin covers the rounding of fx itself.
-    const auto a = std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((fx - static_cast<std::uint32_t>(fx)) * detail::kSubcells));
-    const auto b = std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((fy - static_cast<std::uint32_t>(fy)) * detail::kSubcells));
-    return (subcells >> (2 * (b * detail::kSubcells + a))) & 3;
+    const auto sub = [](double f) {
+      return std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((f - static_cast<std::uint32_t>(f)) * detail::kSubcells));
+    };
+    return (subcells >> (2 * (sub(fy) * detail::kSubcells + sub(fx)))) & 3;
   }
   std::size_t memory_bytes() const;
   // Fills the cell counts and the size in stats from the arrays (not boundary_edge_refs).
