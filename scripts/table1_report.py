@@ -192,7 +192,8 @@ for d in datasets:
         a, b = find(d["name"], without), find(d["name"], with_)
         if a and b:
             diff, spread, real = contrast(a, b, "offroad_rate_3")
-            verdict = ("lower" if diff < 0 else "higher") if real else "no difference beyond the spread"
+            verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
+                if min(len(a["seeds"]), len(b["seeds"])) > 1 else "one seed, not judged"
             lines.append(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} -> {NAMES[with_]}: "
                          f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
                          f"({diff:+.4f}, spread ±{spread:.4f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): "
@@ -200,7 +201,8 @@ for d in datasets:
     a, b = find(d["name"], "catf"), find(d["name"], "catf_l")
     if a and b:
         diff, spread, real = contrast(a, b, "minADE_6")
-        verdict = ("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)"
+        verdict = (("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)") \
+            if min(len(a["seeds"]), len(b["seeds"])) > 1 else "one seed, not judged"
         lines.append(f"- CATF_l as accurate as CATF: minADE_6 {a['minADE_6']['mean']:.3f} vs {b['minADE_6']['mean']:.3f} "
                      f"({diff:+.3f}, spread ±{spread:.3f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): **{verdict}**.")
     for model in ROWS + DIAGNOSTICS:
