@@ -52,10 +52,14 @@ def mean(values):
 
 
 def stats(values):
-    n = len(values)
-    mean = sum(values) / n
-    std = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else 0.0
-    return {"mean": mean, "std": std}
+    n, m = len(values), mean(values)
+    std = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1)) if n > 1 else 0.0
+    return {"mean": m, "std": std}
+
+
+def judged(*rows):
+    """A contrast is judged only when every row in it has several seeds."""
+    return min(len(r["seeds"]) for r in rows) > 1
 
 
 runs = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(runs_dir, "*.json")))]
@@ -75,19 +79,17 @@ for d in datasets:
                 continue
             evals = [r["evals"][1 if filtered else 0] for r in mine]
             trains = [r["train"] for r in mine if r["train"]]
+            epochs = [t["report"]["epochs_run"] for t in trains] or [0]
+            seen = [t["report"]["train_samples"] for t in trains] or [0]
             row = {"dataset": d["name"], "model": model, "filter": filtered, "preset": "cpu",
-                   "seeds": sorted(r["seed"] for r in mine), "samples": evals[0]["samples"],
+                   "seeds": [r["seed"] for r in mine], "samples": evals[0]["samples"],
                    "train_minutes": mean([t["report"]["seconds"] for t in trains]) / 60.0,
                    "train_samples": trains[0]["train_samples"] if trains else 0,
-                   "epochs": mean([t["report"]["epochs_run"] for t in trains]),
-                   "samples_seen": mean([t["report"]["train_samples"] for t in trains]),
-                   "epochs_range": [min((t["report"]["epochs_run"] for t in trains), default=0),
-                                    max((t["report"]["epochs_run"] for t in trains), default=0)],
-                   "samples_seen_range": [min((t["report"]["train_samples"] for t in trains), default=0),
-                                          max((t["report"]["train_samples"] for t in trains), default=0)]}
+                   "epochs": mean(epochs), "samples_seen": mean(seen),
+                   "epochs_range": [min(epochs), max(epochs)], "samples_seen_range": [min(seen), max(seen)]}
             for m in METRICS:
                 row[m] = stats([e[m] for e in evals])
-            # Per seed, the filtered minus the unfiltered value of the same model (a paired contrast).
+            # Per seed (in the order of "seeds"), for the paired contrast of a model with and without the filter.
             row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}
             rows.append(row)
 cpu = sh("lscpu | sed -n 's/^Model name: *//p'")
@@ -107,10 +109,10 @@ def se(row, metric):  # the standard error of a row's mean
 
 
 def contrast(a, b, metric):
-    """b - a and whether it is beyond two standard errors of the difference."""
+    """b - a and whether it is beyond two standard errors of the difference (see judged)."""
     diff = b[metric]["mean"] - a[metric]["mean"]
     spread = 2.0 * math.sqrt(se(a, metric) ** 2 + se(b, metric) ** 2)
-    return diff, spread, abs(diff) > spread and min(len(a["seeds"]), len(b["seeds"])) > 1
+    return diff, spread, abs(diff) > spread
 
 
 def paired(a, b, metric):
@@ -125,7 +127,7 @@ def filter_claim(model, a, b):
     filtered or not). Little cost: minADE_1 up by at most 2 %, spread included."""
     d_off, s_off, n = paired(a, b, "offroad_rate_3")
     d_ade, s_ade, _ = paired(a, b, "minADE_1")
-    if n < 2:
+    if not judged(a):
         verdict = "one seed, not judged"
     elif d_off < 0 and -d_off > s_off:
         verdict = "holds" if d_ade + s_ade <= 0.02 * a["minADE_1"]["mean"] else "lowers r_o,3, at a minADE_1 cost"
@@ -183,7 +185,7 @@ for d in datasets:
         ratio = catf["minADE_6"]["mean"] / cv["minADE_6"]["mean"]
         spread = 2.0 * se(catf, "minADE_6")  # constant velocity has no spread: nothing random in it
         real = cv["minADE_6"]["mean"] - catf["minADE_6"]["mean"] > spread
-        verdict = ("holds" if real and ratio <= 0.5 else "does not hold") if len(catf["seeds"]) > 1 else "one seed, not judged"
+        verdict = ("holds" if real and ratio <= 0.5 else "does not hold") if judged(catf) else "one seed, not judged"
         lines.append(f"- CATF far below constant velocity (paper: minADE_6 1.64 vs 4.72, 0.35x): "
                      f"{catf['minADE_6']['mean']:.3f} vs {cv['minADE_6']['mean']:.3f} ({ratio:.2f}x; spread "
                      f"±{spread:.3f}; minADE_1 {catf['minADE_1']['mean']:.3f} vs {cv['minADE_1']['mean']:.3f}): "
@@ -193,7 +195,7 @@ for d in datasets:
         if a and b:
             diff, spread, real = contrast(a, b, "offroad_rate_3")
             verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
-                if min(len(a["seeds"]), len(b["seeds"])) > 1 else "one seed, not judged"
+                if judged(a, b) else "one seed, not judged"
             lines.append(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} -> {NAMES[with_]}: "
                          f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
                          f"({diff:+.4f}, spread ±{spread:.4f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): "
@@ -202,7 +204,7 @@ for d in datasets:
     if a and b:
         diff, spread, real = contrast(a, b, "minADE_6")
         verdict = (("CATF_l " + ("better" if diff < 0 else "worse")) if real else "as accurate (within the spread)") \
-            if min(len(a["seeds"]), len(b["seeds"])) > 1 else "one seed, not judged"
+            if judged(a, b) else "one seed, not judged"
         lines.append(f"- CATF_l as accurate as CATF: minADE_6 {a['minADE_6']['mean']:.3f} vs {b['minADE_6']['mean']:.3f} "
                      f"({diff:+.3f}, spread ±{spread:.3f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): **{verdict}**.")
     for model in ROWS + DIAGNOSTICS:
