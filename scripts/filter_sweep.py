@@ -11,6 +11,9 @@ Writes one JSON line per setting to OUT (atomically) and prints them.
 
   filter_sweep.py MODEL OUT.jsonl MANIFEST... [--catf build/bin/catf] [--lambdas 0.3,1,3,10,30]
                   [--max-samples N] [--keep-files DIR]
+
+The predictions are long CSVs of hundreds of MB a location; they are deleted as soon as they are
+scored unless --keep-files names a folder to keep them in.
 """
 import argparse
 import json
@@ -57,9 +60,14 @@ def location(args, manifest, work):
                            check=True, capture_output=True)
         results[label] = run_json([args.catf, "metrics", "--map", map_file, "--pred", scored, "--truth", truth,
                                    "--json"])
+        if label != "lambda=10" and scored != pred and not args.keep_files:
+            os.remove(scored)  # hundreds of MB a location
     effect = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "filter_effect.py"), pred,
                              os.path.join(work, f"{name}.lambda=10.csv"), truth],
                             check=True, capture_output=True, text=True).stdout
+    if not args.keep_files:
+        for f in (pred, truth, os.path.join(work, f"{name}.lambda=10.csv")):
+            os.remove(f)
     return name, samples, results, [json.loads(l) for l in effect.splitlines()]
 
 
@@ -78,6 +86,8 @@ def main():
     work = args.keep_files or tempfile.mkdtemp(prefix="filter_sweep.")
     os.makedirs(work, exist_ok=True)
     per_location = [location(args, m, work) for m in args.manifests]
+    if not args.keep_files:
+        os.rmdir(work)
     total = sum(samples for _, samples, _, _ in per_location)
     for name, samples, r, _ in per_location:  # eval's samples are the agents metrics scored
         if r["none"]["agents"] != samples:
