@@ -25,6 +25,7 @@ NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
          "catf_l": "CATF_l", "tf_offroad_w1000": "TF w/ off-road loss, fixed weight 1000 (diagnostic)"}
 # Diagnostic rows: shown (and contrasted) when they have runs, never listed as missing.
 DIAGNOSTICS = ["tf_offroad_w1000"]
+VAL_METRICS = ["minADE_1", "minADE_6", "offroad_rate_3"]  # of the best epoch's validation (real data only)
 METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll",
            "parked_stay_rate"]  # the last: of the parked agents, those whose most confident hypothesis stays
 
@@ -89,6 +90,13 @@ for d in datasets:
                    "epochs_range": [min(epochs), max(epochs)], "samples_seen_range": [min(seen), max(seen)]}
             for m in METRICS:
                 row[m] = stats([e[m] for e in evals])
+            # The best epoch's validation (recordings of the training locations, so maps the model trained
+            # on; unfiltered): where a held-out verdict differs, it says whether the map was the difference.
+            val = [t["report"]["best"] for t in trains if t["report"].get("best")]
+            if d["kind"] == "real" and not filtered and len(val) == len(mine):
+                for m in VAL_METRICS:
+                    row["val_" + m] = stats([v[m] for v in val])
+                row["val_samples"] = val[0]["samples"]
             # Per seed (in the order of "seeds"), for the paired contrast of a model with and without the filter.
             row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}
             rows.append(row)
@@ -200,6 +208,14 @@ for d in datasets:
                          f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
                          f"({diff:+.4f}, spread ±{spread:.4f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): "
                          f"**{verdict}**.")
+            if "val_offroad_rate_3" in a and "val_offroad_rate_3" in b:
+                diff, spread, real = contrast(a, b, "val_offroad_rate_3")
+                verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
+                    if judged(a, b) else "one seed, not judged"
+                lines.append(f"  - The same on maps it trained on (the best epoch's validation: {a['val_samples']:,} "
+                             f"samples, strided, of the training locations' validation recordings): "
+                             f"{a['val_offroad_rate_3']['mean']:.4f} -> {b['val_offroad_rate_3']['mean']:.4f} "
+                             f"({diff:+.4f}, spread ±{spread:.4f}): **{verdict}**.")
     a, b = find(d["name"], "catf"), find(d["name"], "catf_l")
     if a and b:
         diff, spread, real = contrast(a, b, "minADE_6")
