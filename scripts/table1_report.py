@@ -147,6 +147,16 @@ def filter_claim(model, a, b):
             f"**{verdict}**.")
 
 
+def offroad_contrast(a, b, metric, seeds):
+    """'A -> B (diff, spread[; seeds]): **verdict**.' for an off-road rate of two rows."""
+    diff, spread, real = contrast(a, b, metric)
+    verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
+        if judged(a, b) else "one seed, not judged"
+    counts = f"; seeds {len(a['seeds'])} and {len(b['seeds'])}" if seeds else ""
+    return (f"{a[metric]['mean']:.4f} -> {b[metric]['mean']:.4f} ({diff:+.4f}, spread ±{spread:.4f}{counts}): "
+            f"**{verdict}**.")
+
+
 def cell(row, metric, digits=3):
     v = row[metric]
     return f"{v['mean']:.{digits}f} ± {v['std']:.{digits}f}" if len(row["seeds"]) > 1 else f"{v['mean']:.{digits}f}"
@@ -201,21 +211,12 @@ for d in datasets:
     for without, with_ in (("tf", "tf_offroad"), ("catf_no_offroad", "catf"), ("tf", "tf_offroad_w1000")):
         a, b = find(d["name"], without), find(d["name"], with_)
         if a and b:
-            diff, spread, real = contrast(a, b, "offroad_rate_3")
-            verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
-                if judged(a, b) else "one seed, not judged"
             lines.append(f"- The off-road loss lowers r_o,3 (paper 0.13 to 0.07), {NAMES[without]} -> {NAMES[with_]}: "
-                         f"{a['offroad_rate_3']['mean']:.4f} -> {b['offroad_rate_3']['mean']:.4f} "
-                         f"({diff:+.4f}, spread ±{spread:.4f}; seeds {len(a['seeds'])} and {len(b['seeds'])}): "
-                         f"**{verdict}**.")
+                         f"{offroad_contrast(a, b, 'offroad_rate_3', True)}")
             if "val_offroad_rate_3" in a and "val_offroad_rate_3" in b:
-                diff, spread, real = contrast(a, b, "val_offroad_rate_3")
-                verdict = (("lower" if diff < 0 else "higher") if real else "no difference beyond the spread") \
-                    if judged(a, b) else "one seed, not judged"
                 lines.append(f"  - The same on maps it trained on (the best epoch's validation: {a['val_samples']:,} "
                              f"samples, strided, of the training locations' validation recordings): "
-                             f"{a['val_offroad_rate_3']['mean']:.4f} -> {b['val_offroad_rate_3']['mean']:.4f} "
-                             f"({diff:+.4f}, spread ±{spread:.4f}): **{verdict}**.")
+                             f"{offroad_contrast(a, b, 'val_offroad_rate_3', False)}")
     a, b = find(d["name"], "catf"), find(d["name"], "catf_l")
     if a and b:
         diff, spread, real = contrast(a, b, "minADE_6")
