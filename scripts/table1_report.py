@@ -157,6 +157,20 @@ def offroad_contrast(a, b, metric, seeds):
             f"**{verdict}**.")
 
 
+def still_to_run(dataset):
+    """The runs the script would still make for this data set (every row, the seeds of SEEDS)."""
+    seeds = [int(x) for x in os.environ.get("SEEDS", "1 2 3").split()]
+    todo = []
+    for model in ROWS:
+        done = {r["seed"] for r in runs if r["dataset"] == dataset and r["model"] == model}
+        left = [x for x in (seeds[:1] if model == "cv" else seeds) if x not in done]  # cv: nothing random
+        if left:
+            todo.append(f"{NAMES[model]} seed{'s' if len(left) > 1 else ''} {', '.join(map(str, left))}")
+    if not todo:
+        return f"Every row has seeds {', '.join(map(str, seeds))}."
+    return f"Still to run for seeds {', '.join(map(str, seeds))} of every row: {'; '.join(todo)}."
+
+
 def cell(row, metric, digits=3):
     v = row[metric]
     return f"{v['mean']:.{digits}f} ± {v['std']:.{digits}f}" if len(row["seeds"]) > 1 else f"{v['mean']:.{digits}f}"
@@ -228,7 +242,7 @@ for d in datasets:
         a, b = find(d["name"], model), find(d["name"], model, True)
         if a and b and model != "cv" and a["minADE_1"]["mean"] != a["minADE_6"]["mean"]:
             lines.append(filter_claim(model, a, b))
-    lines.append("")
+    lines += [still_to_run(d["name"]), ""]
 missing = [m for m in ROWS if not any(r["model"] == m for r in rows)]
 if missing:
     lines += [f"Rows without runs yet: {', '.join(NAMES[m] for m in missing)}.", ""]

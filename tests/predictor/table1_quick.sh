@@ -35,3 +35,7 @@ print("table1_quick: ok")
 PY
 grep -q "Rows without runs yet" "$work/out/results.md"
 grep -q "The filter on CATF: .*paired over 2 seeds: \*\*" "$work/out/results.md"  # the filter judged on both seeds
+# What is left, per data set: the town's line names the rows not run, not those done with both seeds.
+town_todo=$(grep -m1 "^Still to run for seeds 1, 2 of every row: " "$work/out/results.md")
+case $town_todo in *"Trajectron seeds 1, 2;"*) ;; *) echo "town's runs still to do not listed: $town_todo"; exit 1 ;; esac
+case $town_todo in *MTP*|*"CATF seed"*|*"Constant velocity"*) echo "a finished row listed as still to run: $town_todo"; exit 1 ;; esac
