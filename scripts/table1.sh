@@ -43,6 +43,9 @@ train_args() {  # the catf train flags of a row
     catf_l) echo "--kind catf_l --offroad-loss" ;;
     # Diagnostic: eq. 9's learned weights put L_o at 170-195x L_c on the town (catf model-info); this fixes 1000x.
     tf_offroad_w1000) echo "--kind tf --offroad-loss --set offroad_weight=1000" ;;
+    # Diagnostic: CATF with the bundled model's raster recipe (beyond the map's extent unknown, not off-road; 30 % of
+    # rasters cropped to a random small extent), against MT's map ending just past its recorded area.
+    catf_unknown_outside) echo "--kind catf --offroad-loss --set unknown_outside_map=1 --set map_crop=0.3" ;;
     *) echo "table1: no row '$1'" >&2; return 1 ;;
   esac
 }

@@ -22,9 +22,10 @@ ROWS = ["cv", "mtp", "trajectron", "resnet50", "tf", "tf_offroad", "catf_no_offr
 NAMES = {"cv": "Constant velocity", "mtp": "MTP", "trajectron": "Trajectron",
          "resnet50": "l5kit raster CNN (cpu preset: resnet_tiny, not ResNet-50)", "tf": "TF",
          "tf_offroad": "TF w/ off-road loss", "catf_no_offroad": "CATF w/o off-road loss", "catf": "CATF",
-         "catf_l": "CATF_l", "tf_offroad_w1000": "TF w/ off-road loss, fixed weight 1000 (diagnostic)"}
+         "catf_l": "CATF_l", "tf_offroad_w1000": "TF w/ off-road loss, fixed weight 1000 (diagnostic)",
+         "catf_unknown_outside": "CATF, unknown beyond the map and cropped rasters (diagnostic)"}
 # Diagnostic rows: shown (and contrasted) when they have runs, never listed as missing.
-DIAGNOSTICS = ["tf_offroad_w1000"]
+DIAGNOSTICS = ["tf_offroad_w1000", "catf_unknown_outside"]
 VAL_METRICS = ["minADE_1", "minADE_6", "offroad_rate_3"]  # of the best epoch's validation (real data only)
 METRICS = ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6", "offroad_rate_3", "nll",
            "parked_stay_rate"]  # the last: of the parked agents, those whose most confident hypothesis stays
