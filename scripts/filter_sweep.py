@@ -29,8 +29,9 @@ METRICS = {"minADE_1": "min_ade_1", "minADE_3": "min_ade_3", "minADE_6": "min_ad
 def manifest_map(manifest):
     """The map of a one-location manifest (its first data line's first field, relative to it)."""
     for line in open(manifest):
-        if line.strip() and not line.startswith("#"):
-            return os.path.join(os.path.dirname(manifest), line.split()[0])
+        words = line.split("#", 1)[0].split()  # as table1_report.py and catf read manifests
+        if words:
+            return os.path.join(os.path.dirname(manifest), words[0])
     sys.exit(f"filter_sweep: {manifest}: no data line")
 
 
@@ -50,6 +51,7 @@ def location(args, manifest, work):
     print(f"filter_sweep: {name}: predicting", file=sys.stderr, flush=True)
     samples = run_json(cmd)["samples"]
     map_file, results = manifest_map(manifest), {}
+    default = os.path.join(work, f"{name}.lambda=10.csv")  # filter_effect's filtered side
     settings = [("none", None)] + [(f"lambda={l:g}", ["--lambda", f"{l:g}"]) for l in args.lambdas]
     settings.append(("hard", ["--hard"]))
     for label, flags in settings:
@@ -60,13 +62,12 @@ def location(args, manifest, work):
                            check=True, capture_output=True)
         results[label] = run_json([args.catf, "metrics", "--map", map_file, "--pred", scored, "--truth", truth,
                                    "--json"])
-        if label != "lambda=10" and scored != pred and not args.keep_files:
+        if scored not in (pred, default) and not args.keep_files:
             os.remove(scored)  # hundreds of MB a location
     effect = subprocess.run([sys.executable, os.path.join(os.path.dirname(__file__), "filter_effect.py"), pred,
-                             os.path.join(work, f"{name}.lambda=10.csv"), truth],
-                            check=True, capture_output=True, text=True).stdout
+                             default, truth], check=True, capture_output=True, text=True).stdout
     if not args.keep_files:
-        for f in (pred, truth, os.path.join(work, f"{name}.lambda=10.csv")):
+        for f in (pred, truth, default):
             os.remove(f)
     return name, samples, results, [json.loads(l) for l in effect.splitlines()]
 
