@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The paper's Table 1 on our data, every row with several seeds, in pieces: each (data set, row,
-# seed) is one run (train, then evaluate on every test sample with and without the filter) whose
-# result is a JSON file in $RUNS (docs/table1_runs, kept in the repository so that later
-# sessions go on from it). A run already there is not repeated, so the script can be stopped and
-# started again, and two copies may share $WORK and $RUNS (each run is claimed by a lock).
+# seed) is one run (train, then evaluate on every test sample with and without the filter, and on
+# real data each test location alone too) whose result is a JSON file in $RUNS (docs/table1_runs,
+# kept in the repository so that later sessions go on from it). A run already there is not
+# repeated, so the script can be stopped and started again, and two copies may share $WORK and
+# $RUNS (each run is claimed by a lock).
 # Runs JOBS at a time, one libtorch thread each, and starts none after BUDGET_MINUTES. At the
 # end (and with --report alone) scripts/table1_report.py merges every result so far into
 # $OUT/results.md and $OUT/results.json (docs/table1_findings.md, written by hand, appended).
@@ -16,6 +17,7 @@
 #   bash scripts/table1.sh                      # everything: 2 data sets x 9 rows x 3 seeds
 #   DATASETS=town ROWS="cv catf" SEEDS="1 2" BUDGET_MINUTES=60 bash scripts/table1.sh
 #   bash scripts/table1.sh --report             # merge what is there
+#   bash scripts/table1.sh --locations          # evaluate older real runs location by location, then merge
 # Settings (environment): DATASETS, ROWS, SEEDS, JOBS (2), BUDGET_MINUTES (110), TOWN_MINUTES
 # (10) and REAL_MINUTES (50) per training, WORK (build/table1: models, locks, the feature
 # cache), RUNS (docs/table1_runs), OUT (docs), CATF
@@ -71,7 +73,9 @@ one() {  # one run: data set, row, seed
     return 0
   fi
   mkdir "$work/locks/$name" 2>/dev/null || return 0  # another copy has it
-  trap 'rmdir "$work/locks/$name" 2>/dev/null || true' RETURN
+  # EXIT, not RETURN: a failed step ends this process (set -e), and its lock must not outlive it.
+  # shellcheck disable=SC2064  # expanded now: $name is local
+  trap "rmdir '$work/locks/$name' 2>/dev/null || true" EXIT
   local model=cv minutes split=test train_json="null" start=$SECONDS
   [ "$d" = town ] || split=all
   if [ "$row" != cv ]; then
@@ -91,10 +95,40 @@ one() {  # one run: data set, row, seed
     line=$($catf eval $(data_args "$d" test) --model "$model" --split $split $filter --threads 1 --json $EVAL_EXTRA)
     evals+="${evals:+,}$line"
   done
-  printf '{"dataset":"%s","model":"%s","seed":%s,"seconds":%s,"train":%s,"evals":[%s]}\n' \
-    "$d" "$row" "$seed" $((SECONDS - start)) "$train_json" "$evals" > "$result.tmp"
+  local by=""
+  [ "$d" = town ] || by=$(by_location "$model")
+  printf '{"dataset":"%s","model":"%s","seed":%s,"seconds":%s,"train":%s,"evals":[%s],"by_location":[%s]}\n' \
+    "$d" "$row" "$seed" $((SECONDS - start)) "$train_json" "$evals" "$by" > "$result.tmp"
   mv "$result.tmp" "$result"
   echo "table1: $name done in $((SECONDS - start)) s" >&2
+}
+
+by_location() {  # model: each test location alone, without and with the filter, as eval lines with "location"
+  local m filter line out=""
+  for m in $test_manifests; do
+    for filter in "" --filter; do
+      # shellcheck disable=SC2086
+      line=$($catf eval --data "$manifests/$m.txt" --model "$1" --split all $filter --threads 1 --json $EVAL_EXTRA)
+      out+="${out:+,}${line%\}},\"location\":\"$m\"}"
+    done
+  done
+  echo "$out"
+}
+
+backfill_locations() {  # real runs written before by_location existed, whose model is still in $work
+  local result name model by
+  for result in "$runs"/interaction.*.json; do
+    grep -q '"by_location"' "$result" && continue
+    name=$(basename "$result" .json)
+    model=$work/models/$name.catf
+    case $name in interaction.cv.*) model=cv ;; esac
+    [ "$model" = cv ] || [ -f "$model" ] || { echo "table1: $name: no model in $work/models, left as it is" >&2; continue; }
+    by=$(by_location "$model")
+    python3 -c 'import json, sys; r = json.load(open(sys.argv[1])); r["by_location"] = json.loads("[" + sys.argv[2] + "]")
+print(json.dumps(r))' "$result" "$by" > "$result.tmp"
+    mv "$result.tmp" "$result"
+    echo "table1: $name: evaluated by location" >&2
+  done
 }
 
 report() {
@@ -110,6 +144,7 @@ EVAL_EXTRA=${EVAL_EXTRA:-}
 case ${1:-} in
   --one) shift; one "$@"; exit ;;
   --report) report; exit ;;
+  --locations) backfill_locations; report; exit ;;
 esac
 
 mkdir -p "$runs" "$work/models" "$work/locks" "$CATF_CACHE_DIR"

@@ -101,11 +101,28 @@ for d in datasets:
             # Per seed (in the order of "seeds"), for the paired contrast of a model with and without the filter.
             row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}
             rows.append(row)
+# Each test location alone (real data: runs' by_location), for the rows whose every seed has it.
+LOCATION_METRICS = ["minADE_1", "minADE_6", "offroad_rate_3", "outside_map_rate_3"]
+by_location = []
+for d in datasets:
+    for model in ROWS + DIAGNOSTICS:
+        mine = sorted((r for r in runs if r["dataset"] == d["name"] and r["model"] == model), key=lambda r: r["seed"])
+        for filtered in (False, True):
+            for location in test_locations.split() if d["kind"] == "real" else []:
+                evals = [next((e for e in r.get("by_location", []) if e["location"] == location
+                               and e["filter"] == filtered), None) for r in mine]
+                if not evals or None in evals:
+                    continue
+                row = {"dataset": d["name"], "model": model, "filter": filtered, "location": location,
+                       "seeds": [r["seed"] for r in mine], "samples": evals[0]["samples"]}
+                for m in LOCATION_METRICS:
+                    row[m] = stats([e[m] for e in evals])
+                by_location.append(row)
 cpu = sh("lscpu | sed -n 's/^Model name: *//p'")
 machine = f"{platform.node()}: {cpu}, {sh('nproc')} cores"
 os.makedirs(out, exist_ok=True)
 with open(os.path.join(out, "results.json.tmp"), "w") as f:
-    json.dump({"machine": machine, "datasets": datasets, "rows": rows}, f, indent=1)
+    json.dump({"machine": machine, "datasets": datasets, "rows": rows, "by_location": by_location}, f, indent=1)
 os.replace(os.path.join(out, "results.json.tmp"), os.path.join(out, "results.json"))
 
 
@@ -170,6 +187,30 @@ def still_to_run(dataset):
     if not todo:
         return f"Every row has seeds {', '.join(map(str, seeds))}."
     return f"Still to run for seeds {', '.join(map(str, seeds))} of every row: {'; '.join(todo)}."
+
+
+def location_table(dataset):
+    """Markdown lines: every row with by_location results, each test location's metrics side by side."""
+    places = test_locations.split()
+    mine = [r for r in by_location if r["dataset"] == dataset]
+    if not mine:
+        return []
+    short = {m: m.split("_")[-1] for m in places}  # DR_USA_Intersection_EP1 -> EP1
+    heads = [f"{short[p]} {h}" for p in places for h in ("minADE_1", "minADE_6", "r_o,3", "outside the map (K=3)")]
+    lines = ["### Location by location", "", "The same models on each held-out location alone (`catf eval --data "
+             "data/manifests/LOCATION.txt ... --split all`); samples: " +
+             ", ".join(f"{short[p]} {next(r['samples'] for r in mine if r['location'] == p):,}" for p in places
+                       if any(r["location"] == p for r in mine)) + ".", "",
+             "| model | filter | seeds | " + " | ".join(heads) + " |", "|---" * (3 + len(heads)) + "|"]
+    for model in ROWS + DIAGNOSTICS:
+        for filtered in (False, True):
+            cells = {r["location"]: r for r in mine if r["model"] == model and r["filter"] == filtered}
+            if len(cells) != len(places) or (filtered and model == "cv"):
+                continue
+            first = cells[places[0]]
+            lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(first['seeds'])} | " + " | ".join(
+                cell(cells[p], m, 3 if m.startswith("min") else 4) for p in places for m in LOCATION_METRICS) + " |")
+    return lines + [""]
 
 
 def cell(row, metric, digits=3):
@@ -243,7 +284,7 @@ for d in datasets:
         a, b = find(d["name"], model), find(d["name"], model, True)
         if a and b and model != "cv" and a["minADE_1"]["mean"] != a["minADE_6"]["mean"]:
             lines.append(filter_claim(model, a, b))
-    lines += [still_to_run(d["name"]), ""]
+    lines += [still_to_run(d["name"]), ""] + location_table(d["name"])
 missing = [m for m in ROWS if not any(r["model"] == m for r in rows)]
 if missing:
     lines += [f"Rows without runs yet: {', '.join(NAMES[m] for m in missing)}.", ""]

@@ -39,3 +39,29 @@ grep -q "The filter on CATF: .*paired over 2 seeds: \*\*" "$work/out/results.md"
 town_todo=$(grep -m1 "^Still to run for seeds 1, 2 of every row: " "$work/out/results.md")
 case $town_todo in *"Trajectron seeds 1, 2;"*) ;; *) echo "town's runs still to do not listed: $town_todo"; exit 1 ;; esac
 case $town_todo in *MTP*|*"CATF seed"*|*"Constant velocity"*) echo "a finished row listed as still to run: $town_todo"; exit 1 ;; esac
+# A run that fails (here: a flag catf does not know) leaves no lock behind, so a later start retries it.
+if TRAIN_EXTRA="--no-such-flag" bash "$source/scripts/table1.sh" --one town tf 1 2>> "$work/log"; then
+  echo "a run with a bad flag succeeded"; exit 1
+fi
+[ ! -e "$work/locks/town.tf.s1" ] || { echo "a failed run left its lock"; exit 1; }
+# Real runs' by_location results make the report's location-by-location table (a town run relabelled
+# as a real one stands in for a trained model here: no real data is needed).
+python3 - "$work/runs" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1] + "/town.catf.s1.json"))
+r["dataset"] = "interaction"
+r["by_location"] = [dict(e, location=place, minADE_1=e["minADE_1"] + i, outside_map_rate_3=0.0)
+                    for i, place in enumerate(["DR_USA_Intersection_EP1", "DR_DEU_Merging_MT"]) for e in r["evals"]]
+json.dump(r, open(sys.argv[1] + "/interaction.catf.s1.json", "w"))
+PY
+bash "$source/scripts/table1.sh" --report 2>> "$work/log"
+grep -q "^### Location by location" "$work/out/results.md" || { echo "no location-by-location table"; exit 1; }
+grep -q "^| CATF | no | 1 | " "$work/out/results.md" || { echo "CATF missing from the location table"; exit 1; }
+python3 - "$work/out/results.json" <<'PY'
+import json, sys
+rows = {(r["location"], r["filter"]): r for r in json.load(open(sys.argv[1]))["by_location"] if r["model"] == "catf"}
+assert len(rows) == 4, sorted(rows)
+ep1, mt = rows[("DR_USA_Intersection_EP1", False)], rows[("DR_DEU_Merging_MT", False)]
+assert abs(mt["minADE_1"]["mean"] - ep1["minADE_1"]["mean"] - 1.0) < 1e-9, (ep1, mt)  # each location its own
+print("table1_quick: by location ok")
+PY
