@@ -15,13 +15,18 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 export OMP_WAIT_POLICY=PASSIVE OPENBLAS_NUM_THREADS=1
 common="train --epochs 1000 --max-steps $steps --val-limit 1 --quiet --json"
-rate() {  # rate NAME FILE: rank 0's training samples (every rank's) over its training seconds
-  python3 - "$1" "$2" <<'PY'
+rate() {  # rate NAME FILE [RANK1_FILE]: rank 0's training samples (every rank's) over its training seconds
+  python3 - "$@" <<'PY'
 import json, sys
-r = json.load(open(sys.argv[2]))["report"]
-print(json.dumps({"config": sys.argv[1], "steps": r["steps"], "batch": r["train_samples"] // max(r["steps"], 1), "train_seconds": round(r["train_seconds"], 3),
-                  "train_samples_per_s": round(r["train_samples"] / r["train_seconds"], 1),
-                  "allreduce_share": round(r["allreduce_seconds"] / r["train_seconds"], 4)}))
+reps = [json.load(open(f))["report"] for f in sys.argv[2:]]
+r = reps[0]
+line = {"config": sys.argv[1], "steps": r["steps"], "batch": r["train_samples"] // max(r["steps"], 1), "train_seconds": round(r["train_seconds"], 3),
+        "train_samples_per_s": round(r["train_samples"] / r["train_seconds"], 1),
+        "allreduce_share": round(r["allreduce_seconds"] / r["train_seconds"], 4)}
+if len(reps) > 1:  # both ranks' waits: equal when the collective itself costs, unequal when one rank is slower
+    line["allreduce_ms_per_step"] = [round(1e3 * x["allreduce_seconds"] / max(x["steps"], 1), 2) for x in reps]
+    line["step_ms"] = round(1e3 * r["train_seconds"] / max(r["steps"], 1), 2)
+print(json.dumps(line))
 PY
 }
 "$catf" $common --batch 64 --threads 1 --out "$tmp/one.catf" > "$tmp/one.json"
@@ -31,10 +36,10 @@ rate "1 process x 2 threads" "$tmp/two_threads.json" | tee -a "$tmp/lines"
 two_ranks() {  # NAME, then extra flags: two ranks of one thread each on 127.0.0.1
   local name=$1 port=$((29500 + RANDOM % 1000))
   shift
-  "$catf" $common "$@" --threads 1 --world-size 2 --rank 1 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > /dev/null &
+  "$catf" $common "$@" --threads 1 --world-size 2 --rank 1 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > "$tmp/rank1.json" &
   "$catf" $common "$@" --threads 1 --world-size 2 --rank 0 --master 127.0.0.1:$port --out "$tmp/ranks.catf" > "$tmp/ranks.json"
   wait
-  rate "$name" "$tmp/ranks.json" | tee -a "$tmp/lines"
+  rate "$name" "$tmp/ranks.json" "$tmp/rank1.json" | tee -a "$tmp/lines"
 }
 two_ranks "2 ranks x 1 thread" --batch 64
 # The same per-rank batch as the reference's (a global batch of 128): how data parallelism is

@@ -313,11 +313,13 @@ void print_summary(const Args& args, bool quiet, const predictor::TrainOptions& 
   if (!quiet)
     std::fprintf(stderr, "train: best epoch %d of %d, model %s, curves %s, %.1f s\n", report.best_epoch,
                  report.last_epoch, options.out.c_str(), options.curves_png.c_str(), report.seconds);
-  if (args.has("--json") && options.distributed.rank == 0)
+  // Every rank prints its own line: the all-reduce waits of both ranks tell a slow rank from a slow collective.
+  if (args.has("--json"))
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":\"%s\",\"train_samples\":%zu,\"val_samples\":%zu,"
-                "\"threads\":%d,\"prepare_s\":%.3f,\"report\":%s}\n",
+                "\"threads\":%d,\"prepare_s\":%.3f,\"rank\":%d,\"report\":%s}\n",
                 json_string(options.out).c_str(), predictor::kind_name(config.kind), config.preset.c_str(),
-                in.data.train.count, in.data.val.count, threads, in.prepare_s, report.json().c_str());
+                in.data.train.count, in.data.val.count, threads, in.prepare_s, options.distributed.rank,
+                report.json().c_str());
 }
 
 }  // namespace
