@@ -22,17 +22,18 @@ import subprocess
 import sys
 import tempfile
 
+import catf_manifests
+
 # Table 1's names for catf metrics' keys (averaged over agents); r_o,K is pooled over waypoints.
 METRICS = {"minADE_1": "min_ade_1", "minADE_3": "min_ade_3", "minADE_6": "min_ade_6", "minFDE_1": "min_fde_1"}
 
 
 def manifest_map(manifest):
-    """The map of a one-location manifest (its first data line's first field, relative to it)."""
-    for line in open(manifest):
-        words = line.split("#", 1)[0].split()  # as table1_report.py and catf read manifests
-        if words:
-            return os.path.join(os.path.dirname(manifest), words[0])
-    sys.exit(f"filter_sweep: {manifest}: no data line")
+    """The map of a one-location manifest (its first entry's)."""
+    pairs = catf_manifests.entries(manifest)
+    if not pairs:
+        sys.exit(f"filter_sweep: {manifest}: no data line")
+    return pairs[0][0]
 
 
 def run_json(cmd):

@@ -16,6 +16,8 @@ import platform
 import subprocess
 import sys
 
+import catf_manifests
+
 runs_dir, out, manifests, train_locations, test_locations, town_minutes, real_minutes = sys.argv[1:8]
 SHARED = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data"))
 ROWS = ["cv", "mtp", "trajectron", "resnet50", "tf", "tf_offroad", "catf_no_offroad", "catf", "catf_l"]
@@ -39,13 +41,8 @@ def recordings(locations):
     """The manifests' recordings as {"map", "tracks"} relative to ../shared/data."""
     out_list = []
     for location in locations.split():
-        path = os.path.join(manifests, location + ".txt")
-        for line in open(path):
-            words = line.split("#", 1)[0].split()
-            if len(words) < 2:
-                continue
-            full = [os.path.normpath(os.path.join(os.path.dirname(path), w)) for w in words[:2]]
-            out_list.append({"map": os.path.relpath(full[0], SHARED), "tracks": os.path.relpath(full[1], SHARED)})
+        for map_path, tracks in catf_manifests.entries(os.path.join(manifests, location + ".txt")):
+            out_list.append({"map": os.path.relpath(map_path, SHARED), "tracks": os.path.relpath(tracks, SHARED)})
     return out_list
 
 
