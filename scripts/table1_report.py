@@ -92,8 +92,9 @@ for d in datasets:
             # on; unfiltered): where a held-out verdict differs, it says whether the map was the difference.
             val = [t["report"]["best"] for t in trains if t["report"].get("best")]
             if d["kind"] == "real" and not filtered and len(val) == len(mine):
-                for m in VAL_METRICS:
-                    row["val_" + m] = stats([v[m] for v in val])
+                for m in VAL_METRICS:  # a one-hypothesis model's validation has no K = 3 or 6
+                    if all(m in v for v in val):
+                        row["val_" + m] = stats([v[m] for v in val])
                 row["val_samples"] = val[0]["samples"]
             # Per seed (in the order of "seeds"), for the paired contrast of a model with and without the filter.
             row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}

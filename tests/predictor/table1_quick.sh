@@ -53,6 +53,10 @@ r["dataset"] = "interaction"
 r["by_location"] = [dict(e, location=place, minADE_1=e["minADE_1"] + i, outside_map_rate_3=0.0)
                     for i, place in enumerate(["DR_USA_Intersection_EP1", "DR_DEU_Merging_MT"]) for e in r["evals"]]
 json.dump(r, open(sys.argv[1] + "/interaction.catf.s1.json", "w"))
+# A one-hypothesis row: its best epoch's validation has K = 1 metrics only.
+r["model"] = "resnet50"
+r["train"]["report"]["best"] = {k: v for k, v in r["train"]["report"]["best"].items() if not k.endswith(("_3", "_6"))}
+json.dump(r, open(sys.argv[1] + "/interaction.resnet50.s1.json", "w"))
 PY
 bash "$source/scripts/table1.sh" --report 2>> "$work/log"
 grep -q "^### Location by location" "$work/out/results.md" || { echo "no location-by-location table"; exit 1; }
@@ -63,5 +67,7 @@ rows = {(r["location"], r["filter"]): r for r in json.load(open(sys.argv[1]))["b
 assert len(rows) == 4, sorted(rows)
 ep1, mt = rows[("DR_USA_Intersection_EP1", False)], rows[("DR_DEU_Merging_MT", False)]
 assert abs(mt["minADE_1"]["mean"] - ep1["minADE_1"]["mean"] - 1.0) < 1e-9, (ep1, mt)  # each location its own
+cnn = [r for r in json.load(open(sys.argv[1]))["rows"] if r["model"] == "resnet50" and not r["filter"]]
+assert len(cnn) == 1 and "val_minADE_1" in cnn[0] and "val_minADE_6" not in cnn[0], cnn
 print("table1_quick: by location ok")
 PY
