@@ -97,8 +97,11 @@ one() {  # one run: data set, row, seed
   done
   local by=""
   [ "$d" = town ] || by=$(by_location "$model")
-  printf '{"dataset":"%s","model":"%s","seed":%s,"seconds":%s,"train":%s,"evals":[%s],"by_location":[%s]}\n' \
-    "$d" "$row" "$seed" $((SECONDS - start)) "$train_json" "$evals" "$by" > "$result.tmp"
+  # The machine too: runs are time-capped, so a slower machine trains a row's seed on fewer samples.
+  local machine
+  machine="$(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores"
+  printf '{"dataset":"%s","model":"%s","seed":%s,"machine":"%s","seconds":%s,"train":%s,"evals":[%s],"by_location":[%s]}\n' \
+    "$d" "$row" "$seed" "$machine" $((SECONDS - start)) "$train_json" "$evals" "$by" > "$result.tmp"
   mv "$result.tmp" "$result"
   echo "table1: $name done in $((SECONDS - start)) s" >&2
 }

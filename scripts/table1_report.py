@@ -82,6 +82,7 @@ for d in datasets:
             seen = [t["report"]["train_samples"] for t in trains] or [0]
             row = {"dataset": d["name"], "model": model, "filter": filtered, "preset": "cpu",
                    "seeds": [r["seed"] for r in mine], "samples": evals[0]["samples"],
+                   "machines": [r.get("machine", "not recorded") for r in mine],  # per seed
                    "train_minutes": mean([t["report"]["seconds"] for t in trains]) / 60.0,
                    "train_samples": trains[0]["train_samples"] if trains else 0,
                    "epochs": mean(epochs), "samples_seen": mean(seen),
@@ -187,6 +188,19 @@ def still_to_run(dataset):
     return f"Still to run for seeds {', '.join(map(str, seeds))} of every row: {'; '.join(todo)}."
 
 
+def machines_line(dataset):
+    """Where the runs ran, and the rows whose seeds ran on different machines (fewer samples in the
+    same minutes on a slower one)."""
+    mine = [r for r in rows if r["dataset"] == dataset and not r["filter"] and r["train_minutes"]]
+    names = sorted({m for r in mine for m in r["machines"]})
+    if len(names) < 2:
+        return ["", f"Every training ran on {names[0]}."] if names else []
+    mixed = [f"{NAMES[r['model']]} (" + ", ".join(f"seed {s}: {m}" for s, m in zip(r["seeds"], r["machines"])) + ")"
+             for r in mine if len(set(r["machines"])) > 1]
+    return ["", f"The trainings ran on {len(names)} machines ({'; '.join(names)}). "
+            + (f"Rows whose seeds differ in machine: {'; '.join(mixed)}." if mixed else "No row mixes them.")]
+
+
 def location_table(dataset):
     """Markdown lines: every row with by_location results, each test location's metrics side by side."""
     places = test_locations.split()
@@ -250,6 +264,7 @@ for d in datasets:
             lines.append(f"| {NAMES[model]} | {'yes' if filtered else 'no'} | {len(r['seeds'])} | {r['samples']:,} | "
                          + " | ".join(cell(r, m) for m in ["minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_6"])
                          + f" | {cell(r, 'offroad_rate_3', 4)} | {cell(r, 'nll', 1)} | {cell(r, 'parked_stay_rate', 2)} | {trained} |")
+    lines += machines_line(d["name"])
     lines += ["", "The paper's claims, judged against the spread (a difference counts when it exceeds two standard "
               "errors of the difference of the means):", ""]
     cv, catf = find(d["name"], "cv"), find(d["name"], "catf")

@@ -31,9 +31,11 @@ for m in ("minADE_1", "minADE_3", "minADE_6", "minFDE_1", "minFDE_3", "minFDE_6"
 assert rows[("town", "cv", False)]["seeds"] == [1] and rows[("town", "cv", False)]["minADE_1"]["std"] == 0
 assert catf["epochs"] >= 1 and catf["samples_seen"] > 0, catf
 assert len(catf["per_seed"]["offroad_rate_3"]) == 2, catf["per_seed"]
+assert len(catf["machines"]) == 2 and all(m.endswith(" cores") for m in catf["machines"]), catf["machines"]
 print("table1_quick: ok")
 PY
 grep -q "Rows without runs yet" "$work/out/results.md"
+grep -q "^Every training ran on .*, [0-9]* cores\.$" "$work/out/results.md"  # one machine here
 grep -q "The filter on CATF: .*paired over 2 seeds: \*\*" "$work/out/results.md"  # the filter judged on both seeds
 # What is left, per data set: the town's line names the rows not run, not those done with both seeds.
 town_todo=$(grep -m1 "^Still to run for seeds 1, 2 of every row: " "$work/out/results.md")
