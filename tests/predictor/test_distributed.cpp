@@ -75,12 +75,15 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   const double a = param_l2(dir / "one.catf"), b = param_l2(dir / "two.catf");
   EXPECT_GT(a, 0.0);
   EXPECT_NEAR(b, a, 1e-4 * a);
-  // Rank 0 alone writes the files: rank 1 printed nothing.
+  // Rank 0 alone writes the files; each rank prints its own --json line.
   EXPECT_TRUE(fs::exists(dir / "two.catf.resume"));
-  EXPECT_EQ(read_text(dir / "rank1.out"), "");
-  // The all-reduce's time: part of a rank's training time, none in one process.
-  const std::string rank0 = read_text(dir / "rank0.out");
+  const std::string rank0 = read_text(dir / "rank0.out"), rank1 = read_text(dir / "rank1.out");
+  EXPECT_EQ(json_value(rank0, "rank"), 0.0);
+  EXPECT_EQ(json_value(rank1, "rank"), 1.0);
+  EXPECT_EQ(json_value(rank1, "steps"), json_value(rank0, "steps"));
+  // The all-reduce's time: part of a rank's training time (each its own), none in one process.
   EXPECT_GT(json_value(rank0, "allreduce_seconds"), 0.0);
+  EXPECT_GT(json_value(rank1, "allreduce_seconds"), 0.0);
   EXPECT_LT(json_value(rank0, "allreduce_seconds"), json_value(rank0, "train_seconds"));
   EXPECT_EQ(json_value(one.out, "allreduce_seconds"), 0.0);
   // 20 steps, then nothing more (the epoch it cut counts).
