@@ -69,7 +69,8 @@ datasets = [
      "train_split": "the train recordings are dealt out whole 70/15/15 to train, validation and test (--split-seed 0); "
                     "the models train on the 70 % and validate on the 15 %; test is every sample of the test recordings"},
 ]
-rows = []
+LOCATION_METRICS = ["minADE_1", "minADE_6", "offroad_rate_3", "outside_map_rate_3"]
+rows, by_location = [], []
 for d in datasets:
     for model in ROWS + DIAGNOSTICS:
         for filtered in (False, True):
@@ -100,23 +101,17 @@ for d in datasets:
             # Per seed (in the order of "seeds"), for the paired contrast of a model with and without the filter.
             row["per_seed"] = {m: [e[m] for e in evals] for m in ("minADE_1", "minADE_6", "offroad_rate_3")}
             rows.append(row)
-# Each test location alone (real data: runs' by_location), for the rows whose every seed has it.
-LOCATION_METRICS = ["minADE_1", "minADE_6", "offroad_rate_3", "outside_map_rate_3"]
-by_location = []
-for d in datasets:
-    for model in ROWS + DIAGNOSTICS:
-        mine = sorted((r for r in runs if r["dataset"] == d["name"] and r["model"] == model), key=lambda r: r["seed"])
-        for filtered in (False, True):
+            # Each test location alone (real data: runs' by_location), where every seed has it.
             for location in test_locations.split() if d["kind"] == "real" else []:
-                evals = [next((e for e in r.get("by_location", []) if e["location"] == location
-                               and e["filter"] == filtered), None) for r in mine]
-                if not evals or None in evals:
+                here = [next((e for e in r.get("by_location", []) if e["location"] == location
+                              and e["filter"] == filtered), None) for r in mine]
+                if None in here:
                     continue
-                row = {"dataset": d["name"], "model": model, "filter": filtered, "location": location,
-                       "seeds": [r["seed"] for r in mine], "samples": evals[0]["samples"]}
+                place = {"dataset": d["name"], "model": model, "filter": filtered, "location": location,
+                         "seeds": row["seeds"], "samples": here[0]["samples"]}
                 for m in LOCATION_METRICS:
-                    row[m] = stats([e[m] for e in evals])
-                by_location.append(row)
+                    place[m] = stats([e[m] for e in here])
+                by_location.append(place)
 cpu = sh("lscpu | sed -n 's/^Model name: *//p'")
 machine = f"{platform.node()}: {cpu}, {sh('nproc')} cores"
 os.makedirs(out, exist_ok=True)

@@ -76,9 +76,6 @@ add_test(NAME parked_drift COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/pa
 add_test(NAME filter_sweep_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/filter_sweep_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(filter_sweep_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
-# Two ranks of catf train over 127.0.0.1: each prints its own --json line.
-add_test(NAME train_ranks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/train_ranks_test.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(train_ranks PROPERTIES TIMEOUT 120)
 # The Table 1 pipeline (scripts/table1.sh) on a tiny town: runs, resuming, results.json.
 add_test(NAME table1_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/table1_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

@@ -80,7 +80,8 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   const std::string rank0 = read_text(dir / "rank0.out"), rank1 = read_text(dir / "rank1.out");
   EXPECT_EQ(json_value(rank0, "rank"), 0.0);
   EXPECT_EQ(json_value(rank1, "rank"), 1.0);
-  EXPECT_EQ(json_value(rank1, "steps"), json_value(rank0, "steps"));
+  EXPECT_EQ(json_value(rank0, "steps"), 20.0);
+  EXPECT_EQ(json_value(rank1, "steps"), 20.0);
   // The all-reduce's time: part of a rank's training time (each its own), none in one process.
   EXPECT_GT(json_value(rank0, "allreduce_seconds"), 0.0);
   EXPECT_GT(json_value(rank1, "allreduce_seconds"), 0.0);
