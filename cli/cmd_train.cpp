@@ -43,7 +43,7 @@ Args parse_train_flags(const std::vector<std::string>& argv) {
                         "--history", "--future", "--max-samples", "--val-limit", "--max-minutes", "--out",
                         "--curves", "--decoder-passes", "--decoder-chunk", "--activation", "--offroad-margin", "--init",
                         "--replicas", "--decoder", "--backbone", "--dropout", "--max-steps", "--world-size", "--rank",
-                        "--master", "--dist-timeout"})
+                        "--master", "--dist-timeout", "--bucket-mb"})
     valued.insert(f);
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
@@ -65,7 +65,7 @@ long env_integer(const char* name, long fallback) {
   return static_cast<long>(x);
 }
 
-// --world-size N --rank R --master HOST:PORT --dist-timeout S, or torchrun's variables.
+// --world-size N --rank R --master HOST:PORT --dist-timeout S --bucket-mb X, or torchrun's variables.
 predictor::DistributedOptions distributed_options(const Args& args) {
   predictor::DistributedOptions d;
   d.world_size = static_cast<int>(args.has("--world-size") ? args.integer("--world-size", 1) : env_integer("WORLD_SIZE", 1));
@@ -87,8 +87,10 @@ predictor::DistributedOptions distributed_options(const Args& args) {
   d.master_port = static_cast<int>(port);
   d.timeout_s = args.number("--dist-timeout", 300.0);
   if (!(d.timeout_s > 0.0)) throw UsageError("--dist-timeout must be positive (seconds)");
-  if (d.world_size == 1 && (args.has("--rank") || args.has("--master") || args.has("--dist-timeout")))
-    throw UsageError("--rank, --master and --dist-timeout need --world-size of 2 or more");
+  d.bucket_mb = args.number("--bucket-mb", d.bucket_mb);
+  if (!(d.bucket_mb >= 0.0 && d.bucket_mb <= 1024.0)) throw UsageError("--bucket-mb must be 0..1024 (MiB)");
+  if (d.world_size == 1 && (args.has("--rank") || args.has("--master") || args.has("--dist-timeout") || args.has("--bucket-mb")))
+    throw UsageError("--rank, --master, --dist-timeout and --bucket-mb need --world-size of 2 or more");
   return d;
 }
 

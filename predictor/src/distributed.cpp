@@ -18,6 +18,7 @@ struct Group::Impl {
   c10::intrusive_ptr<c10d::Store> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
   std::chrono::milliseconds timeout{0};
+  std::vector<c10::intrusive_ptr<c10d::Work>> pending;  // sums started, not yet waited for
 };
 
 namespace {
@@ -98,8 +99,26 @@ void through_flat(std::vector<torch::Tensor>& tensors, Collective collective) {
 }  // namespace
 
 void Group::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
+  through_flat(tensors, [&](std::vector<torch::Tensor>& flat) {
+    start_sum(flat[0]);
+    wait_sums();
+  });
+}
+
+void Group::start_sum(const torch::Tensor& flat) {
+  std::vector<torch::Tensor> one = {flat.detach()};
   try {
-    through_flat(tensors, [&](std::vector<torch::Tensor>& flat) { impl_->group->allreduce(flat)->wait(impl_->timeout); });
+    impl_->pending.push_back(impl_->group->allreduce(one));
+  } catch (const std::exception& e) {
+    throw PredictorError(where() + ": lost a peer during an all-reduce: " + message(e));
+  }
+}
+
+void Group::wait_sums() {
+  std::vector<c10::intrusive_ptr<c10d::Work>> pending;
+  pending.swap(impl_->pending);
+  try {
+    for (const auto& work : pending) work->wait(impl_->timeout);
   } catch (const std::exception& e) {
     throw PredictorError(where() + ": lost a peer during an all-reduce: " + message(e));
   }
@@ -133,37 +152,85 @@ bool Group::any(bool flag) {
   return t[0].item<double>() > 0.0;
 }
 
-void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars,
-                          torch::Tensor& flat) {
-  // One float buffer: every gradient (zeros where absent), a has-gradient flag per parameter,
-  // then the scalars.
+GradientReducer::GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes)
+    : group_(group), params_(std::move(params)) {
+  // Buckets from the last parameter to the first: roughly the order their gradients are ready
+  // in. bucket_bytes 0: a single bucket.
+  const std::size_t n = params_.size();
+  bucket_of_.assign(n, 0);
+  std::vector<std::int64_t> offset(n, 0), floats;
+  for (std::size_t k = n; k-- > 0;) {
+    const std::int64_t numel = params_[k].numel();
+    const bool full = !floats.empty() && bucket_bytes > 0 && floats.back() > 0 &&
+                      static_cast<std::size_t>(floats.back() + numel) * sizeof(float) > bucket_bytes;
+    if (floats.empty() || full) {
+      floats.push_back(0);
+      size_.push_back(0);
+    }
+    bucket_of_[k] = floats.size() - 1;
+    offset[k] = floats.back();
+    floats.back() += numel;
+    ++size_.back();
+  }
+  for (std::int64_t f : floats) buckets_.push_back(torch::zeros({f}, torch::kFloat));
+  for (std::size_t k = 0; k < n; ++k)
+    slices_.push_back(buckets_[bucket_of_[k]].narrow(0, offset[k], params_[k].numel()).view(params_[k].sizes()));
+  filled_.assign(n, false);
+  left_ = size_;
+  for (std::size_t k = 0; k < n; ++k)
+    hooks_.push_back(params_[k].register_hook([this, k](const torch::Tensor& grad) { gradient_ready(k, grad); }));
+}
+
+GradientReducer::~GradientReducer() {
+  for (std::size_t k = 0; k < hooks_.size(); ++k) params_[k].remove_hook(hooks_[k]);
+}
+
+void GradientReducer::arm(bool overlap) {
+  armed_ = overlap;
+  filled_.assign(params_.size(), false);
+  left_ = size_;
+  sent_ = 0;
+}
+
+void GradientReducer::gradient_ready(std::size_t k, const torch::Tensor& grad) {
+  if (!armed_) return;
+  if (filled_[k]) throw PredictorError("distributed training: a parameter's gradient arrived twice in one step");
   torch::NoGradGuard no_grad;
-  std::int64_t total = static_cast<std::int64_t>(params.size() + scalars.size());
-  for (const torch::Tensor& p : params) total += p.numel();
-  if (!flat.defined() || flat.numel() != total) flat = torch::empty({total}, torch::kFloat);
-  std::int64_t at = 0;
-  for (const torch::Tensor& p : params) {
-    torch::Tensor part = flat.narrow(0, at, p.numel());
-    if (p.grad().defined()) part.copy_(p.grad().detach().flatten());
-    else part.zero_();
-    at += p.numel();
+  slices_[k].copy_(grad);
+  filled_[k] = true;
+  if (--left_[bucket_of_[k]] == 0) send_ready();
+}
+
+void GradientReducer::send_ready() {
+  while (sent_ < buckets_.size() && left_[sent_] == 0) group_.start_sum(buckets_[sent_++]);
+}
+
+void GradientReducer::finish(std::vector<double>& scalars) {
+  torch::NoGradGuard no_grad;
+  armed_ = false;
+  const std::size_t n = params_.size();
+  for (std::size_t k = 0; k < n; ++k) {  // gradients not seen by a hook: absent here, or summed after
+    if (filled_[k]) continue;
+    if (params_[k].grad().defined()) slices_[k].copy_(params_[k].grad());
+    else slices_[k].zero_();
+    filled_[k] = true;
+    --left_[bucket_of_[k]];
   }
-  float* f = flat.data_ptr<float>() + at;
-  for (std::size_t i = 0; i < params.size(); ++i) f[i] = params[i].grad().defined() ? 1.0f : 0.0f;
-  for (std::size_t i = 0; i < scalars.size(); ++i) f[params.size() + i] = static_cast<float>(scalars[i]);
-  std::vector<torch::Tensor> buffer = {flat};
-  group.all_reduce_sum(buffer);
-  const float* had = flat.data_ptr<float>() + at;
-  at = 0;
-  for (std::size_t i = 0; i < params.size(); ++i) {
-    torch::Tensor p = params[i];
-    const torch::Tensor g = flat.narrow(0, at, p.numel()).view_as(p);
-    at += p.numel();
-    if (had[i] == 0.0f) p.mutable_grad() = torch::Tensor();
-    else if (p.grad().defined()) p.mutable_grad().copy_(g);
-    else p.mutable_grad() = g.clone();
+  send_ready();
+  const std::int64_t m = static_cast<std::int64_t>(n + scalars.size());
+  if (!last_.defined() || last_.numel() != m) last_ = torch::empty({m}, torch::kFloat);
+  float* f = last_.data_ptr<float>();
+  for (std::size_t k = 0; k < n; ++k) f[k] = params_[k].grad().defined() ? 1.0f : 0.0f;
+  for (std::size_t i = 0; i < scalars.size(); ++i) f[n + i] = static_cast<float>(scalars[i]);
+  group_.start_sum(last_);
+  group_.wait_sums();
+  for (std::size_t k = 0; k < n; ++k) {
+    torch::Tensor p = params_[k];
+    if (f[k] == 0.0f) p.mutable_grad() = torch::Tensor();
+    else if (p.grad().defined()) p.mutable_grad().copy_(slices_[k]);
+    else p.mutable_grad() = slices_[k].clone();
   }
-  for (std::size_t i = 0; i < scalars.size(); ++i) scalars[i] = had[params.size() + i];
+  for (std::size_t i = 0; i < scalars.size(); ++i) scalars[i] = f[n + i];
 }
 
 }  // namespace catf::predictor::internal

@@ -25,6 +25,10 @@ class Group {
 
   // Sums the (float) tensors in place over the ranks, as one flat buffer.
   void all_reduce_sum(std::vector<torch::Tensor>& tensors);
+  // Starts summing one flat float tensor in place over the ranks; wait_sums() waits for every
+  // sum started (in the order started, which every rank must share).
+  void start_sum(const torch::Tensor& flat);
+  void wait_sums();
   // Rank 0's values into every rank's tensors (in place), one flat buffer per dtype.
   void broadcast(std::vector<torch::Tensor>& tensors);
   // Rank 0's `bytes` to every rank (others pass anything), through the store.
@@ -39,11 +43,44 @@ class Group {
   std::string where() const;  // "rank R of W"
 };
 
-// The gradients of `params` summed over the ranks (a parameter keeps no gradient only where no
-// rank had one), with `scalars` (loss sums, flags; as floats) summed in the same buffer.
-// `buffer` is kept by the caller from step to step: one flat float tensor, reused (a fresh one
-// per step would fault in its pages every step).
-void all_reduce_gradients(Group& group, const std::vector<torch::Tensor>& params, std::vector<double>& scalars,
-                          torch::Tensor& buffer);
+// The gradients of `params` summed over the ranks, bucket by bucket (buckets of about
+// `bucket_bytes`, the last parameters first, as they come out of the backward pass), while the
+// backward pass still runs, as PyTorch's DDP does: a parameter's hook copies its gradient into
+// its bucket, and a bucket is sent once all of its gradients are in and every bucket before it
+// has been sent, so every rank issues the same collectives in the same order. A parameter keeps
+// no gradient only where no rank had one; the scalars (loss sums, the stop flag) follow in a last
+// bucket. The buffers are kept from step to step (fresh ones would fault in their pages).
+class GradientReducer {
+ public:
+  GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes);
+  ~GradientReducer();  // removes the hooks
+  GradientReducer(const GradientReducer&) = delete;
+  GradientReducer& operator=(const GradientReducer&) = delete;
+
+  // Before the backward pass. With `overlap` false the hooks stay idle and finish() sends every
+  // bucket (for gradients that are complete only after the backward: copies summed into them).
+  void arm(bool overlap);
+  // After it: sends what is left, waits for every bucket and writes the sums into the
+  // parameters' gradients and into `scalars`.
+  void finish(std::vector<double>& scalars);
+
+  std::size_t buckets() const { return buckets_.size(); }
+
+ private:
+  void gradient_ready(std::size_t i, const torch::Tensor& grad);
+  void send_ready();  // the buckets, in order, up to the first one still waiting for a gradient
+
+  Group& group_;
+  std::vector<torch::Tensor> params_;
+  std::vector<unsigned> hooks_;
+  std::vector<torch::Tensor> slices_;     // parameter i's part of its bucket, shaped like it
+  std::vector<std::size_t> bucket_of_;    // parameter -> bucket
+  std::vector<bool> filled_;              // this step: parameter i's gradient is in its bucket
+  std::vector<torch::Tensor> buckets_;    // flat float buffers
+  std::vector<std::size_t> size_, left_;  // parameters per bucket; of them, still to come
+  std::size_t sent_ = 0;
+  torch::Tensor last_;  // a has-gradient flag per parameter, then the scalars
+  bool armed_ = false;
+};
 
 }  // namespace catf::predictor::internal

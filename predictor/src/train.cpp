@@ -212,6 +212,7 @@ std::string TrainReport::json() const {
          ",\"resumed\":" + (resumed ? "true" : "false") + ",\"seconds\":" + num(seconds) +
          ",\"steps\":" + std::to_string(steps) + ",\"train_samples\":" + std::to_string(train_samples) +
          ",\"train_seconds\":" + num(train_seconds) + ",\"allreduce_seconds\":" + num(allreduce_seconds) +
+         ",\"allreduce_buckets\":" + std::to_string(allreduce_buckets) +
          ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
 }
 
@@ -293,6 +294,10 @@ class Run {
     if (group_ && group_->share("copies", std::to_string(copies_)) != std::to_string(copies_))
       throw PredictorError("distributed training: rank " + std::to_string(group_->rank()) + " runs " +
                            std::to_string(copies_) + " copies, rank 0 another number (give every rank the same --threads)");
+    if (group_)
+      reducer_ = std::make_unique<internal::GradientReducer>(
+          *group_, net_->parameters(), static_cast<std::size_t>(options_.distributed.bucket_mb * 1024.0 * 1024.0));
+    if (reducer_) report_.allreduce_buckets = static_cast<int>(reducer_->buckets());
     run_start_ = state_.elapsed;
   }
 
@@ -460,6 +465,8 @@ class Run {
   bool step(const std::size_t* rows, std::size_t m, double lr, bool stop, Sums& sums) {
     for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     optimizer_->zero_grad();
+    // One copy: its gradients are final as the backward pass makes them, so buckets go out then.
+    if (reducer_) reducer_->arm(copies_ == 1 && options_.distributed.bucket_mb > 0.0);
     const std::size_t first = group_ ? static_cast<std::size_t>(group_->rank() * copies_) : 0;
     const std::size_t shares = static_cast<std::size_t>((group_ ? group_->world() : 1) * copies_);
     internal::StepLoss t = replicas_->forward_backward(data_.train, rows, m, sdfs_,
@@ -467,7 +474,7 @@ class Run {
     if (group_) {
       std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};
       const double reduce_start = seconds();
-      internal::all_reduce_gradients(*group_, net_->parameters(), terms, reduce_buffer_);
+      reducer_->finish(terms);
       report_.allreduce_seconds += seconds() - reduce_start;
       if (terms[3] > 0.0) return false;
       t = {terms[0], terms[1], terms[2]};
@@ -592,7 +599,7 @@ class Run {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::unique_ptr<internal::Replicas> replicas_;
   std::unique_ptr<internal::Group> group_;  // distributed: this rank's group
-  torch::Tensor reduce_buffer_;             // distributed: the gradients' all-reduce buffer, reused
+  std::unique_ptr<internal::GradientReducer> reducer_;  // distributed: the gradients' all-reduce
   int threads_ = 1, copies_ = 1;
   Features val_subset_;
   const Features* val_ = nullptr;

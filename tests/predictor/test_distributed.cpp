@@ -89,6 +89,18 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   EXPECT_EQ(json_value(one.out, "allreduce_seconds"), 0.0);
   // 20 steps, then nothing more (the epoch it cut counts).
   EXPECT_EQ(json_value(read_text(dir / "rank0.out"), "last_epoch"), json_value(one.out, "last_epoch"));
+  // The buckets change when gradients travel, not what arrives: many small buckets sent during
+  // the backward pass, and one buffer after it, end with the same weights.
+  EXPECT_GT(json_value(rank0, "allreduce_buckets"), 1.0);
+  EXPECT_EQ(json_value(one.out, "allreduce_buckets"), 0.0);
+  const RankRuns small = two_ranks(dir, kTrain + " --max-steps 20 --bucket-mb 0.01 --out " + (dir / "small.catf").string(), port(6));
+  ASSERT_EQ(small.status[0] + small.status[1], 0) << small.err[0] << small.err[1];
+  EXPECT_GT(json_value(read_text(dir / "rank0.out"), "allreduce_buckets"), json_value(rank0, "allreduce_buckets"));
+  EXPECT_NEAR(param_l2(dir / "small.catf"), a, 1e-4 * a);
+  const RankRuns whole = two_ranks(dir, kTrain + " --max-steps 20 --bucket-mb 0 --out " + (dir / "whole.catf").string(), port(7));
+  ASSERT_EQ(whole.status[0] + whole.status[1], 0) << whole.err[0] << whole.err[1];
+  EXPECT_EQ(json_value(read_text(dir / "rank1.out"), "allreduce_buckets"), 1.0);
+  EXPECT_NEAR(param_l2(dir / "whole.catf"), a, 1e-4 * a);
   // Resuming across ranks: 10 steps, then --resume to 20, on both ranks, and as one process.
   const std::string out1 = " --out " + (dir / "one_r.catf").string(), out2 = " --out " + (dir / "two_r.catf").string();
   ASSERT_EQ(catf::test::run_command("OMP_WAIT_POLICY=PASSIVE " + catf::test::bin_path("catf") + " " + kTrain +
@@ -126,10 +138,13 @@ TEST(CliDistributed, AMissingPeerEndsTheRankWithAClearError) {
   EXPECT_EQ(none.status[1], 1);
   EXPECT_NE(none.err[0].find("none.catf.resume"), std::string::npos) << none.err[0];
   EXPECT_NE(none.err[1].find("rank 0 was not reachable"), std::string::npos) << none.err[1];
-  // Usage: ranks outside the world, a master without a port, rank flags without a world.
+  // Usage: ranks outside the world, a master without a port, rank or bucket flags without a world,
+  // a negative bucket.
   EXPECT_EQ(catf::test::run_catf(kTrain + " --world-size 2 --rank 2").status, 2);
   EXPECT_EQ(catf::test::run_catf(kTrain + " --world-size 2 --rank 0 --master localhost").status, 2);
   EXPECT_EQ(catf::test::run_catf(kTrain + " --rank 1").status, 2);
+  EXPECT_EQ(catf::test::run_catf(kTrain + " --bucket-mb 1").status, 2);
+  EXPECT_EQ(catf::test::run_catf(kTrain + " --world-size 2 --bucket-mb -1").status, 2);
   EXPECT_EQ(catf::test::run_catf(kTrain + " --max-steps -1").status, 2);
   EXPECT_EQ(catf::test::run_command("WORLD_SIZE=x " + catf::test::bin_path("catf") + " " + kTrain).status, 2);
   fs::remove_all(dir);

@@ -65,6 +65,9 @@ struct DistributedOptions {
   std::string master_addr = "127.0.0.1";
   int master_port = 29500;
   double timeout_s = 300.0;
+  // The gradients are all-reduced in buckets of about this many MiB, each as soon as the backward
+  // pass has made its gradients (one copy per rank); 0: in one buffer after the backward pass.
+  double bucket_mb = 0.25;
 };
 
 struct TrainOptions {
@@ -108,9 +111,10 @@ struct TrainReport {
   std::int64_t steps = 0;
   std::size_t train_samples = 0;
   double train_seconds = 0.0;
-  // Distributed: this rank's seconds in the gradients' all-reduce, waiting for the slower rank
-  // included (0 in one process).
+  // Distributed: this rank's seconds in the gradients' all-reduce after its backward pass (what
+  // the buckets sent during it left to wait for, the slower rank included; 0 in one process).
   double allreduce_seconds = 0.0;
+  int allreduce_buckets = 0;  // distributed: the gradients' buckets (0 in one process)
   std::size_t parameters = 0;
   Metrics best;
   std::vector<EpochRecord> history;  // every epoch so far (including ones before a resume)
