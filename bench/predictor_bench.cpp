@@ -7,6 +7,7 @@
 //   predictor_bench [--quick] [--threads N] [--agents-cpu N] [--agents-paper N] [--preset cpu|paper]
 // --quick: 32 agents for the cpu preset, 2 for the paper preset at 1 s only (a smoke test).
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -76,20 +77,29 @@ int run_one(const std::string& preset, const std::string& kind, int history, std
   const std::size_t batch = std::min<std::size_t>(agents, preset == "paper" ? 16 : 256);
   model.predict_agent_frame(random_features(model.feature_spec(), batch), xy, conf, batch);  // warm-up: one batch
   std::vector<double> times;
+  // Page faults in the timed passes: pages the allocator gave back and took again (each costs
+  // 10-15 us on this project's VMs), so a hot path that reuses its memory has about none.
+  const auto faults = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_minflt + u.ru_majflt);
+  };
+  const double faults_before = faults();
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     model.predict_agent_frame(f, xy, conf, batch);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
+  const double faults_per_agent = (faults() - faults_before) / (static_cast<double>(repeats) * agents);
   double best = times[0];
   for (double t : times) best = std::min(best, t);
   const double peak = status_mib("VmHWM:");
   std::printf("{\"preset\":\"%s\",\"kind\":\"%s\",\"history_s\":%.1f,\"tokens\":%d,\"linear_p\":%d,\"agents\":%zu,"
               "\"batch\":%zu,\"threads\":%d,\"hypotheses\":%d,\"steps\":%d,\"parameters\":%zu,\"agents_per_s\":%.2f,"
-              "\"ms_per_agent\":%.4f,\"peak_rss_mib\":%.1f,\"inference_peak_mib\":%.1f,\"baseline_rss_mib\":%.1f,"
+              "\"ms_per_agent\":%.4f,\"page_faults_per_agent\":%.2f,\"peak_rss_mib\":%.1f,\"inference_peak_mib\":%.1f,\"baseline_rss_mib\":%.1f,"
               "\"omp_wait_policy\":\"%s\"}\n",
               preset.c_str(), kind.c_str(), history * c.dt, c.tokens(), kind == "catf_l" ? c.linear_p : 0, agents, batch,
-              threads, c.hypotheses(), c.future, model.parameters(), agents / best, 1000.0 * best / agents, peak,
+              threads, c.hypotheses(), c.future, model.parameters(), agents / best, 1000.0 * best / agents, faults_per_agent, peak,
               peak - ready_rss, std::max(base_hwm, base_rss), std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "");
   std::fflush(stdout);
   return 0;

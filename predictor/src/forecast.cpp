@@ -114,10 +114,10 @@ std::vector<double> rank_confidences(const Features& f, const std::vector<float>
 namespace catf::predictor {
 
 void tune_allocator() {
-  // Keep freed blocks up to 32 MiB in the heap instead of mmap/munmap per tensor, and never trim
-  // the heap below 1 GiB of free space: libtorch frees and re-allocates the same sizes at every
-  // layer of every batch.
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  // libtorch frees and re-allocates the same sizes at every layer of every batch: keep them in
+  // one heap (the header says why each).
+  mallopt(M_ARENA_MAX, 1);
+  mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 }
 

@@ -123,9 +123,13 @@ feasibility::Predictions to_predictions(const std::vector<AgentForecast>& foreca
 // The features' futures as ground truth (map frame), in the same agent order.
 feasibility::GroundTruth to_ground_truth(const Features& features);
 
-// Sets the process's malloc to keep freed memory for reuse (mallopt M_MMAP_THRESHOLD and
-// M_TRIM_THRESHOLD): libtorch allocates and frees big buffers at every layer, and returning them
-// to the kernel each time made inference and training up to 2x slower here. Call once, early.
+// Sets the process's malloc to keep freed memory for reuse: libtorch allocates and frees big
+// buffers at every layer, and each page given back to the kernel faults again when it is
+// touched next (10-15 us a page on this project's VMs). One arena for every thread (M_ARENA_MAX
+// 1: glibc deletes a thread arena's heap as soon as it is empty), no mmap for big blocks
+// (M_MMAP_MAX 0: blocks over 32 MiB were always mapped and unmapped), and the heap trimmed only
+// past 1 GiB free (M_TRIM_THRESHOLD). Inference was 3.6-4x faster for it (docs/benchmarks.md).
+// Call once, early, before starting threads; the process then keeps its peak heap.
 void tune_allocator();
 // Threads for libtorch's intra-op parallelism (and nothing else). 0 (auto): every core when OMP_WAIT_POLICY=PASSIVE
 // is in the environment, else 1 (libgomp's default spinning makes 2 threads on a loaded 2-core
