@@ -177,12 +177,13 @@ GradientReducer::GradientReducer(Group& group, std::vector<torch::Tensor> params
     slices_.push_back(buckets_[bucket_of_[k]].narrow(0, offset[k], params_[k].numel()).view(params_[k].sizes()));
   filled_.assign(n, false);
   left_ = size_;
-  for (std::size_t k = 0; k < n; ++k)
-    hooks_.push_back(params_[k].register_hook([this, k](const torch::Tensor& grad) { gradient_ready(k, grad); }));
+  for (std::size_t k = 0; k < n; ++k)  // a frozen parameter gets no gradient, hence no hook: finish() sends its zeros
+    if (params_[k].requires_grad())
+      hooks_.emplace_back(k, params_[k].register_hook([this, k](const torch::Tensor& grad) { gradient_ready(k, grad); }));
 }
 
 GradientReducer::~GradientReducer() {
-  for (std::size_t k = 0; k < hooks_.size(); ++k) params_[k].remove_hook(hooks_[k]);
+  for (const auto& [k, hook] : hooks_) params_[k].remove_hook(hook);
 }
 
 void GradientReducer::arm(bool overlap) {

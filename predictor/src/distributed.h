@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "catf/predictor/train.h"
@@ -72,7 +73,7 @@ class GradientReducer {
 
   Group& group_;
   std::vector<torch::Tensor> params_;
-  std::vector<unsigned> hooks_;
+  std::vector<std::pair<std::size_t, unsigned>> hooks_;  // (parameter, its hook)
   std::vector<torch::Tensor> slices_;     // parameter i's part of its bucket, shaped like it
   std::vector<std::size_t> bucket_of_;    // parameter -> bucket
   std::vector<bool> filled_;              // this step: parameter i's gradient is in its bucket
