@@ -28,6 +28,7 @@ if len(reps) > 1:  # both ranks' waits: equal when the collective itself costs, 
     line["allreduce_ms_per_step"] = [round(1e3 * x["allreduce_seconds"] / max(x["steps"], 1), 2) for x in reps]
     line["step_ms"] = round(1e3 * r["train_seconds"] / max(r["steps"], 1), 2)
     line["allreduce_buckets"] = r["allreduce_buckets"]
+    line["allreduce_overlapped"] = round(r["allreduce_overlapped"], 3)
 print(json.dumps(line))
 PY
 }

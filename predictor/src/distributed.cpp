@@ -191,6 +191,7 @@ void GradientReducer::arm(bool overlap) {
   filled_.assign(params_.size(), false);
   left_ = size_;
   sent_ = 0;
+  to_come_ = hooks_.size();
 }
 
 void GradientReducer::gradient_ready(std::size_t k, const torch::Tensor& grad) {
@@ -199,11 +200,16 @@ void GradientReducer::gradient_ready(std::size_t k, const torch::Tensor& grad) {
   torch::NoGradGuard no_grad;
   slices_[k].copy_(grad);
   filled_[k] = true;
+  --to_come_;
   if (--left_[bucket_of_[k]] == 0) send_ready();
 }
 
 void GradientReducer::send_ready() {
-  while (sent_ < buckets_.size() && left_[sent_] == 0) group_.start_sum(buckets_[sent_++]);
+  for (; sent_ < buckets_.size() && left_[sent_] == 0; ++sent_) {
+    group_.start_sum(buckets_[sent_]);
+    sent_early_ += armed_ && to_come_ > 0;
+    ++sent_total_;
+  }
 }
 
 void GradientReducer::finish(std::vector<double>& scalars) {

@@ -66,6 +66,10 @@ class GradientReducer {
   void finish(std::vector<double>& scalars);
 
   std::size_t buckets() const { return buckets_.size(); }
+  // Of the gradient buckets sent so far, those sent while their step's backward pass still had
+  // gradients to make (the others went with its last gradient, or in finish()).
+  std::size_t sent_early() const { return sent_early_; }
+  std::size_t sent_total() const { return sent_total_; }
 
  private:
   void gradient_ready(std::size_t i, const torch::Tensor& grad);
@@ -80,6 +84,8 @@ class GradientReducer {
   std::vector<torch::Tensor> buckets_;    // flat float buffers
   std::vector<std::size_t> size_, left_;  // parameters per bucket; of them, still to come
   std::size_t sent_ = 0;
+  std::size_t to_come_ = 0;  // this step's gradients not yet made
+  std::size_t sent_early_ = 0, sent_total_ = 0;
   torch::Tensor last_;  // a has-gradient flag per parameter, then the scalars
   bool armed_ = false;
 };

@@ -213,6 +213,7 @@ std::string TrainReport::json() const {
          ",\"steps\":" + std::to_string(steps) + ",\"train_samples\":" + std::to_string(train_samples) +
          ",\"train_seconds\":" + num(train_seconds) + ",\"allreduce_seconds\":" + num(allreduce_seconds) +
          ",\"allreduce_buckets\":" + std::to_string(allreduce_buckets) +
+         ",\"allreduce_overlapped\":" + num(allreduce_overlapped) +
          ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
 }
 
@@ -240,6 +241,8 @@ class Run {
     report_.best_epoch = state_.best_epoch;
     report_.history = state_.history;
     report_.seconds = seconds();
+    if (reducer_ && reducer_->sent_total() > 0)
+      report_.allreduce_overlapped = static_cast<double>(reducer_->sent_early()) / static_cast<double>(reducer_->sent_total());
     return std::move(report_);
   }
 

@@ -115,6 +115,8 @@ struct TrainReport {
   // the buckets sent during it left to wait for, the slower rank included; 0 in one process).
   double allreduce_seconds = 0.0;
   int allreduce_buckets = 0;  // distributed: the gradients' buckets (0 in one process)
+  // Distributed: the share of those buckets sent during the backward pass (0: none overlapped).
+  double allreduce_overlapped = 0.0;
   std::size_t parameters = 0;
   Metrics best;
   std::vector<EpochRecord> history;  // every epoch so far (including ones before a resume)
