@@ -3,8 +3,9 @@
 # steps on the synthetic town by one rank of one thread (the reference), one process of two
 # threads (two data-parallel copies) and two ranks of one thread each (c10d/Gloo over
 # 127.0.0.1), with the same global batch and with a global batch of 128, two independent
-# one-thread trainings of batch 32 at once (the machine's ceiling), and two ranks again with
-# every gradient in one all-reduce after the backward pass (--bucket-mb 0), in the same run. One
+# one-thread trainings of batch 32 at once (the machine's ceiling), and two ranks again with the
+# gradients sent in buckets of 0.25 MiB during the backward pass (--bucket-mb 0.25; the default
+# sends them in one all-reduce after it), in the same run. One
 # JSON line per configuration (train_samples_per_s: samples of the steps over the run's training
 # seconds, validation excluded), then the comparison with the target of 1.7x the reference.
 #   bash bench/dist_bench.sh [STEPS]      # default 300; CATF=path/to/catf
@@ -62,14 +63,14 @@ print(json.dumps({"config": sys.argv[1], "steps": reps[0]["steps"], "batch": rep
 PY
 }
 independent "2 independent processes x 1 thread, batch 32 each" 32
-# Without the overlap: every gradient in one all-reduce after the backward pass.
-two_ranks "2 ranks x 1 thread, one all-reduce after the backward pass" --batch 64 --bucket-mb 0
+# Overlapped: buckets of gradients all-reduced while the backward pass goes on.
+two_ranks "2 ranks x 1 thread, buckets of 0.25 MiB during the backward pass" --batch 64 --bucket-mb 0.25
 python3 - "$tmp/lines" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
-ref, threads, ranks, ranks_128, ceiling, unbucketed = (r["train_samples_per_s"] for r in rows)
+ref, threads, ranks, ranks_128, ceiling, overlapped = (r["train_samples_per_s"] for r in rows)
 print(json.dumps({"ranks_speedup": round(ranks / ref, 3), "ranks_speedup_batch_128": round(ranks_128 / ref, 3),
-                  "ranks_speedup_one_allreduce": round(unbucketed / ref, 3),
+                  "ranks_speedup_overlapped": round(overlapped / ref, 3),
                   "threads_speedup": round(threads / ref, 3), "independent_speedup": round(ceiling / ref, 3),
                   "ranks_of_ceiling": round(ranks / ceiling, 3), "target_speedup": 1.7, "meets_target": ranks / ref >= 1.7}))
 PY

@@ -156,7 +156,7 @@ std::vector<CommandHelp> make_table() {
                       {"--rank R", "distributed: this process's rank, 0..N-1 (default $RANK, else 0)"},
                       {"--master HOST:PORT", "distributed: rank 0's rendezvous (default $MASTER_ADDR:$MASTER_PORT, else 127.0.0.1:29500)"},
                       {"--dist-timeout S", "distributed: fail after S seconds without a peer (default 300)"},
-                      {"--bucket-mb X", "distributed: all-reduce gradients in buckets of X MiB during the backward pass (default 0.25; 0: one after it)"},
+                      {"--bucket-mb X", "distributed: all-reduce gradients in buckets of X MiB during the backward pass (default 0: in one after it)"},
                       {"--max-samples N", "train on at most N samples, evenly strided (default: all)"},
                       {"--val-limit N", "validate on at most N samples (default: all)"},
                       {"--history S", "seconds of history the model reads (default 1)"},

@@ -89,21 +89,17 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   EXPECT_EQ(json_value(one.out, "allreduce_seconds"), 0.0);
   // 20 steps, then nothing more (the epoch it cut counts).
   EXPECT_EQ(json_value(read_text(dir / "rank0.out"), "last_epoch"), json_value(one.out, "last_epoch"));
-  // The buckets change when gradients travel, not what arrives: many small buckets sent during
-  // the backward pass, and one buffer after it, end with the same weights.
-  EXPECT_GT(json_value(rank0, "allreduce_buckets"), 1.0);
+  // By default the gradients go in one all-reduce after the backward pass. Many small buckets
+  // sent during it change when they travel, not what arrives: the same weights.
+  EXPECT_EQ(json_value(rank0, "allreduce_buckets"), 1.0);
+  EXPECT_EQ(json_value(rank0, "allreduce_overlapped"), 0.0);
   EXPECT_EQ(json_value(one.out, "allreduce_buckets"), 0.0);
-  // With one copy per rank most buckets leave before the backward pass ends.
-  EXPECT_GT(json_value(rank0, "allreduce_overlapped"), 0.5);
   const RankRuns small = two_ranks(dir, kTrain + " --max-steps 20 --bucket-mb 0.01 --out " + (dir / "small.catf").string(), port(6));
   ASSERT_EQ(small.status[0] + small.status[1], 0) << small.err[0] << small.err[1];
-  EXPECT_GT(json_value(read_text(dir / "rank0.out"), "allreduce_buckets"), json_value(rank0, "allreduce_buckets"));
+  const std::string small0 = read_text(dir / "rank0.out");
+  EXPECT_GT(json_value(small0, "allreduce_buckets"), 10.0);
+  EXPECT_GT(json_value(small0, "allreduce_overlapped"), 0.5);  // one copy a rank: most leave before the end
   EXPECT_NEAR(param_l2(dir / "small.catf"), a, 1e-4 * a);
-  const RankRuns whole = two_ranks(dir, kTrain + " --max-steps 20 --bucket-mb 0 --out " + (dir / "whole.catf").string(), port(7));
-  ASSERT_EQ(whole.status[0] + whole.status[1], 0) << whole.err[0] << whole.err[1];
-  EXPECT_EQ(json_value(read_text(dir / "rank1.out"), "allreduce_buckets"), 1.0);
-  EXPECT_EQ(json_value(read_text(dir / "rank1.out"), "allreduce_overlapped"), 0.0);
-  EXPECT_NEAR(param_l2(dir / "whole.catf"), a, 1e-4 * a);
   // Resuming across ranks: 10 steps, then --resume to 20, on both ranks, and as one process.
   const std::string out1 = " --out " + (dir / "one_r.catf").string(), out2 = " --out " + (dir / "two_r.catf").string();
   ASSERT_EQ(catf::test::run_command("OMP_WAIT_POLICY=PASSIVE " + catf::test::bin_path("catf") + " " + kTrain +

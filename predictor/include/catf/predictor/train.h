@@ -66,8 +66,10 @@ struct DistributedOptions {
   int master_port = 29500;
   double timeout_s = 300.0;
   // The gradients are all-reduced in buckets of about this many MiB, each as soon as the backward
-  // pass has made its gradients (one copy per rank); 0: in one buffer after the backward pass.
-  double bucket_mb = 0.25;
+  // pass has made its gradients (one copy per rank); 0: in one buffer after the backward pass,
+  // the default: on one 2-core machine the overlap was slower (docs/benchmarks.md), since each
+  // rank's one core then also runs Gloo's thread and every bucket adds a collective's latency.
+  double bucket_mb = 0.0;
 };
 
 struct TrainOptions {
