@@ -152,8 +152,9 @@ bool Group::any(bool flag) {
   return t[0].item<double>() > 0.0;
 }
 
-GradientReducer::GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes)
-    : group_(group), params_(std::move(params)) {
+GradientReducer::GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes,
+                                 std::size_t scalars)
+    : group_(group), params_(std::move(params)), scalars_(scalars) {
   // Buckets from the last parameter to the first: roughly the order their gradients are ready
   // in. bucket_bytes 0: a single bucket.
   const std::size_t n = params_.size();
@@ -172,9 +173,17 @@ GradientReducer::GradientReducer(Group& group, std::vector<torch::Tensor> params
     floats.back() += numel;
     ++size_.back();
   }
+  // The last bucket (the first parameters, whose gradients come last) also carries a
+  // has-gradient flag per parameter and the scalars, known only after the backward pass: it
+  // waits for finish() (one more thing to come), and a step with one bucket is one collective.
+  if (floats.empty()) floats.push_back(0), size_.push_back(0);
+  const std::int64_t tail = floats.back();
+  floats.back() += static_cast<std::int64_t>(n + scalars_);
+  ++size_.back();
   for (std::int64_t f : floats) buckets_.push_back(torch::zeros({f}, torch::kFloat));
   for (std::size_t k = 0; k < n; ++k)
     slices_.push_back(buckets_[bucket_of_[k]].narrow(0, offset[k], params_[k].numel()).view(params_[k].sizes()));
+  tail_ = buckets_.back().narrow(0, tail, static_cast<std::int64_t>(n + scalars_));
   filled_.assign(n, false);
   left_ = size_;
   for (std::size_t k = 0; k < n; ++k)  // a frozen parameter gets no gradient, hence no hook: finish() sends its zeros
@@ -223,13 +232,12 @@ void GradientReducer::finish(std::vector<double>& scalars) {
     filled_[k] = true;
     --left_[bucket_of_[k]];
   }
-  send_ready();
-  const std::int64_t m = static_cast<std::int64_t>(n + scalars.size());
-  if (!last_.defined() || last_.numel() != m) last_ = torch::empty({m}, torch::kFloat);
-  float* f = last_.data_ptr<float>();
+  if (scalars.size() != scalars_) throw PredictorError("distributed training: the step's scalars changed in number");
+  float* f = tail_.data_ptr<float>();
   for (std::size_t k = 0; k < n; ++k) f[k] = params_[k].grad().defined() ? 1.0f : 0.0f;
   for (std::size_t i = 0; i < scalars.size(); ++i) f[n + i] = static_cast<float>(scalars[i]);
-  group_.start_sum(last_);
+  --left_.back();
+  send_ready();
   group_.wait_sums();
   for (std::size_t k = 0; k < n; ++k) {
     torch::Tensor p = params_[k];

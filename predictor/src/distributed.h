@@ -49,11 +49,12 @@ class Group {
 // backward pass still runs, as PyTorch's DDP does: a parameter's hook copies its gradient into
 // its bucket, and a bucket is sent once all of its gradients are in and every bucket before it
 // has been sent, so every rank issues the same collectives in the same order. A parameter keeps
-// no gradient only where no rank had one; the scalars (loss sums, the stop flag) follow in a last
-// bucket. The buffers are kept from step to step (fresh ones would fault in their pages).
+// no gradient only where no rank had one; `scalars` numbers (loss sums, the stop flag) ride in
+// the last bucket, so one bucket is one collective a step. The buffers are kept from step to step
+// (fresh ones would fault in their pages).
 class GradientReducer {
  public:
-  GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes);
+  GradientReducer(Group& group, std::vector<torch::Tensor> params, std::size_t bucket_bytes, std::size_t scalars);
   ~GradientReducer();  // removes the hooks
   GradientReducer(const GradientReducer&) = delete;
   GradientReducer& operator=(const GradientReducer&) = delete;
@@ -86,7 +87,8 @@ class GradientReducer {
   std::size_t sent_ = 0;
   std::size_t to_come_ = 0;  // this step's gradients not yet made
   std::size_t sent_early_ = 0, sent_total_ = 0;
-  torch::Tensor last_;  // a has-gradient flag per parameter, then the scalars
+  std::size_t scalars_ = 0;
+  torch::Tensor tail_;  // in the last bucket: a has-gradient flag per parameter, then the scalars
   bool armed_ = false;
 };
 

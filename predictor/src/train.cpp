@@ -219,6 +219,10 @@ std::string TrainReport::json() const {
 
 namespace {
 
+// Summed over the ranks with each step's gradients: the loss, its NLL and off-road terms, and the
+// stop flag.
+constexpr std::size_t kStepScalars = 4;
+
 // One training run: the network, its optimiser and copies, the run's state, and the steps of
 // the loop (an epoch of training, its validation, the checkpoints, the progress reports).
 class Run {
@@ -299,7 +303,8 @@ class Run {
                            std::to_string(copies_) + " copies, rank 0 another number (give every rank the same --threads)");
     if (group_)
       reducer_ = std::make_unique<internal::GradientReducer>(
-          *group_, net_->parameters(), static_cast<std::size_t>(options_.distributed.bucket_mb * 1024.0 * 1024.0));
+          *group_, net_->parameters(), static_cast<std::size_t>(options_.distributed.bucket_mb * 1024.0 * 1024.0),
+          kStepScalars);
     if (reducer_) report_.allreduce_buckets = static_cast<int>(reducer_->buckets());
     run_start_ = state_.elapsed;
   }
@@ -475,7 +480,7 @@ class Run {
     internal::StepLoss t = replicas_->forward_backward(data_.train, rows, m, sdfs_,
                                                        step_seed(static_cast<std::uint64_t>(state_.step)), first, shares);
     if (group_) {
-      std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};
+      std::vector<double> terms = {t.total, t.nll, t.offroad, stop ? 1.0 : 0.0};  // kStepScalars
       const double reduce_start = seconds();
       reducer_->finish(terms);
       report_.allreduce_seconds += seconds() - reduce_start;
