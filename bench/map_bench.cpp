@@ -29,7 +29,6 @@
 #include <utility>
 #include <vector>
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include "catf/map/error.h"
@@ -38,6 +37,7 @@
 #include "support/geos_reference.h"
 #include "support/geos_strtree.h"
 #include "support/lane_network.h"
+#include "support/page_faults.h"
 #include "support/tiled_map.h"
 #include "support/workload.h"
 
@@ -148,13 +148,6 @@ SavedLoad save_and_load(const GridIndex& index, const Points& pts, std::size_t n
   return r;
 }
 
-// This process's page faults so far: each first touch of a fresh page (10-15 us on this project's VMs).
-double page_faults() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_minflt + u.ru_majflt);
-}
-
 std::size_t count_ones(const std::vector<std::uint8_t>& v) { return static_cast<std::size_t>(std::count(v.begin(), v.end(), 1)); }
 
 // Returns the number of failures: brute-force disagreements, undrivable vertices, a parallel/serial mismatch.
@@ -163,9 +156,9 @@ std::size_t bench_map(const std::string& name, const DrivableMap& map, const Opt
                map.vertex_count());
   catf::map::GridOptions options;
   options.cells_per_edge = o.cells_per_edge;
-  const double faults_before = page_faults();
+  const double faults_before = catf::bench::page_faults();
   const GridIndex index = GridIndex::build(map, options);
-  const double build_faults = page_faults() - faults_before;
+  const double build_faults = catf::bench::page_faults() - faults_before;
   const catf::map::GridStats& st = index.stats();
   std::fprintf(stderr, "[%s] grid %zux%zu, cell %.3g m, %zu boundary cells, %.1f ms, %.1f MiB\n", name.c_str(), st.nx,
                st.ny, st.cell_size, st.boundary_cells, st.build_ms, st.bytes / 1048576.0);

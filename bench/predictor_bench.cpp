@@ -7,7 +7,6 @@
 //   predictor_bench [--quick] [--threads N] [--agents-cpu N] [--agents-paper N] [--preset cpu|paper]
 // --quick: 32 agents for the cpu preset, 2 for the paper preset at 1 s only (a smoke test).
 #include <spawn.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,6 +22,7 @@
 #include <vector>
 
 #include "catf/predictor/predictor.h"
+#include "support/page_faults.h"
 
 extern char** environ;
 
@@ -77,20 +77,15 @@ int run_one(const std::string& preset, const std::string& kind, int history, std
   const std::size_t batch = std::min<std::size_t>(agents, preset == "paper" ? 16 : 256);
   model.predict_agent_frame(random_features(model.feature_spec(), batch), xy, conf, batch);  // warm-up: one batch
   std::vector<double> times;
-  // Page faults in the timed passes: pages the allocator gave back and took again (each costs
-  // 10-15 us on this project's VMs), so a hot path that reuses its memory has about none.
-  const auto faults = [] {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return static_cast<double>(u.ru_minflt + u.ru_majflt);
-  };
-  const double faults_before = faults();
+  // Page faults in the timed passes: pages the allocator gave back and took again, so a hot
+  // path that reuses its memory has about none.
+  const double faults_before = catf::bench::page_faults();
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     model.predict_agent_frame(f, xy, conf, batch);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  const double faults_per_agent = (faults() - faults_before) / (static_cast<double>(repeats) * agents);
+  const double faults_per_agent = (catf::bench::page_faults() - faults_before) / (static_cast<double>(repeats) * agents);
   double best = times[0];
   for (double t : times) best = std::min(best, t);
   const double peak = status_mib("VmHWM:");
