@@ -1,11 +1,15 @@
 // Batch queries of the grid index (internal; included by grid_layout.h).
 //
-// Points go through in chunks, a stage at a time, each stage a loop over the points the one
-// before could not answer: their tiles (every point), their blocks (points in mixed tiles),
-// their runs' starts and sub-cells (points in boundary cells), the first words of the runs
-// (points in sub-cells an edge meets), then the exact test. A
-// stage's loads are independent of each other, so the core overlaps their misses by itself,
-// and the lists are filled without branches (a mixed tile is a coin toss on mixed ground).
+// Points go through in chunks, and each chunk through six stages, each a loop over the points
+// the stage before could not answer: locate the cell (every point), read its tile's group word,
+// its block (points in mixed tiles), its run start and sub-cells (points in boundary cells), the
+// run's first chain (points in sub-cells an edge meets), and the exact test. Chunks move through
+// the stages one step apart, like a pipeline, and each stage prefetches what the next stage of
+// its chunk reads a step later, so a cache miss has a step's work of the other chunks to hide
+// behind (the large maps' arrays are far beyond the caches, and a miss on the 2-core VM costs
+// about 500 cycles). Within a step the late stages go first, so the few prefetches they issue
+// are not queued behind the many of the early ones. Within a stage the loads are independent,
+// and the lists are compacted without branches (a mixed tile is a coin toss on mixed ground).
 #pragma once
 
 #include <algorithm>
@@ -16,78 +20,118 @@ namespace catf::map {
 
 template <typename Get>
 void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) const {
-  constexpr std::size_t kChunk = 256;  // a point's place in its chunk fits 8 bits, its cell's bit 6 more
-  std::uint32_t edge_at[kChunk];
-  std::size_t edge_run[kChunk];
   double x, y;
+  std::size_t tile;
+  std::uint32_t column, bit;
   if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10)) {
-    std::size_t tile;
-    std::uint32_t column, bit;
-    for (std::size_t k = 0; k < n; ++k) {
+    for (std::size_t k = 0; k < n; ++k) {  // all in cache: a point at a time
       get(k, x, y);
       out[k] = locate(x, y, tile, column, bit) && answer(tile, bit, column, x, y);
     }
     return;
   }
-  // The next chunk's tiles are looked up, and its blocks fetched, before this chunk's later
-  // stages run, so that those misses overlap this chunk's work.
-  struct Mixed {  // a chunk's points in mixed tiles
-    std::uint32_t key[kChunk];  // place in the chunk | cell bit << 8
-    std::size_t block[kChunk];
-    std::size_t count;
-  } mixed[2];
-  const auto tiles = [&](std::size_t begin, Mixed& m) {
-    const std::size_t count = std::min(kChunk, n - begin);
-    std::uint8_t* o = out + begin;
-    std::size_t found = 0;
-    for (std::size_t k = 0; k < count; ++k) {
-      get(begin + k, x, y);
-      std::size_t tile = 0;
-      std::uint32_t column = 0, bit = 0;  // a point outside the grid keeps these and tile 0
-      const bool valid = locate(x, y, tile, column, bit);
-      const detail::TileGroup& group = groups[tile >> 6];
-      const std::uint64_t mask = std::uint64_t{1} << (tile & 63);
-      o[k] = valid & ((group.inside & mask) != 0);
-      m.key[found] = static_cast<std::uint32_t>(k) | bit << 8;
-      m.block[found] = group.first_block + detail::popcount64(group.mixed & (mask - 1));
-      found += valid & ((group.mixed & mask) != 0);
-    }
-    for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&blocks[m.block[e]]);
-    m.count = found;
+  constexpr std::size_t kChunk = 128;  // a point's place in its chunk fits 8 bits, its cell's bit 6 more
+  constexpr std::size_t kStages = 6;
+  // A chunk's points still to be answered: key = place in the chunk | cell bit << 8, and the
+  // index the next stage reads (tile, block, run start, word).
+  struct Chunk {
+    std::size_t begin = 0, count = 0;
+    std::uint32_t key[kChunk];
+    std::size_t index[kChunk];
   };
-  tiles(0, mixed[0]);
-  for (std::size_t begin = 0, c = 0; begin < n; begin += kChunk, c ^= 1) {
-    if (begin + kChunk < n) tiles(begin + kChunk, mixed[c ^ 1]);
-    const Mixed& m = mixed[c];
-    std::uint8_t* o = out + begin;
-    std::size_t edges = 0;
-    for (std::size_t e = 0; e < m.count; ++e) {
-      const detail::Block& b = blocks[m.block[e]];
-      const std::uint32_t at = m.key[e] & 255, bit = m.key[e] >> 8;
-      o[at] = (b.inside >> bit) & 1;
-      edge_at[edges] = at;
-      edge_run[edges] = run_of(b, bit);
-      edges += (b.boundary >> bit) & 1;
+  Chunk ring[kStages];
+  const auto locate_all = [&](Chunk& c) {
+    std::size_t found = 0;
+    for (std::size_t k = 0; k < c.count; ++k) {
+      get(c.begin + k, x, y);
+      tile = 0;
+      bit = 0;  // a point outside the grid keeps these, and is dropped
+      const bool valid = locate(x, y, tile, column, bit);
+      __builtin_prefetch(&groups[tile >> 6]);
+      out[c.begin + k] = 0;
+      c.key[found] = static_cast<std::uint32_t>(k) | bit << 8;
+      c.index[found] = tile;
+      found += valid;
     }
-    std::size_t exact = 0;  // the points whose sub-cell is not decided, compacted in place
-    for (std::size_t e = 0; e < edges; ++e) {
-      const detail::RunStart r = run_starts[edge_run[e]];
-      const std::uint32_t at = edge_at[e];
-      get(begin + at, x, y);
+    c.count = found;
+  };
+  const auto read_tiles = [&](Chunk& c) {
+    std::size_t found = 0;
+    for (std::size_t e = 0; e < c.count; ++e) {
+      const std::size_t t = c.index[e];
+      const detail::TileGroup& g = groups[t >> 6];
+      const std::uint64_t mask = std::uint64_t{1} << (t & 63);
+      out[c.begin + (c.key[e] & 255)] = (g.inside & mask) != 0;
+      c.key[found] = c.key[e];
+      c.index[found] = g.first_block + detail::popcount64(g.mixed & (mask - 1));
+      found += (g.mixed & mask) != 0;
+    }
+    c.count = found;
+    for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&blocks[c.index[e]]);
+  };
+  const auto read_blocks = [&](Chunk& c) {
+    std::size_t found = 0;
+    for (std::size_t e = 0; e < c.count; ++e) {
+      const detail::Block& b = blocks[c.index[e]];
+      const std::uint32_t b_bit = c.key[e] >> 8;
+      out[c.begin + (c.key[e] & 255)] = (b.inside >> b_bit) & 1;
+      c.key[found] = c.key[e];
+      c.index[found] = run_of(b, b_bit);
+      found += (b.boundary >> b_bit) & 1;
+    }
+    c.count = found;
+    for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&run_starts[c.index[e]]);
+  };
+  const auto read_runs = [&](Chunk& c) {
+    std::size_t found = 0;  // the points whose sub-cell is not decided
+    for (std::size_t e = 0; e < c.count; ++e) {
+      const detail::RunStart r = run_starts[c.index[e]];
+      const std::uint32_t at = c.key[e] & 255;
+      get(c.begin + at, x, y);
       const std::uint32_t state = subcell_state(r.subcells, x, y);
-      o[at] = state >> 1;
-      edge_at[exact] = at;
-      edge_run[exact] = r.word;
-      exact += state == 0;
+      out[c.begin + at] = state >> 1;
+      c.key[found] = c.key[e];
+      c.index[found] = r.word;
+      found += state == 0;
     }
-    for (std::size_t e = 0; e < exact; ++e)
-      __builtin_prefetch(&vertices[words[detail::first_chain(words.data, edge_run[e])] & detail::kChainVertexMask]);
-    for (std::size_t e = 0; e < exact; ++e) {
-      get(begin + edge_at[e], x, y);
-      std::size_t tile = 0;
-      std::uint32_t column = 0, bit = 0;
+    c.count = found;
+    for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&words[c.index[e]]);
+  };
+  const auto read_words = [&](Chunk& c) {
+    for (std::size_t e = 0; e < c.count; ++e) {
+      const std::uint32_t chain = words[detail::first_chain(words.data, c.index[e])];
+      const Point* v = &vertices[chain & detail::kChainVertexMask];
+      __builtin_prefetch(v);
+      __builtin_prefetch(v + (chain >> detail::kChainShift) + 1);  // its last vertex, often in the next line
+    }
+  };
+  const auto exact = [&](Chunk& c) {
+    for (std::size_t e = 0; e < c.count; ++e) {
+      const std::uint32_t at = c.key[e] & 255;
+      get(c.begin + at, x, y);
+      column = 0;
       locate(x, y, tile, column, bit);  // its column again (valid: it reached a block)
-      o[edge_at[e]] = query_run(edge_run[e], column, x, y);
+      out[c.begin + at] = query_run(c.index[e], column, x, y);
+    }
+  };
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  for (std::size_t step = 0; step + 1 < chunks + kStages; ++step) {
+    for (std::size_t s = kStages; s-- > 0;) {  // stage s works on chunk step - s, late stages first
+      if (step < s || step - s >= chunks) continue;
+      const std::size_t chunk = step - s;
+      Chunk& c = ring[chunk % kStages];
+      switch (s) {
+        case 0:
+          c.begin = chunk * kChunk;
+          c.count = std::min(kChunk, n - c.begin);
+          locate_all(c);
+          break;
+        case 1: read_tiles(c); break;
+        case 2: read_blocks(c); break;
+        case 3: read_runs(c); break;
+        case 4: read_words(c); break;
+        default: exact(c); break;
+      }
     }
   }
 }

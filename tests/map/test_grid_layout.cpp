@@ -82,7 +82,8 @@ TEST(GridLayout, LongChainsInOneCellSplitAndStayExact) {
 
 TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   // Cells fine enough that the batch goes by chunks and stages (tile groups and blocks over
-  // 256 KiB); lengths around the chunk's 256 points exercise its start and end.
+  // 256 KiB); lengths around the chunk's 128 points and the pipeline's six chunks exercise
+  // their starts and ends.
   const DrivableMap map = awkward_map(6);
   GridOptions options;
   options.cell_size = 0.01;
@@ -93,7 +94,7 @@ TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   for (int k = 0; k < 50; ++k)  // outside the grid every way
     pts.insert(pts.end(), {{std::nan(""), 0.0}, {0.0, std::numeric_limits<double>::infinity()}, {-1e300, 1e300}});
   std::shuffle(pts.begin(), pts.end(), std::mt19937_64(6));
-  for (std::size_t n : {0u, 1u, 2u, 19u, 100u, 255u, 256u, 257u, 511u, 512u, 513u, 1000u, 5000u}) {
+  for (std::size_t n : {0u, 1u, 2u, 19u, 127u, 128u, 129u, 255u, 256u, 257u, 767u, 768u, 769u, 1000u, 5000u}) {
     std::vector<std::uint8_t> out(n + 1, 7);
     index.drivable(pts.data(), n, out.data());
     for (std::size_t k = 0; k < n; ++k)
