@@ -14,4 +14,6 @@ cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E install_and_embed
+# The scripts' pipelines (label `pipeline`) test bash and Python around catf commands that the
+# CLI tests already run here; they keep CI within its 30 minutes.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E install_and_embed -LE pipeline

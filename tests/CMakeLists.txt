@@ -75,15 +75,17 @@ add_test(NAME filter_effect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/f
 add_test(NAME parked_drift COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/parked_drift_test.sh ${CMAKE_SOURCE_DIR})
 add_test(NAME filter_sweep_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/filter_sweep_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(filter_sweep_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+set_tests_properties(filter_sweep_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS pipeline COST 60)
+# The scripts' pipelines are labelled `pipeline`: they test the scripts (the sanitizer stage
+# skips them; the CLI tests run their commands under it), and start first (COST: the longest).
 # The Table 1 pipeline (scripts/table1.sh) on a tiny town: runs, resuming, results.json.
 add_test(NAME table1_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/table1_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(table1_quick PROPERTIES TIMEOUT 300)
+set_tests_properties(table1_quick PROPERTIES TIMEOUT 300 LABELS pipeline COST 90)
 # The Fig. 4 pictures (scripts/fig4.sh) on a shared recording.
 add_test(NAME fig4_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/fig4_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(fig4_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+set_tests_properties(fig4_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS pipeline COST 30)
 
 # The benchmarks' smoke runs: they fail on a disagreement or a failed configuration, not on speed.
 if(TARGET map_bench)
