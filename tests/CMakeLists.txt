@@ -73,11 +73,11 @@ set_tests_properties(install_and_embed_predict PROPERTIES TIMEOUT 600)
 
 add_test(NAME filter_effect COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/filter_effect_test.sh ${CMAKE_SOURCE_DIR})
 add_test(NAME parked_drift COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/parked_drift_test.sh ${CMAKE_SOURCE_DIR})
+# The scripts' pipelines are labelled `pipeline`: they test the scripts (the sanitizer stage
+# skips them; the CLI tests run their commands under it), and start first (COST: the longest).
 add_test(NAME filter_sweep_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/filter_sweep_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(filter_sweep_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS pipeline COST 60)
-# The scripts' pipelines are labelled `pipeline`: they test the scripts (the sanitizer stage
-# skips them; the CLI tests run their commands under it), and start first (COST: the longest).
 # The Table 1 pipeline (scripts/table1.sh) on a tiny town: runs, resuming, results.json.
 add_test(NAME table1_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/predictor/table1_quick.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})

@@ -21,9 +21,9 @@ namespace catf::map {
 template <typename Get>
 void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) const {
   double x, y;
-  std::size_t tile;
-  std::uint32_t column, bit;
   if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10)) {
+    std::size_t tile;
+    std::uint32_t column, bit;
     for (std::size_t k = 0; k < n; ++k) {  // all in cache: a point at a time
       get(k, x, y);
       out[k] = locate(x, y, tile, column, bit) && answer(tile, bit, column, x, y);
@@ -44,8 +44,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     std::size_t found = 0;
     for (std::size_t k = 0; k < c.count; ++k) {
       get(c.begin + k, x, y);
-      tile = 0;
-      bit = 0;  // a point outside the grid keeps these, and is dropped
+      std::size_t tile = 0;
+      std::uint32_t column = 0, bit = 0;  // a point outside the grid keeps these, and is dropped
       const bool valid = locate(x, y, tile, column, bit);
       __builtin_prefetch(&groups[tile >> 6]);
       out[c.begin + k] = 0;
@@ -109,7 +109,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     for (std::size_t e = 0; e < c.count; ++e) {
       const std::uint32_t at = c.key[e] & 255;
       get(c.begin + at, x, y);
-      column = 0;
+      std::size_t tile = 0;
+      std::uint32_t column = 0, bit = 0;
       locate(x, y, tile, column, bit);  // its column again (valid: it reached a block)
       out[c.begin + at] = query_run(c.index[e], column, x, y);
     }
