@@ -4,7 +4,7 @@
 // the stage before could not answer: locate the cell (every point), read its tile's group word,
 // its block (points in mixed tiles), its run start and sub-cells (points in boundary cells), the
 // run's first chain (points in sub-cells an edge meets), and the exact test. Chunks move through
-// the stages one step apart, like a pipeline, and each stage prefetches what the next stage of
+// the stages one step apart, like a pipeline, and each stage fetches what the next stage of
 // its chunk reads a step later, so a cache miss has a step's work of the other chunks to hide
 // behind (the large maps' arrays are far beyond the caches, and a miss on the 2-core VM costs
 // about 500 cycles). Within a step the late stages go first, so the few prefetches they issue
@@ -97,12 +97,16 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     c.count = found;
     for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&words[c.index[e]]);
   };
+  // The first chain's first and last vertices (often in the next line) are loaded, not
+  // prefetched: measured on the large tiled maps, the exact stage still stalled on prefetched
+  // vertices, and loads in this short loop keep as many misses in flight (+5 to 8 % along
+  // trajectories, docs/benchmarks.md).
+  double touched = 0.0;
   const auto read_words = [&](Chunk& c) {
     for (std::size_t e = 0; e < c.count; ++e) {
       const std::uint32_t chain = words[detail::first_chain(words.data, c.index[e])];
       const Point* v = &vertices[chain & detail::kChainVertexMask];
-      __builtin_prefetch(v);
-      __builtin_prefetch(v + (chain >> detail::kChainShift) + 1);  // its last vertex, often in the next line
+      touched += v[0].x + v[(chain >> detail::kChainShift) + 1].y;
     }
   };
   const auto exact = [&](Chunk& c) {
@@ -135,6 +139,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
       }
     }
   }
+  volatile double keep = touched;  // keeps the loads
+  (void)keep;
 }
 
 }  // namespace catf::map
