@@ -95,6 +95,8 @@ if(TARGET map_bench)
   set_tests_properties(predictor_bench_quick PROPERTIES TIMEOUT 300)
   add_test(NAME train_bench_quick COMMAND train_bench --quick)
   set_tests_properties(train_bench_quick PROPERTIES TIMEOUT 300)
+  add_test(NAME allreduce_bench_quick COMMAND allreduce_bench --reps 5)
+  set_tests_properties(allreduce_bench_quick PROPERTIES TIMEOUT 120)
 endif()
 
 # The Python package (tests/python, pytest): one ctest per file, run with the Python the modules
