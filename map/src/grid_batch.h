@@ -98,9 +98,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&words[c.index[e]]);
   };
   // The first chain's first and last vertices (often in the next line) are loaded, not
-  // prefetched: measured on the large tiled maps, the exact stage still stalled on prefetched
-  // vertices, and loads in this short loop keep as many misses in flight (+5 to 8 % along
-  // trajectories, docs/benchmarks.md).
+  // prefetched: on the large maps the exact stage still stalled on prefetched vertices, and
+  // loading them in this short loop measured 1.04-1.10x along trajectories (docs/benchmarks.md).
   double touched = 0.0;
   const auto read_words = [&](Chunk& c) {
     for (std::size_t e = 0; e < c.count; ++e) {
