@@ -15,5 +15,8 @@ export ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_stack_use_after_retu
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
 # The scripts' pipelines (label `pipeline`) test bash and Python around catf commands that the
-# CLI tests already run here; they keep CI within its 30 minutes.
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E install_and_embed -LE pipeline
+# CLI tests already run here. Two tests that check how well a model learns or predicts are left
+# to the plain run too: under the sanitizers they took 77 and 50 s, and the training and
+# evaluation code they drive runs here in the other tests. Both keep CI within its 30 minutes.
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE pipeline \
+  -E 'install_and_embed|PredictorNetworks.ATinyBatchOverfits|CliEval.DefaultModelBeatsConstantVelocityAndTheFilterHelps'
