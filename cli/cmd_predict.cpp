@@ -17,26 +17,6 @@
 #include "map_source.h"
 
 namespace catf::cli {
-namespace {
-
-// The local frame with the most agents that have enough history (the earliest of those).
-std::int64_t busiest_frame(const dataset::Recording& rec, const predictor::FeatureSpec& spec) {
-  dataset::SampleOptions o;
-  o.history = spec.history;
-  o.future = 0;
-  o.partial_history = spec.partial_history;
-  std::int64_t best = -1;
-  std::size_t most = 0;
-  for (std::int64_t f = 0; f < rec.frame_count; ++f) {
-    std::size_t n = 0;
-    for (const dataset::Recording::Presence* p = rec.frame_begin(f); p != rec.frame_end(f); ++p)
-      n += dataset::is_sample(rec, p->track, f, o);
-    if (n > most) most = n, best = f;
-  }
-  return best;
-}
-
-}  // namespace
 
 int cmd_predict(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
@@ -85,7 +65,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
     if (args.has("--frame")) {
       local = args.integer("--frame", 0) - rec.first_frame_id;
     } else {
-      local = busiest_frame(rec, spec);
+      local = predictor::busiest_frame(rec, spec);
       if (local < 0) continue;
     }
     const std::vector<dataset::SampleRef> refs = predictor::agents_at_frame(rec, static_cast<std::uint32_t>(r), local, spec);

@@ -234,7 +234,7 @@ std::vector<CommandHelp> make_table() {
                {{"--model M", "a model file, a bundled model's name (default catf_cpu) or cv"},
                 {"--out DIR", "where the PNGs go (default catf_demo)"},
                 {"--town-seed S", "the town (default 101, one no model trained on)"},
-                {"--frame F", "the moment (default: the busiest frame)"},
+                {"--frame F", "the moment (default: a third of the way in, away from the town's start)"},
                 {"--pngs N", "pictures of N agents (default 4)"},
                 {"--size N", "their size in pixels (default 800: a view of 100 m)"},
                 {"--threads N", "libtorch threads"},

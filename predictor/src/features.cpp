@@ -257,18 +257,41 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
   for (std::thread& t : pool) t.join();
 }
 
-std::vector<dataset::SampleRef> agents_at_frame(const dataset::Recording& recording, std::uint32_t recording_index,
-                                                std::int64_t frame, const FeatureSpec& spec) {
-  std::vector<dataset::SampleRef> out;
-  if (frame < 0 || frame >= recording.frame_count) return out;
+namespace {
+
+// Who counts as an agent at a frame: enough history for the spec, the future not needed.
+dataset::SampleOptions agent_rule(const FeatureSpec& spec) {
   dataset::SampleOptions o;
   o.history = spec.history;
   o.future = 0;
   o.partial_history = spec.partial_history;
+  return o;
+}
+
+}  // namespace
+
+std::vector<dataset::SampleRef> agents_at_frame(const dataset::Recording& recording, std::uint32_t recording_index,
+                                                std::int64_t frame, const FeatureSpec& spec) {
+  std::vector<dataset::SampleRef> out;
+  if (frame < 0 || frame >= recording.frame_count) return out;
+  const dataset::SampleOptions o = agent_rule(spec);
   for (std::size_t i = 0; i < recording.tracks.size(); ++i)
     if (dataset::is_sample(recording, i, frame, o))
       out.push_back(dataset::SampleRef{recording_index, static_cast<std::uint32_t>(i), frame});
   return out;
+}
+
+std::int64_t busiest_frame(const dataset::Recording& recording, const FeatureSpec& spec) {
+  const dataset::SampleOptions o = agent_rule(spec);
+  std::int64_t best = -1;
+  std::size_t most = 0;
+  for (std::int64_t f = 0; f < recording.frame_count; ++f) {  // only the tracks present at f
+    std::size_t n = 0;
+    for (const dataset::Recording::Presence* p = recording.frame_begin(f); p != recording.frame_end(f); ++p)
+      n += dataset::is_sample(recording, p->track, f, o);
+    if (n > most) most = n, best = f;
+  }
+  return best;
 }
 
 }  // namespace catf::predictor

@@ -50,9 +50,9 @@ MapInput map_input(const py::object& map_or_index, const py::object& index) {
 }
 
 // The features of every agent with enough history at file frame `frame` of each scene (of
-// `scene` only, if given), as catf predict --frame builds them.
-predictor::Features features_at(const Predictor& model, const MapInput& in, const Tracks& tracks, std::int64_t frame,
-                                const std::optional<std::string>& scene) {
+// `scene` only, if given), or at each scene's busiest frame without one, as catf predict builds them.
+predictor::Features features_at(const Predictor& model, const MapInput& in, const Tracks& tracks,
+                                const std::optional<std::int64_t>& frame, const std::optional<std::string>& scene) {
   const predictor::FeatureSpec spec = model.feature_spec();
   const predictor::MapContext context(in.drivable, *in.index, spec);
   predictor::Features features{spec};
@@ -61,13 +61,14 @@ predictor::Features features_at(const Predictor& model, const MapInput& in, cons
     const dataset::Recording& rec = tracks.recordings[r];
     if (scene && rec.scene_id != *scene) continue;
     seen = true;
-    const auto refs = predictor::agents_at_frame(rec, static_cast<std::uint32_t>(r), frame - rec.first_frame_id, spec);
+    const std::int64_t local = frame ? *frame - rec.first_frame_id : predictor::busiest_frame(rec, spec);
+    const auto refs = predictor::agents_at_frame(rec, static_cast<std::uint32_t>(r), local, spec);
     if (!refs.empty()) predictor::append_features(features, tracks.recordings, refs, context, 0);
   }
   if (scene && !seen) throw predictor::PredictorError("no scene '" + *scene + "' in " + tracks.path);
   if (features.count == 0)
     throw predictor::PredictorError(tracks.path + ": no agent has " + std::to_string(spec.history) +
-                                    " frames of history at frame " + std::to_string(frame));
+                                    " frames of history " + (frame ? "at frame " + std::to_string(*frame) : "at any frame"));
   return features;
 }
 
@@ -89,7 +90,8 @@ py::object forecast_tuple(const std::vector<predictor::AgentForecast>& forecasts
   return make_named_tuple("catf._predictor", "Forecast", xy, conf, agent_ids, scene_ids, frames);
 }
 
-py::object predict(const Predictor& model, const py::object& map_or_index, const Tracks& tracks, std::int64_t frame,
+py::object predict(const Predictor& model, const py::object& map_or_index, const Tracks& tracks,
+                   const std::optional<std::int64_t>& frame,
                    const py::object& index, const std::optional<std::string>& scene, std::size_t batch) {
   if (batch < 1) throw py::value_error("batch must be a positive integer");
   const MapInput in = map_input(map_or_index, index);
@@ -102,10 +104,12 @@ py::object predict(const Predictor& model, const py::object& map_or_index, const
                         static_cast<std::size_t>(model.config().future));
 }
 
-constexpr const char* kPredictDoc = R"(predict(map, tracks, frame, *, index=None, scene=None, batch=256) -> Forecast
+constexpr const char* kPredictDoc = R"(predict(map, tracks, frame=None, *, index=None, scene=None, batch=256) -> Forecast
 
 K hypotheses with confidences for every agent with enough history at `frame` (the file's frame
 number, as `catf predict --frame`), in each scene of `tracks` (or only `scene`, a scene_id).
+Without a frame, each scene's busiest frame (the earliest with the most such agents), as
+`catf predict` without --frame.
 map: a catf.Map (its index built here unless given as index=) or a catf.GridIndex (then no lane
 boundaries are drawn in the model's raster). The GIL is released while it runs.
 
@@ -131,7 +135,7 @@ void bind_predictor(py::module_& m) {
       .def_static("constant_velocity", &Predictor::constant_velocity, py::arg("history") = 10, py::arg("future") = 50,
                   "constant_velocity(history=10, future=50) -> Predictor\n\nThe constant-velocity baseline: one "
                   "hypothesis continuing each agent's velocity at the frame.")
-      .def("predict", &predict, py::arg("map"), py::arg("tracks"), py::arg("frame"), py::kw_only(),
+      .def("predict", &predict, py::arg("map"), py::arg("tracks"), py::arg("frame") = py::none(), py::kw_only(),
            py::arg("index") = py::none(), py::arg("scene") = py::none(), py::arg("batch") = 256, kPredictDoc)
       .def_property_readonly(
           "kind", [](const Predictor& p) { return std::string(predictor::kind_name(p.config().kind)); },

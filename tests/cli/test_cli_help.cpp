@@ -1,6 +1,10 @@
 // Every command's help, as a user asks for it: catf CMD --help, catf CMD -h, catf help CMD.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <fstream>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,7 +17,7 @@ using catf::test::run_catf;
 
 const std::vector<std::string> kCommands = {"query", "map-info", "index", "offroad-rate", "metrics", "filter",
                                             "dataset stats", "render", "generate", "train", "predict", "eval",
-                                            "demo"};
+                                            "calibrate", "ensemble", "model-info", "demo"};
 
 TEST(CliHelp, EveryCommandExplainsItselfAndExitsZero) {
   for (const std::string& command : kCommands) {
@@ -34,6 +38,36 @@ TEST(CliHelp, EveryCommandExplainsItselfAndExitsZero) {
     const std::string help = run_catf(command + " --help").out;
     EXPECT_NE(help.find("--history S"), std::string::npos) << command;
     EXPECT_NE(help.find("--future S"), std::string::npos) << command;
+  }
+}
+
+// Whether text names the flag as a whole word (--frame, not --frames).
+bool mentions(const std::string& text, const std::string& flag) {
+  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-'; };
+  for (std::size_t at = text.find(flag); at != std::string::npos; at = text.find(flag, at + 1)) {
+    const std::size_t end = at + flag.size();
+    if ((at == 0 || !word(text[at - 1])) && (end == text.size() || !word(text[end]))) return true;
+  }
+  return false;
+}
+
+// docs/cli.md is where "Every flag in detail" points: each flag a command's help lists is there.
+TEST(CliHelp, EveryListedFlagIsInTheReference) {
+  std::ifstream in(catf::test::source_path("docs/cli.md"));
+  ASSERT_TRUE(in) << "docs/cli.md";
+  std::stringstream docs;
+  docs << in.rdbuf();
+  const std::regex flag_line("^  (--[a-z][a-z0-9-]*)");
+  for (const std::string& command : kCommands) {
+    std::istringstream help(run_catf(command + " --help").out);
+    std::size_t flags = 0;
+    for (std::string line; std::getline(help, line);) {
+      std::smatch m;
+      if (!std::regex_search(line, m, flag_line)) continue;
+      ++flags;
+      EXPECT_TRUE(mentions(docs.str(), m[1].str())) << "catf " << command << " " << m[1] << ": not in docs/cli.md";
+    }
+    EXPECT_GT(flags, 0u) << command;
   }
 }
 

@@ -157,6 +157,22 @@ TEST(PredictorFeatures, AgentsAtFrameNeedTheirHistory) {
   EXPECT_TRUE(cp::agents_at_frame(rec, 0, 100000, spec).empty());
 }
 
+TEST(PredictorFeatures, TheBusiestFrameIsTheEarliestWithTheMostAgents) {
+  // Vehicle v drives frames 7v..7v+89: all six have 10 frames of history from frame 45 to 89.
+  const catf::dataset::Recording rec = catf::test::road_recording(6, 90, 7);
+  cp::FeatureSpec spec;
+  spec.history = 10;
+  spec.future = 0;
+  EXPECT_EQ(cp::busiest_frame(rec, spec), 45);
+  EXPECT_EQ(cp::agents_at_frame(rec, 0, 45, spec).size(), 6u);
+  EXPECT_EQ(cp::agents_at_frame(rec, 0, 44, spec).size(), 5u);
+  spec.partial_history = true;  // present at the frame is enough: all six from frame 35
+  EXPECT_EQ(cp::busiest_frame(rec, spec), 35);
+  spec.partial_history = false;
+  spec.history = 100;  // longer than any track
+  EXPECT_EQ(cp::busiest_frame(rec, spec), -1);
+}
+
 namespace {
 
 // 1 s of history, 1 s of future, a 32 x 32 raster at 1 m/px.

@@ -58,6 +58,18 @@ def test_predict_on_an_index_and_one_scene(model, town):
     assert filtered.confidences.shape == forecast.confidences.shape
 
 
+def test_without_a_frame_each_scene_at_its_busiest(model, town, tmp_path):
+    map_path, tracks_path = town
+    forecast = model.predict(catf.load_map(str(map_path)), catf.read_tracks(str(tracks_path)))
+    out = tmp_path / "pred.csv"
+    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--out", out)
+    written = read_long_csv(out)
+    assert len(forecast.agent_ids) == cli["agents"] > 0 and set(forecast.agent_ids) == set(written)
+    assert list(np.unique(forecast.frame_ids)) == cli["frames"]
+    for i, agent in enumerate(forecast.agent_ids):
+        assert np.array_equal(written[agent][0][2], forecast.trajectories[i, written[agent][0][0]])
+
+
 def test_constant_velocity(town):
     map_path, tracks_path = town
     cv = catf.Predictor.constant_velocity()
