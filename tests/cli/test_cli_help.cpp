@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -41,12 +42,12 @@ TEST(CliHelp, EveryCommandExplainsItselfAndExitsZero) {
   }
 }
 
-// Whether text names the flag as a whole word (--frame, not --frames).
-bool mentions(const std::string& text, const std::string& flag) {
-  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-'; };
-  for (std::size_t at = text.find(flag); at != std::string::npos; at = text.find(flag, at + 1)) {
-    const std::size_t end = at + flag.size();
-    if ((at == 0 || !word(text[at - 1])) && (end == text.size() || !word(text[end]))) return true;
+// Whether text names the flag or key as a whole word (--frame, not --frames; agents, not agents_per_s).
+bool mentions(const std::string& text, const std::string& name) {
+  const auto inside = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; };
+  for (std::size_t at = text.find(name); at != std::string::npos; at = text.find(name, at + 1)) {
+    const std::size_t end = at + name.size();
+    if ((at == 0 || !inside(text[at - 1])) && (end == text.size() || !inside(text[end]))) return true;
   }
   return false;
 }
@@ -69,6 +70,41 @@ TEST(CliHelp, EveryListedFlagIsInTheReference) {
     }
     EXPECT_GT(flags, 0u) << command;
   }
+}
+
+// Users' scripts read the --json keys: every top-level key a command prints is in docs/cli.md.
+TEST(CliHelp, EveryJsonKeyIsInTheReference) {
+  std::ifstream in(catf::test::source_path("docs/cli.md"));
+  std::stringstream docs;
+  docs << in.rdbuf();
+  const auto dir = catf::test::temp_dir("json_keys");
+  const std::string map = catf::test::source_path("data/maps/demo_town.geojson");
+  const std::string tracks = (dir / "tracks.csv").string(), pred = (dir / "pred.csv").string();
+  const std::string truth = (dir / "truth.csv").string(), points = (dir / "points.csv").string();
+  catf::test::write_text(tracks, catf::test::demo_road_tracks(40, 2));
+  catf::test::write_text(pred, "scene_id,agent_id,mode,confidence,step,x,y\ns,a,0,0.7,1,20,1\ns,a,0,0.7,2,22,1\n"
+                               "s,a,1,0.3,1,20,1\ns,a,1,0.3,2,20,9\n");
+  catf::test::write_text(truth, "scene_id,agent_id,step,x,y,avail\ns,a,1,20,1,1\ns,a,2,21,1,1\n");
+  catf::test::write_text(points, "x,y\n0,0\n0,40\n");
+  const std::string on_map = " --map " + map;
+  for (const std::string& command :
+       {"query" + on_map + " --points " + points, "map-info" + on_map, "offroad-rate" + on_map + " --pred " + pred,
+        "metrics" + on_map + " --pred " + pred + " --truth " + truth,
+        "filter" + on_map + " --pred " + pred + " --out " + (dir / "filtered.csv").string(), "dataset stats --tracks " + tracks,
+        "generate --out " + (dir / "town").string() + " --duration 5 --vehicles 5 --grid 2x2",
+        "predict" + on_map + " --tracks " + tracks + " --out " + (dir / "predicted.csv").string(),
+        std::string("model-info catf_cpu")}) {
+    SCOPED_TRACE(command);
+    const CliRun r = run_catf(command + " --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = catf::test::parse_json(r.out);
+    ASSERT_TRUE(j.is_object()) << r.out;
+    for (const auto& item : j.items()) {  // waypoints_3 may stand as waypoints_K
+      const std::string key = item.key(), per_k = std::regex_replace(key, std::regex("_[0-9]+$"), "_K");
+      EXPECT_TRUE(mentions(docs.str(), key) || mentions(docs.str(), per_k)) << key << ": not in docs/cli.md";
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliHelp, OverviewVersionAndUnknowns) {
