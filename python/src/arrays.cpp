@@ -1,5 +1,6 @@
 #include "arrays.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -49,7 +50,17 @@ Flags as_flags(const py::handle& value, const char* name) {
     throw py::type_error(std::string(name) + " must be bool or integer 0/1, got dtype " +
                          py::str(a.dtype()).cast<std::string>());
   if (kind == 'b') {
-    a = a.attr("view")(py::dtype::of<std::uint8_t>());  // a bool's byte is 0 or 1: read in place
+    // Read in place when every byte is 0 or 1, as numpy writes them; a bool array from raw bytes
+    // can hold others (numpy reads any non-zero byte as True), so those are normalised in a copy.
+    Flags bytes = Flags::ensure(a.attr("view")(py::dtype::of<std::uint8_t>()));
+    if (!bytes) throw py::error_already_set();
+    const std::uint8_t* b = bytes.data();
+    if (std::all_of(b, b + bytes.size(), [](std::uint8_t v) { return v <= 1; })) return bytes;
+    Flags copy = Flags::ensure(bytes.attr("copy")());
+    if (!copy) throw py::error_already_set();
+    std::uint8_t* w = copy.mutable_data();
+    for (py::ssize_t i = 0; i < copy.size(); ++i) w[i] = w[i] != 0;
+    return copy;
   } else {
     const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> wide(a);
     for (py::ssize_t i = 0; i < wide.size(); ++i)
@@ -107,7 +118,7 @@ void require_finite(const Doubles& a, const char* name) {
                         (std::isnan(v) ? "nan"
                          : v > 0       ? "inf"
                                        : "-inf") +
-                        ": catf needs finite coordinates");
+                        ": catf needs finite values");
 }
 
 py::array_t<bool> bool_array(const std::vector<py::ssize_t>& shape) { return py::array_t<bool>(shape); }

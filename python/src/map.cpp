@@ -10,6 +10,7 @@
 #include "bindings.h"
 #include "catf/map/grid_index.h"
 #include "catf/map/load.h"
+#include "guards.h"
 
 namespace catf::python {
 
@@ -32,7 +33,7 @@ DrivableMap load(const std::string& path, const std::optional<std::string>& form
   DrivableMap loaded;
   {
     py::gil_scoped_release release;
-    loaded = map::load_map(path, options);
+    loaded = map::load_map(checked_path(path), options);
   }
   // What the CLI prints as "warning: ..." becomes a Python warning.
   const py::object warn = py::module_::import("warnings").attr("warn");
@@ -223,6 +224,7 @@ void bind_grid_index(py::module_& m) {
       .def_static(
           "load",
           [](const std::string& path) {
+            checked_path(path);
             py::gil_scoped_release release;
             return GridIndex::load(path);
           },
@@ -232,6 +234,7 @@ void bind_grid_index(py::module_& m) {
       .def(
           "save",
           [](const GridIndex& index, const std::string& path) {
+            checked_path(path);
             py::gil_scoped_release release;
             index.save(path);
           },
@@ -271,6 +274,9 @@ the element, as `catf map-info` does.)");
   bind_polygon(m);
   bind_map_class(m);
   bind_grid_index(m);
+  made_only_by(m.attr("Polygon"), "Map.polygons");
+  made_only_by(m.attr("Map"), "catf.load_map");
+  made_only_by(m.attr("GridIndex"), "GridIndex.build or GridIndex.load");
 }
 
 }  // namespace catf::python

@@ -16,6 +16,9 @@ ArrayPredictions array_predictions(const py::handle& trajectories, const py::han
   p.agents = static_cast<std::size_t>(p.trajectories.shape(0));
   p.hypotheses = static_cast<std::size_t>(p.trajectories.shape(1));
   p.steps = static_cast<std::size_t>(p.trajectories.shape(2));
+  if (p.hypotheses == 0 || p.steps == 0)
+    throw py::value_error("trajectories must have at least one hypothesis (K) and one step (T), got shape " +
+                          shape_text(p.trajectories));
   check_shape(p.confidences, "confidences", {p.trajectories.shape(0), p.trajectories.shape(1)},
               ("(N, K) = (" + std::to_string(p.agents) + ", " + std::to_string(p.hypotheses) + ")").c_str());
   require_finite(p.trajectories, "trajectories");

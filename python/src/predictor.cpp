@@ -12,6 +12,7 @@
 #include "catf/predictor/predictor.h"
 #include "named_tuple.h"
 #include "tracks.h"
+#include "guards.h"
 
 namespace py = pybind11;
 
@@ -40,6 +41,7 @@ MapInput map_input(const py::object& map_or_index, const py::object& index) {
     throw py::type_error("map must be a catf.Map or a catf.GridIndex");
   in.drivable = &map_or_index.cast<const map::DrivableMap&>();
   if (!index.is_none()) {
+    if (!py::isinstance<map::GridIndex>(index)) throw py::type_error("index must be a catf.GridIndex");
     in.index = &index.cast<const map::GridIndex&>();
   } else {
     py::gil_scoped_release release;
@@ -125,6 +127,7 @@ void bind_predictor(py::module_& m) {
       .def_static(
           "load",
           [](const std::optional<std::string>& path) {
+            if (path) checked_path(*path);
             py::gil_scoped_release release;
             return path ? Predictor::load(*path) : Predictor::load_default();
           },
@@ -150,7 +153,7 @@ void bind_predictor(py::module_& m) {
           "dt", [](const Predictor& p) { return p.config().dt; }, "Seconds per step.")
       .def_property_readonly("parameters", &Predictor::parameters, "Learnable numbers (0 for constant velocity).")
       .def_property_readonly(
-          "path", [](const Predictor& p) { return p.info().path; }, "The model file read ('' for constant velocity).")
+          "path", [](const Predictor& p) { return p.info().path; }, "The model file read ('cv' for constant velocity).")
       .def("__repr__", [](const Predictor& p) {
         return "<catf.Predictor " + std::string(predictor::kind_name(p.config().kind)) + " '" + p.info().path +
                "': K=" + std::to_string(p.config().hypotheses()) + ", T=" + std::to_string(p.config().future) + ">";
@@ -184,6 +187,7 @@ PYBIND11_MODULE(_predictor, m) {
                       "Predictor.predict's result: trajectories (N, K, T, 2), confidences (N, K), agent_ids, "
                       "scene_ids and frame_ids of the N agents.");
   cp::bind_predictor(m);
+  cp::made_only_by(m.attr("Predictor"), "Predictor.load or Predictor.constant_velocity");
   m.def("set_threads", &catf::predictor::set_threads, py::arg("threads"),
         "set_threads(threads) -> int\n\nThreads for libtorch's intra-op parallelism; 0 (auto): every core when "
         "OMP_WAIT_POLICY=PASSIVE is set, else 1 (docs/cli.md, 'Threads'). Returns the number set.");

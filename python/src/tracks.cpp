@@ -10,6 +10,7 @@
 #include "arrays.h"
 #include "bindings.h"
 #include "catf/dataset/readers.h"
+#include "guards.h"
 
 namespace py = pybind11;
 
@@ -181,6 +182,7 @@ track_ids, over all scenes); type (int16, index into type_names). Rows run by sc
         options.l5kit_ego = l5kit_ego;
         std::vector<dataset::Recording> recordings;
         {
+          checked_path(path);
           py::gil_scoped_release release;
           recordings = dataset::read_tracks(path, options);
         }
@@ -192,6 +194,7 @@ track_ids, over all scenes); type (int16, index into type_names). Rows run by sc
 Reads agent tracks: INTERACTION CSV (gzip too), CommonRoad XML (2018b and 2020a) or an l5kit zarr
 directory. format: 'interaction', 'commonroad' or 'l5kit'; None detects it. l5kit_ego: add the
 ego vehicle as a track 'ego'. Raises catf.DataError naming the file and the place.)");
+  made_only_by(m.attr("Tracks"), "catf.read_tracks");
 }
 
 }  // namespace catf::python

@@ -60,6 +60,24 @@ def test_loader_warnings_are_python_warnings(tmp_path):
     assert len(m.warnings) == 1
 
 
+def test_objects_come_only_from_the_module(demo_map):
+    # Without the guard, __new__ made an object with no C++ value, and its methods crashed.
+    for cls, how in [(catf.GridIndex, "GridIndex.build"), (catf.Map, "load_map"), (catf.Polygon, "Map.polygons")]:
+        with pytest.raises(TypeError, match=how):
+            cls.__new__(cls)
+        with pytest.raises(TypeError, match=how):
+            cls()
+    assert len(demo_map.polygons) > 0 and catf.GridIndex.build(demo_map).extent == demo_map.extent
+
+
+def test_paths_with_a_nul_byte_are_refused(demo_index, tmp_path):
+    path = str(tmp_path / "index\0junk")
+    for call in (lambda: demo_index.save(path), lambda: catf.GridIndex.load(path), lambda: catf.load_map(path)):
+        with pytest.raises(ValueError, match="null byte"):
+            call()
+    assert not (tmp_path / "index").exists()  # nothing written under the cut-short name
+
+
 def test_drivable_matches_catf_query(demo_index, tmp_path):
     xy = uniform_points(demo_index.extent, 3000)
     points = tmp_path / "points.csv"

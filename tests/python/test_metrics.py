@@ -70,3 +70,12 @@ def test_errors(demo_predictions, truth):
         catf.metrics(trajectories, confidences, nan)
     with pytest.raises(TypeError, match="avail"):
         catf.metrics(trajectories, confidences, gt, avail.astype(float))
+
+
+def test_bool_avail_from_raw_bytes(demo_predictions, truth):
+    # numpy reads any non-zero byte of a bool array as True; catf must read it so too.
+    trajectories, confidences, _ = demo_predictions
+    gt, avail = truth
+    raw = np.frombuffer((avail.astype(np.uint8) * 7).tobytes(), dtype=bool).reshape(avail.shape)
+    assert (raw == avail).all()
+    assert catf.metrics(trajectories, confidences, gt, raw) == catf.metrics(trajectories, confidences, gt, avail)

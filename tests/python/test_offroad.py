@@ -79,6 +79,12 @@ def test_input_errors(demo_index, demo_predictions):
         catf.offroad_rate(demo_index, trajectories.astype(str), confidences)
 
 
+def test_no_hypotheses_or_no_steps_are_refused(demo_index):
+    for shape in [(2, 0, 5, 2), (2, 3, 0, 2)]:
+        with pytest.raises(ValueError, match=r"at least one hypothesis \(K\) and one step \(T\)"):
+            catf.offroad_rate(demo_index, np.zeros(shape), np.ones(shape[:2]))
+
+
 def test_no_agents(demo_index):
     r = catf.offroad_rate(demo_index, np.zeros((0, 6, 50, 2)), np.zeros((0, 6)))
     assert r["agents"] == 0 and r["offroad_rate"] == 0.0 and r["waypoints"] == 0

@@ -87,6 +87,12 @@ def test_errors(model, town, tmp_path):
         model.predict(m, tracks, FRAME, scene="elsewhere")
     with pytest.raises(TypeError, match="catf.Map or a catf.GridIndex"):
         model.predict("map.osm", tracks, FRAME)
+    with pytest.raises(TypeError, match="index must be a catf.GridIndex"):
+        model.predict(m, tracks, FRAME, index="index.catfidx")
+    with pytest.raises(TypeError, match="Predictor.load"):
+        catf.Predictor.__new__(catf.Predictor)
+    with pytest.raises(ValueError, match="null byte"):
+        catf.Predictor.load(str(tmp_path / "model\0.catf"))
     with pytest.raises(catf.PredictorError, match="nowhere.catf"):
         catf.Predictor.load(str(tmp_path / "nowhere.catf"))
     junk = tmp_path / "junk.catf"

@@ -51,6 +51,10 @@ def test_errors(tmp_path):
     assert len(tracks) == 3 and tracks.track_ids == ["1", "2"]
     with pytest.raises(KeyError):
         tracks["speed"]
+    with pytest.raises(ValueError, match="null byte"):  # would read ok.csv
+        catf.read_tracks(str(small) + "\0.gz")
+    with pytest.raises(TypeError, match="read_tracks"):
+        catf.Tracks.__new__(catf.Tracks)
 
 
 def test_shared_interaction():
