@@ -16,6 +16,19 @@ class UsageError : public catf::Error {
   using catf::Error::Error;
 };
 
+// f(), with a library error turned into a UsageError: for a flag's value that the library
+// parses or checks (exit 2, not 1).
+template <class F>
+auto as_usage_error(F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const UsageError&) {
+    throw;
+  } catch (const catf::Error& e) {
+    throw UsageError(e.what());
+  }
+}
+
 class Args {
  public:
   // `valued` flags take one value (`--xy` takes two); `switches` take none. Others are refused.

@@ -29,7 +29,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   if (name == "cv") throw UsageError("--model cv has nothing to calibrate");
 
   predictor::tune_allocator();
-  predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  set_threads_flag(args);
   const std::string path = model_path(name);
   const predictor::ModelInfo info = predictor::read_model_info(path);
   try {  // a refused --set is a usage error, found before any data is read

@@ -17,7 +17,7 @@ int cmd_dataset(const std::vector<std::string>& argv) {
   std::string source, format;
   if (args.has("--tracks")) {
     dataset::TrackReadOptions options;
-    if (args.has("--tracks-format")) options.format = dataset::parse_track_format(args.get("--tracks-format"));
+    if (args.has("--tracks-format")) options.format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
     options.l5kit_ego = args.has("--l5kit-ego");
     source = args.get("--tracks");
     recordings = dataset::read_tracks(source, options);

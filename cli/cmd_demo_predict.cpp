@@ -43,16 +43,20 @@ int cmd_demo(const std::vector<std::string>& argv) {
   const Args args(argv, {"--model", "--out", "--town-seed", "--frame", "--pngs", "--threads", "--size"}, {});
   const auto start = std::chrono::steady_clock::now();
   predictor::tune_allocator();
-  predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  set_threads_flag(args);
   const predictor::Predictor model = load_model_flag(args);
   const predictor::Predictor cv = predictor::Predictor::constant_velocity(model.config().history, model.config().future);
   const std::string out_dir = args.get("--out", "catf_demo");
   const long pngs = args.integer("--pngs", 4);
   if (pngs < 0 || pngs > 100) throw UsageError("--pngs must be 0..100");
+  const long size = args.integer("--size", 800);
+  if (size < 64 || size > 4096) throw UsageError("--size must be 64..4096 pixels");
+  const long seed = args.integer("--town-seed", 101);
+  if (seed < 0) throw UsageError("--town-seed must be >= 0");
 
   // The town: small and short, deterministic from the seed.
   dataset::TownOptions town_options;
-  town_options.seed = static_cast<std::uint64_t>(args.integer("--town-seed", 101));
+  town_options.seed = static_cast<std::uint64_t>(seed);
   town_options.columns = town_options.rows = 3;
   town_options.duration_s = 40.0;
   town_options.vehicles = 60;
@@ -109,8 +113,6 @@ int cmd_demo(const std::vector<std::string>& argv) {
   };
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return travel(a) > travel(b); });
   dataset::RasterOptions view;
-  const long size = args.integer("--size", 800);
-  if (size < 64 || size > 4096) throw UsageError("--size must be 64..4096 pixels");
   view.width = view.height = static_cast<int>(size);
   view.resolution = 100.0 / static_cast<double>(size);  // a view of 100 m
   view.agent_x = 0.3;

@@ -33,7 +33,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
     throw UsageError("--lambda, --hard and --keep need --filter");
 
   predictor::tune_allocator();
-  predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  set_threads_flag(args);
   const predictor::Predictor model = load_model_flag(args);
   // --future: the first S seconds of the model's horizon; --history: what the model reads.
   predictor::FeatureSpec spec = predictor::FeatureSpec::of(model.config(), true);

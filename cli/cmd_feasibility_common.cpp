@@ -14,7 +14,8 @@ feasibility::Predictions read_predictions_file(const Args& args, const std::stri
   options.renormalize = args.has("--renormalize");
   options.absolute = args.has("--absolute");
   if (args.has("--agents") && options.absolute) throw UsageError("give --agents or --absolute, not both");
-  if (feasibility::detect_prediction_format(path) == feasibility::PredictionFormat::L5kit) {
+  const std::string text = feasibility::read_predictions_text(path);  // read once, gzip too
+  if (feasibility::prediction_format(text, path) == feasibility::PredictionFormat::L5kit) {
     if (!args.has("--agents") && !options.absolute)
       throw UsageError(path + " is l5kit's wide format, whose coordinates are offsets: give --agents FILE "
                               "(timestamp,track_id,x,y) or --absolute");
@@ -22,7 +23,7 @@ feasibility::Predictions read_predictions_file(const Args& args, const std::stri
   } else if (args.has("--agents") || options.absolute) {
     throw UsageError("--agents and --absolute apply to l5kit's wide format only; " + path + " is the long format");
   }
-  return feasibility::read_predictions(path, options);
+  return feasibility::parse_predictions(text, path, options);
 }
 
 feasibility::Unmapped unmapped_flag(const Args& args) {

@@ -43,7 +43,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   if (batch < 1) throw UsageError("--batch must be positive");
 
   predictor::tune_allocator();
-  predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  set_threads_flag(args);
   const auto t0 = std::chrono::steady_clock::now();
   const predictor::Predictor model = load_model_flag(args);
   const OpenedMap opened = open_map(args);

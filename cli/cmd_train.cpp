@@ -154,7 +154,7 @@ predictor::ModelConfig init_config(const Args& args, const std::string& init) {
                         "--activation", "--decoder", "--backbone"})
     if (args.has(f)) throw UsageError(std::string(f) + " cannot change an --init model's architecture");
   apply_loss_flags(args, config);
-  predictor::validate(config);
+  as_usage_error([&] { predictor::validate(config); });  // the flags' values, checked
   return config;
 }
 
@@ -175,7 +175,7 @@ predictor::ModelConfig new_config(const Args& args) {
   config.decoder = args.get("--decoder", config.decoder);
   config.backbone = args.get("--backbone", config.backbone);
   apply_loss_flags(args, config);
-  predictor::validate(config);
+  as_usage_error([&] { predictor::validate(config); });  // the flags' values, checked
   return config;
 }
 
@@ -185,7 +185,8 @@ void apply_set_flags(const Args& args, bool resume, predictor::ModelConfig& conf
   if (resume) throw UsageError("--set cannot change a resumed run (its model file decides)");
   std::string text = predictor::to_text(config);
   for (const std::string& kv : args.all("--set")) {
-    if (kv.find('=') == std::string::npos) throw UsageError("--set wants KEY=VALUE, got '" + kv + "'");
+    if (kv.find('=') == std::string::npos || kv.find_first_of("\r\n") != std::string::npos)
+      throw UsageError("--set wants KEY=VALUE on one line, got '" + kv + "'");
     text += kv + "\n";
   }
   try {
@@ -332,7 +333,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   const predictor::ModelConfig config = model_config(args, options);
   options.model = config;
   predictor::tune_allocator();
-  const int threads = predictor::set_threads(static_cast<int>(args.integer("--threads", 0)));
+  const int threads = set_threads_flag(args);
 
   TrainingInputs in = load_training_inputs(args, config);
   const bool quiet = args.has("--quiet") || options.distributed.rank > 0;  // rank 0 reports

@@ -16,6 +16,12 @@
 
 namespace catf::cli {
 
+int set_threads_flag(const Args& args) {
+  const long threads = args.integer("--threads", 0);
+  if (threads < 0 || threads > 256) throw UsageError("--threads must be 0 (auto) to 256, got " + std::to_string(threads));
+  return predictor::set_threads(static_cast<int>(threads));
+}
+
 namespace {
 
 std::set<std::string> split_names(const std::string& text) {
@@ -109,7 +115,7 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
     if (args.has(f)) throw UsageError(std::string(f) + " is for synthetic towns, not with --data or --map/--tracks");
   predictor::CorpusOptions o;
   o.map_options = load_options(args);
-  if (args.has("--tracks-format")) o.track_format = dataset::parse_track_format(args.get("--tracks-format"));
+  if (args.has("--tracks-format")) o.track_format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
   o.stride = static_cast<int>(stride);
   o.types = split_names(args.get("--types", ""));
   o.split.seed = static_cast<std::uint64_t>(split_seed);

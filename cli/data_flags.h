@@ -23,6 +23,10 @@
 
 namespace catf::cli {
 
+// --threads of the commands that run a network: libtorch's threads for the process (0: auto, see
+// predictor::set_threads), the number set. UsageError outside 0..256, before libgomp would try.
+int set_threads_flag(const Args& args);
+
 // --tracks-format, --cache, --town-seed, --town-duration, --town-size, --towns,
 // --town-vehicles, --stride, --types, --split-seed; switches --no-cache; --map and --tracks may
 // repeat (kRecordingFlags), and so may --data.

@@ -14,7 +14,7 @@ namespace catf::cli {
 
 map::LoadOptions load_options(const Args& args) {
   map::LoadOptions options;
-  if (args.has("--format")) options.format = map::parse_format(args.get("--format"));
+  if (args.has("--format")) options.format = as_usage_error([&] { return map::parse_format(args.get("--format")); });
   if (args.has("--origin")) {
     const std::string text = args.get("--origin");
     const std::size_t comma = text.find(',');

@@ -10,7 +10,7 @@ namespace catf::cli {
 
 std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index) {
   dataset::TrackReadOptions read;
-  if (args.has("--tracks-format")) read.format = dataset::parse_track_format(args.get("--tracks-format"));
+  if (args.has("--tracks-format")) read.format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
   read.l5kit_ego = args.has("--l5kit-ego");
   const std::string path = args.require("--tracks");
   std::vector<dataset::Recording> recordings = dataset::read_tracks(path, read);

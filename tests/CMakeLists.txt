@@ -35,7 +35,7 @@ gtest_discover_tests(catf_common_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 foreach(part feasibility dataset predictor)
   file(GLOB CATF_PART_TEST_SOURCES CONFIGURE_DEPENDS ${part}/*.cpp)
   add_executable(catf_${part}_tests ${CATF_PART_TEST_SOURCES})
-  target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(catf_${part}_tests PRIVATE catf::${part} catf::map nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest_main)
   target_include_directories(catf_${part}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/${part}/src)
   target_compile_definitions(catf_${part}_tests PRIVATE
     CATF_SHARED_DATA="${CATF_SHARED_DATA}"

@@ -147,8 +147,10 @@ void write_file_atomically(const std::string& path, std::string_view data) {
   const fs::path target(path);
   const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                              std::to_string(counter++) + "." + std::to_string(stamp % 1000000007));
+  // The temporary name adds up to 36 bytes to the file's; a name near the system's 255-byte limit
+  // keeps its first 200 in it (the pid, counter and time keep it unique).
+  const fs::path tmp = dir / ("." + target.filename().string().substr(0, 200) + ".tmp." + std::to_string(::getpid()) +
+                              "." + std::to_string(counter++) + "." + std::to_string(stamp % 1000000007));
   const auto fail = [&](const std::string& what) {
     const int e = errno;
     ::unlink(tmp.c_str());

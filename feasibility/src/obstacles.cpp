@@ -88,14 +88,30 @@ void ObstacleLayer::collides(const Point* points, const double* headings, std::s
 
 namespace {
 
+// One line of the text header into `line` (without its end); false at the end of the file. A
+// header line is short: a longer one (a file that is not OctoMap's, /dev/zero) is refused
+// instead of read into memory whole.
+bool header_line(std::istream& in, std::string& line, const std::string& path, int number) {
+  constexpr std::size_t kMaxLine = 4096;
+  line.clear();
+  for (int c; (c = in.get()) != std::char_traits<char>::eof();) {
+    if (c == '\n') break;
+    if (line.size() == kMaxLine)
+      throw FeasibilityError(path + ": line " + std::to_string(number) + ": longer than " + std::to_string(kMaxLine) +
+                             " bytes: not an OctoMap header");
+    line.push_back(static_cast<char>(c));
+  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return in || !line.empty();
+}
+
 // Reads the header itself and then only the node data, so the common failures become one clear
 // error and OctoMap's own chatter on stderr (its readBinary/read print progress) stays out.
 std::unique_ptr<octomap::OcTree> read_octree(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FeasibilityError(path + ": cannot open the obstacle map");
   std::string line, id;
-  std::getline(in, line);
-  if (!line.empty() && line.back() == '\r') line.pop_back();
+  header_line(in, line, path, 1);
   const bool binary = line.rfind("# Octomap OcTree binary file", 0) == 0;
   const bool full = line.rfind("# Octomap OcTree file", 0) == 0;
   if (!binary && !full)
@@ -104,8 +120,8 @@ std::unique_ptr<octomap::OcTree> read_octree(const std::string& path) {
   double res = 0.0;
   long long size = -1;
   bool data = false;
-  for (int number = 2; !data && std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  for (int number = 2; !data && header_line(in, line, path, number); ++number) {
+    if (number > 1000) throw FeasibilityError(path + ": no 'data' line in the first 1000: not an OctoMap header");
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
     std::string token;

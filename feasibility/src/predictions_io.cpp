@@ -433,24 +433,22 @@ Predictions parse_l5kit(CsvReader& reader, const std::vector<std::string_view>& 
 
 }  // namespace
 
-PredictionFormat detect_prediction_format(const std::string& path) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) throw FeasibilityError(path + ": cannot open the predictions file");
-  std::string first;
-  char buf[4096];
-  while (first.find('\n') == std::string::npos) {
-    const std::size_t n = std::fread(buf, 1, sizeof buf, file);
-    if (n == 0) break;
-    first.append(buf, n);
-  }
-  std::fclose(file);
-  first = first.substr(0, first.find('\n'));
-  CsvReader reader(first, path);
+std::string read_predictions_text(const std::string& path) {
+  return read_file(path, {kMaxTextBytes, "predictions file"});
+}
+
+PredictionFormat prediction_format(std::string_view text, const std::string& name) {
+  // The header line only (the rows may be gigabytes), read as the parser reads it.
+  CsvReader reader(std::string(text.substr(0, text.find('\n'))), name);
   std::vector<std::string_view> header;
-  if (!reader.next(header)) fail(path, 1, "empty file, expected a header");
+  if (!reader.next(header)) fail(name, 1, text.empty() ? "empty file, expected a header" : "blank line, expected the header");
   const Kind kind = header_kind(header);
-  if (kind == Kind::Unknown) unknown_header(path);
+  if (kind == Kind::Unknown) unknown_header(name);
   return kind == Kind::Long ? PredictionFormat::Long : PredictionFormat::L5kit;
+}
+
+PredictionFormat detect_prediction_format(const std::string& path) {
+  return prediction_format(read_predictions_text(path), path);
 }
 
 namespace {
@@ -475,7 +473,7 @@ Predictions parse_predictions(const std::string& text, const std::string& name, 
 }
 
 Predictions read_predictions(const std::string& path, const ReadOptions& options) {
-  return parse_predictions_text(read_file(path, {kMaxTextBytes, "predictions file"}), path, options);
+  return parse_predictions_text(read_predictions_text(path), path, options);
 }
 
 // ---- agent positions ------------------------------------------------------------------------

@@ -248,7 +248,9 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
   for (const std::string& kv : selection) {
     const std::size_t eq = kv.find('=');
     const std::string key = kv.substr(0, eq);
-    if (eq == std::string::npos || (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
+    // One setting a line in the config text: a line break would smuggle in another key.
+    if (eq == std::string::npos || kv.find_first_of("\r\n") != std::string::npos ||
+        (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
       throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), not '" + kv + "'");
     text += kv + "\n";
   }

@@ -107,6 +107,20 @@ TEST(CliHelp, EveryJsonKeyIsInTheReference) {
   std::filesystem::remove_all(dir);
 }
 
+// A flag's value that the library refuses is still the user's mistake: exit 2, the flag's words.
+TEST(CliHelp, BadFlagValuesAreUsageErrors) {
+  const std::string map = catf::test::source_path("data/maps/demo_town.geojson");
+  const std::vector<std::string> commands = {"map-info --map " + map + " --format shapefile",
+                                             "dataset stats --tracks " + map + " --tracks-format parquet", "train --dropout 2 --max-steps 1",
+                                             "train --activation tanhh"};
+  for (const std::string& command : commands) {
+    SCOPED_TRACE(command);
+    const CliRun r = run_catf(command);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("--help"), std::string::npos) << r.err;
+  }
+}
+
 TEST(CliHelp, OverviewVersionAndUnknowns) {
   CliRun r = run_catf("--help");
   EXPECT_EQ(r.status, 0);

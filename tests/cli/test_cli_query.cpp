@@ -58,7 +58,7 @@ TEST(CliQuery, BadInputGivesOneLineAndNonZeroExit) {
       {"query --map " + kDemoMap + " --xy 0 inf", "--xy", 2},
       {"query --map " + kDemoMap, "--points", 2},
       {"query --map " + kDemoMap + " --xy 0 0 --bogus", "--bogus", 2},
-      {"query --map " + kDemoMap + " --format shapefile --xy 0 0", "shapefile", 1},
+      {"query --map " + kDemoMap + " --format shapefile --xy 0 0", "shapefile", 2},  // a flag value: usage
       {"frobnicate", "frobnicate", 2},
   };
   for (const Case& c : cases) {

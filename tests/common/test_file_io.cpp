@@ -81,6 +81,14 @@ TEST(WriteFileAtomically, ReplacesTheFileAndLeavesNoTemporary) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(WriteFileAtomically, ANameNearTheSystemLimitStillWrites) {
+  const auto dir = test::temp_dir("atomic_long");
+  const std::string path = (dir / (std::string(250, 'a') + ".csv")).string();  // 254 bytes, under 255
+  write_file_atomically(path, "x\n");
+  EXPECT_EQ(read_file(path), "x\n");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FileStem, DropsTheExtensionAndACompressionSuffix) {
   EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv.gz"), "vehicle_tracks_000");
   EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv"), "vehicle_tracks_000");

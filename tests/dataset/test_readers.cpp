@@ -107,6 +107,12 @@ TEST(Interaction, BadInputNamesFileLineAndField) {
   expect_error([&] { parse_interaction_csv(head, "f.csv"); }, "no rows");
   expect_error([&] { parse_interaction_csv(head + "1,1,100,car,1,0,0,0,inf,4,2\n", "f.csv"); }, "field 'psi_rad'");
   expect_error([&] { read_tracks("/nonexistent/tracks.csv"); }, "/nonexistent/tracks.csv");
+  // Two rows ten million frames apart would take a state for every frame between (800 MB).
+  expect_error([&] { parse_interaction_csv(head + "1,1,100,car,1,0,0,0,0,4,2\n1,10000000,200,car,2,0,0,0,0,4,2\n", "f.csv"); },
+               "f.csv:3: track 1 spans 10000000 frames with 2 rows");
+  // A long recording with gaps stays readable.
+  EXPECT_EQ(parse_interaction_csv(head + "1,1,100,car,1,0,0,0,0,4,2\n1,500000,200,car,2,0,0,0,0,4,2\n", "f.csv")[0].frame_count,
+            500000);
 }
 
 TEST(CommonRoad, SharedUs101) {

@@ -5,6 +5,7 @@
 
 #include "catf/feasibility/predictions.h"
 #include "feasibility_test_support.h"
+#include "gzip_support.h"
 
 namespace {
 
@@ -113,6 +114,16 @@ TEST_F(Cli, FilterWritesTheFormatItReadAndLowersTheRate) {
   EXPECT_EQ(json_value(r.out, "offroad_rate"), 0.0) << r.out << r.err;
 }
 
+TEST_F(Cli, GzipPredictionsReadAsPlainOnes) {
+  const std::string gz = (dir / "pred.csv.gz").string();
+  catf::test::write_text(gz, catf::test::gzip(kPred));
+  const CommandRun plain = catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --k 1 --json");
+  const CommandRun zipped = catf("offroad-rate --map " + kDemoMap + " --pred " + gz + " --k 1 --json");
+  ASSERT_EQ(zipped.status, 0) << zipped.err;
+  EXPECT_EQ(json_value(zipped.out, "offroad_rate"), json_value(plain.out, "offroad_rate"));
+  EXPECT_EQ(json_value(zipped.out, "waypoints"), json_value(plain.out, "waypoints"));
+}
+
 TEST_F(Cli, BadUsageAndBadInput) {
   struct Case {
     std::string args, needle;
@@ -122,6 +133,8 @@ TEST_F(Cli, BadUsageAndBadInput) {
   catf::test::write_text(l5, "timestamp,track_id,conf_0,coord_x00,coord_y00\n1,2,1,0,0\n");
   catf::test::write_text(dir / "nan.csv", "scene_id,agent_id,mode,confidence,step,x,y\ns,a,0,1,1,nan,0\n");
   catf::test::write_text(dir / "bad.bt", "nope\n");
+  catf::test::write_text(dir / "blank.csv", std::string("\n") + kPred);
+  std::filesystem::create_directories(dir / "a_dir");
   const std::vector<Case> cases = {
       {"offroad-rate --map " + kDemoMap, "--pred", 2},
       {"offroad-rate --pred " + pred, "--map", 2},
@@ -133,6 +146,10 @@ TEST_F(Cli, BadUsageAndBadInput) {
       {"offroad-rate --map " + kDemoMap + " --pred " + (dir / "nan.csv").string(), "line 2: field x", 1},
       {"offroad-rate --map " + kDemoMap + " --pred " + (dir / "missing.csv").string(), "missing.csv", 1},
       {"offroad-rate --map " + kDemoMap + " --pred " + pred + " --obstacles " + (dir / "bad.bt").string(), "bad.bt", 1},
+      // One line with no end: refused after 4 KiB, not read into memory whole.
+      {"offroad-rate --map " + kDemoMap + " --pred " + pred + " --obstacles /dev/zero", "longer than 4096 bytes", 1},
+      {"offroad-rate --map " + kDemoMap + " --pred " + (dir / "a_dir").string(), "is a directory", 1},
+      {"offroad-rate --map " + kDemoMap + " --pred " + (dir / "blank.csv").string(), "line 1: blank line", 1},
       {"metrics --map " + kDemoMap + " --pred " + pred, "--truth", 2},
       {"metrics --map " + kDemoMap + " --pred " + pred + " --truth " + pred, "duplicate", 1},
       {"filter --map " + kDemoMap + " --pred " + pred, "--out", 2},

@@ -109,6 +109,12 @@ TEST(CliEval, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(catf::test::run_catf("eval --split sideways").status, 2);
   EXPECT_EQ(catf::test::run_catf("eval --hard").status, 2);  // --hard needs --filter
   EXPECT_EQ(catf::test::run_catf("eval --map x.osm").status, 2);  // --map without --tracks
+  // Before libgomp would try to start them (it spun for minutes, or failed to allocate).
+  for (const char* threads : {"-1", "100000"}) {
+    const catf::test::CliRun r = catf::test::run_catf(std::string("eval --threads ") + threads);
+    EXPECT_EQ(r.status, 2) << threads;
+    EXPECT_NE(r.err.find("--threads must be 0 (auto) to 256"), std::string::npos) << r.err;
+  }
   const catf::test::CliRun missing = catf::test::run_catf("eval --model /nonexistent.catf");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("/nonexistent.catf"), std::string::npos) << missing.err;
@@ -124,6 +130,10 @@ TEST(CliDemo, PredictsFiltersAndWritesPngs) {
   std::size_t pngs = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir / "out")) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 2u);
+  // Bad values are refused before any work, and nothing is created.
+  EXPECT_EQ(catf::test::run_catf("demo --size 10 --out " + (dir / "small").string()).status, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir / "small"));
+  EXPECT_EQ(catf::test::run_catf("demo --town-seed -1 --out " + (dir / "negative").string()).status, 2);
   std::filesystem::remove_all(dir);
 }
 

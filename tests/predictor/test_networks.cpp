@@ -331,6 +331,15 @@ TEST(PredictorNetworks, RankConfidencesCountTheClosestRankSmoothedAndNonIncreasi
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
 }
 
+TEST(PredictorConfig, CalibrationSettingsAreOneKeyALine) {
+  const cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  EXPECT_DOUBLE_EQ(cp::with_selection(c, {"merge_radius=3.5"}).merge_radius, 3.5);
+  EXPECT_THROW(cp::with_selection(c, {"dropout=0.5"}), cp::PredictorError);
+  // A line break would carry another key past the list of what calibration may set.
+  EXPECT_THROW(cp::with_selection(c, {"merge_radius=2\ndropout=0.5"}), cp::PredictorError);
+  EXPECT_THROW(cp::with_selection(c, {"merge_radius=2\rdropout=0.5"}), cp::PredictorError);
+}
+
 TEST(PredictorNetworks, ResNet50IsTheL5kitBaselinesBackbone) {
   // He et al.'s ResNet-50 without its classifier: torchvision's 25,557,032 parameters less the
   // 2048 x 1000 + 1000 of the fully connected layer; 2048 features.

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -118,7 +119,14 @@ struct ReadOptions {
 };
 
 // The format of a predictions file, from its header. Throws FeasibilityError if it is neither.
+// It reads the whole file (gzip too): to read a large file once, take read_predictions_text,
+// then prediction_format and parse_predictions on the text.
 PredictionFormat detect_prediction_format(const std::string& path);
+// The same on text already in memory; `name` is used in messages.
+PredictionFormat prediction_format(std::string_view text, const std::string& name);
+// A predictions file's text, decompressed when it is gzip; catf::Error naming it past 2 GiB, for a
+// directory or a missing file.
+std::string read_predictions_text(const std::string& path);
 
 // Reads either format (chosen by the header). l5kit offsets need options.positions or
 // options.absolute. Hypotheses keep the order of their mode numbers (long) or k (l5kit); an l5kit
