@@ -28,7 +28,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   filter.lambda = args.number("--lambda", filter.lambda);
   if (!(filter.lambda >= 0.0)) throw UsageError("--lambda must be >= 0");
   filter.hard = args.has("--hard");
-  filter.keep = count_flag(args, "--keep", 0, true);
+  filter.keep = count_flag(args, "--keep", 0);  // when given, at least 1 (as catf filter)
   if (!args.has("--filter") && (args.has("--lambda") || args.has("--hard") || args.has("--keep")))
     throw UsageError("--lambda, --hard and --keep need --filter");
 

@@ -36,9 +36,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   filter.lambda = args.number("--lambda", filter.lambda);
   if (filter.lambda < 0.0) throw UsageError("--lambda must be >= 0");
   filter.hard = args.has("--hard");
-  const long keep = args.integer("--keep", 0);
-  if (keep < 0) throw UsageError("--keep must be >= 0");
-  filter.keep = static_cast<std::size_t>(keep);
+  filter.keep = count_flag(args, "--keep", 0);  // when given, at least 1 (as catf filter)
   const long batch = args.integer("--batch", 256);
   if (batch < 1) throw UsageError("--batch must be positive");
 

@@ -196,6 +196,12 @@ void ZarrArray::decode_chunk(const std::string& stored, const std::string& chunk
 
 void ZarrArray::read(std::size_t begin, std::size_t end, std::vector<std::uint8_t>& out) const {
   if (begin > end || end > length_) throw DataError(name_ + ": records [" + std::to_string(begin) + ", " + std::to_string(end) + ") out of range");
+  // The shape in .zarray is the file's word (missing chunks read as the fill value): a read is
+  // bounded before it is allocated, so a forged shape is an error naming the array.
+  constexpr std::size_t kMaxReadBytes = std::size_t{8} << 30;
+  if (end - begin > kMaxReadBytes / itemsize_)
+    throw DataError(name_ + ": " + std::to_string(end - begin) + " records of " + std::to_string(itemsize_) +
+                    " bytes are more than the 8 GiB one read may take (its .zarray's shape)");
   out.resize((end - begin) * itemsize_);
   std::vector<std::uint8_t> chunk;
   for (std::size_t k = begin / chunk_; k * chunk_ < end; ++k) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include "catf/dataset/readers.h"
 #include "catf/dataset/samples.h"
@@ -311,6 +312,15 @@ TEST(L5kit, BadZarrIsAClearError) {
   expect_error([&] { read_tracks(missing.string()); }, "malformed JSON");
   std::filesystem::remove(missing / "agents" / ".zarray");
   expect_error([&] { read_tracks(missing.string(), {TrackFormat::L5kit, false}); }, "no .zarray");
+  // A forged shape: refused before it is allocated (it ran out of memory naming no file).
+  const auto huge = copy("huge.zarr");
+  std::ifstream scenes_in(huge / "scenes" / ".zarray");
+  const std::string scenes((std::istreambuf_iterator<char>(scenes_in)), {});
+  const std::string forged =
+      std::regex_replace(scenes, std::regex("\"shape\"\\s*:\\s*\\[\\s*[0-9]+\\s*\\]"), "\"shape\": [1000000000000000]");
+  ASSERT_NE(forged, scenes);
+  catf::test::write_text(huge / "scenes" / ".zarray", forged);
+  expect_error([&] { read_tracks(huge.string()); }, "scenes/.zarray: 1000000000000000 records of");
   std::filesystem::remove_all(dir);
 }
 

@@ -109,6 +109,7 @@ TEST(CliEval, BadArgumentsAreUsageErrors) {
   EXPECT_EQ(catf::test::run_catf("eval --split sideways").status, 2);
   EXPECT_EQ(catf::test::run_catf("eval --hard").status, 2);  // --hard needs --filter
   EXPECT_EQ(catf::test::run_catf("eval --map x.osm").status, 2);  // --map without --tracks
+  EXPECT_EQ(catf::test::run_catf("eval --filter --keep 0").status, 2);  // as catf filter --keep 0
   // Before libgomp would try to start them (it spun for minutes, or failed to allocate).
   for (const char* threads : {"-1", "100000"}) {
     const catf::test::CliRun r = catf::test::run_catf(std::string("eval --threads ") + threads);
