@@ -14,7 +14,7 @@ feasibility::Predictions read_predictions_file(const Args& args, const std::stri
   options.renormalize = args.has("--renormalize");
   options.absolute = args.has("--absolute");
   if (args.has("--agents") && options.absolute) throw UsageError("give --agents or --absolute, not both");
-  const std::string text = feasibility::read_predictions_text(path);  // read once, gzip too
+  std::string text = feasibility::read_predictions_text(path);  // read once (gzip too), parsed in place
   if (feasibility::prediction_format(text, path) == feasibility::PredictionFormat::L5kit) {
     if (!args.has("--agents") && !options.absolute)
       throw UsageError(path + " is l5kit's wide format, whose coordinates are offsets: give --agents FILE "
@@ -23,7 +23,7 @@ feasibility::Predictions read_predictions_file(const Args& args, const std::stri
   } else if (args.has("--agents") || options.absolute) {
     throw UsageError("--agents and --absolute apply to l5kit's wide format only; " + path + " is the long format");
   }
-  return feasibility::parse_predictions(text, path, options);
+  return feasibility::parse_predictions(std::move(text), path, options);
 }
 
 feasibility::Unmapped unmapped_flag(const Args& args) {

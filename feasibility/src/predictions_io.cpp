@@ -468,8 +468,8 @@ Predictions parse_predictions_text(std::string text, const std::string& name, co
 
 }  // namespace
 
-Predictions parse_predictions(const std::string& text, const std::string& name, const ReadOptions& options) {
-  return parse_predictions_text(text, name, options);
+Predictions parse_predictions(std::string text, const std::string& name, const ReadOptions& options) {
+  return parse_predictions_text(std::move(text), name, options);
 }
 
 Predictions read_predictions(const std::string& path, const ReadOptions& options) {

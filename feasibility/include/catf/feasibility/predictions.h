@@ -133,7 +133,8 @@ std::string read_predictions_text(const std::string& path);
 // hypothesis with confidence 0 and every coordinate 0 is write_pred_csv's padding and is dropped.
 Predictions read_predictions(const std::string& path, const ReadOptions& options = {});
 // The same on text already in memory; `name` is used in messages.
-Predictions parse_predictions(const std::string& text, const std::string& name, const ReadOptions& options = {});
+// (Taken by value: a caller done with the text moves it in, and no copy is made.)
+Predictions parse_predictions(std::string text, const std::string& name, const ReadOptions& options = {});
 
 // CSV with a header naming `timestamp` (or `scene_id`), `track_id` (or `agent_id`), `x` and `y`;
 // other columns are ignored. One row per agent.
