@@ -6,6 +6,7 @@
 #include "catf/dataset/stats.h"
 #include "catf/dataset/town.h"
 #include "commands.h"
+#include "tracks_flag.h"
 
 namespace catf::cli {
 
@@ -17,7 +18,7 @@ int cmd_dataset(const std::vector<std::string>& argv) {
   std::string source, format;
   if (args.has("--tracks")) {
     dataset::TrackReadOptions options;
-    if (args.has("--tracks-format")) options.format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
+    options.format = tracks_format_flag(args);
     options.l5kit_ego = args.has("--l5kit-ego");
     source = args.get("--tracks");
     recordings = dataset::read_tracks(source, options);

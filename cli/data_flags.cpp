@@ -13,6 +13,7 @@
 #include "catf/feasibility/feasibility.h"
 #include "cmd_feasibility_common.h"
 #include "map_source.h"
+#include "tracks_flag.h"
 
 namespace catf::cli {
 
@@ -115,7 +116,7 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
     if (args.has(f)) throw UsageError(std::string(f) + " is for synthetic towns, not with --data or --map/--tracks");
   predictor::CorpusOptions o;
   o.map_options = load_options(args);
-  if (args.has("--tracks-format")) o.track_format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
+  o.track_format = tracks_format_flag(args);
   o.stride = static_cast<int>(stride);
   o.types = split_names(args.get("--types", ""));
   o.split.seed = static_cast<std::uint64_t>(split_seed);

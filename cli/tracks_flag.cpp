@@ -8,9 +8,14 @@
 
 namespace catf::cli {
 
+dataset::TrackFormat tracks_format_flag(const Args& args) {
+  if (!args.has("--tracks-format")) return dataset::TrackFormat::Auto;
+  return as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
+}
+
 std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index) {
   dataset::TrackReadOptions read;
-  if (args.has("--tracks-format")) read.format = as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
+  read.format = tracks_format_flag(args);
   read.l5kit_ego = args.has("--l5kit-ego");
   const std::string path = args.require("--tracks");
   std::vector<dataset::Recording> recordings = dataset::read_tracks(path, read);

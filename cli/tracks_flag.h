@@ -6,10 +6,14 @@
 #include <vector>
 
 #include "args.h"
+#include "catf/dataset/readers.h"
 #include "catf/dataset/tracks.h"
 #include "catf/map/grid_index.h"
 
 namespace catf::cli {
+
+// --tracks-format (Auto when absent); an unknown name is a UsageError.
+dataset::TrackFormat tracks_format_flag(const Args& args);
 
 // Reads --tracks. With an index, warns on stderr (the command goes on) when more than 10 % of the
 // observed positions lie outside the map's extent: the tracks are probably from another map or
