@@ -63,6 +63,12 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   std::ofstream(path, std::ios::binary) << text;
 }
 
+// A whole file's bytes ("" if it cannot be opened).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 // An INTERACTION CSV of `cars` cars driving east at 5 m/s on the demo town's main road (y = -2
 // and 2), for `frames` frames at 10 Hz; car c starts at x = -100 + dx + 12 c.
 inline std::string demo_road_tracks(int frames, int cars = 1, double dx = 0.0) {

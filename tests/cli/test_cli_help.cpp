@@ -3,7 +3,6 @@
 
 #include <cctype>
 #include <filesystem>
-#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -52,12 +51,16 @@ bool mentions(const std::string& text, const std::string& name) {
   return false;
 }
 
+// docs/cli.md, the reference the help points to.
+std::string cli_reference() {
+  const std::string docs = catf::test::read_text(catf::test::source_path("docs/cli.md"));
+  EXPECT_FALSE(docs.empty()) << "docs/cli.md";
+  return docs;
+}
+
 // docs/cli.md is where "Every flag in detail" points: each flag a command's help lists is there.
 TEST(CliHelp, EveryListedFlagIsInTheReference) {
-  std::ifstream in(catf::test::source_path("docs/cli.md"));
-  ASSERT_TRUE(in) << "docs/cli.md";
-  std::stringstream docs;
-  docs << in.rdbuf();
+  const std::string docs = cli_reference();
   const std::regex flag_line("^  (--[a-z][a-z0-9-]*)");
   for (const std::string& command : kCommands) {
     std::istringstream help(run_catf(command + " --help").out);
@@ -66,7 +69,7 @@ TEST(CliHelp, EveryListedFlagIsInTheReference) {
       std::smatch m;
       if (!std::regex_search(line, m, flag_line)) continue;
       ++flags;
-      EXPECT_TRUE(mentions(docs.str(), m[1].str())) << "catf " << command << " " << m[1] << ": not in docs/cli.md";
+      EXPECT_TRUE(mentions(docs, m[1].str())) << "catf " << command << " " << m[1] << ": not in docs/cli.md";
     }
     EXPECT_GT(flags, 0u) << command;
   }
@@ -74,9 +77,7 @@ TEST(CliHelp, EveryListedFlagIsInTheReference) {
 
 // Users' scripts read the --json keys: every top-level key a command prints is in docs/cli.md.
 TEST(CliHelp, EveryJsonKeyIsInTheReference) {
-  std::ifstream in(catf::test::source_path("docs/cli.md"));
-  std::stringstream docs;
-  docs << in.rdbuf();
+  const std::string docs = cli_reference();
   const auto dir = catf::test::temp_dir("json_keys");
   const std::string map = catf::test::source_path("data/maps/demo_town.geojson");
   const std::string tracks = (dir / "tracks.csv").string(), pred = (dir / "pred.csv").string();
@@ -101,7 +102,7 @@ TEST(CliHelp, EveryJsonKeyIsInTheReference) {
     ASSERT_TRUE(j.is_object()) << r.out;
     for (const auto& item : j.items()) {  // waypoints_3 may stand as waypoints_K
       const std::string key = item.key(), per_k = std::regex_replace(key, std::regex("_[0-9]+$"), "_K");
-      EXPECT_TRUE(mentions(docs.str(), key) || mentions(docs.str(), per_k)) << key << ": not in docs/cli.md";
+      EXPECT_TRUE(mentions(docs, key) || mentions(docs, per_k)) << key << ": not in docs/cli.md";
     }
   }
   std::filesystem::remove_all(dir);

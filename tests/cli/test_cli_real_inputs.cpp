@@ -21,13 +21,6 @@ using nlohmann::json;
 
 const std::string kDemoMap = catf::test::source_path("data/maps/demo_town.geojson");
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 json parse_json(const CliRun& run) {
   try {
     return json::parse(run.out);
@@ -65,7 +58,7 @@ TEST(CliRealInputs, GzipTracksGiveTheSameStatsAsThePlainFile) {
   CATF_SHARED_OR_SKIP(plain, "interaction/vehicle_tracks_000.csv");
   const auto dir = catf::test::temp_dir("cli_gz_stats");
   const std::string packed = (dir / "vehicle_tracks_000.csv.gz").string();
-  catf::test::write_text(packed, catf::test::gzip(slurp(plain)));
+  catf::test::write_text(packed, catf::test::gzip(catf::test::read_text(plain)));
   json a = parse_json(run_catf("dataset stats --tracks " + plain + " --json"));
   json b = parse_json(run_catf("dataset stats --tracks " + packed + " --json"));
   EXPECT_EQ(a["tracks"], 74);

@@ -298,8 +298,7 @@ TEST(L5kit, BadZarrIsAClearError) {
   expect_error([&] { read_tracks(truncated.string()); }, "frames/0");
   // A big-endian dtype, a missing field, bad JSON.
   const std::string good = catf::test::shared_data("l5kit/single_scene.zarr/agents/.zarray");
-  std::ifstream in(good);
-  std::string meta((std::istreambuf_iterator<char>(in)), {});
+  const std::string meta = catf::test::read_text(good);
   std::string big = meta;
   big.replace(big.find("\"<f8\""), 5, "\">f8\"");
   expect_error([&] { catf::dataset::detail::ZarrArray::from_metadata(big, "agents/.zarray", ""); }, "big-endian");
@@ -314,8 +313,7 @@ TEST(L5kit, BadZarrIsAClearError) {
   expect_error([&] { read_tracks(missing.string(), {TrackFormat::L5kit, false}); }, "no .zarray");
   // A forged shape: refused before it is allocated (it ran out of memory naming no file).
   const auto huge = copy("huge.zarr");
-  std::ifstream scenes_in(huge / "scenes" / ".zarray");
-  const std::string scenes((std::istreambuf_iterator<char>(scenes_in)), {});
+  const std::string scenes = catf::test::read_text(huge / "scenes" / ".zarray");
   const std::string forged =
       std::regex_replace(scenes, std::regex("\"shape\"\\s*:\\s*\\[\\s*[0-9]+\\s*\\]"), "\"shape\": [1000000000000000]");
   ASSERT_NE(forged, scenes);

@@ -37,9 +37,4 @@ inline map::DrivableMap two_polygon_map() {
   return map::load_geojson(text, "two.geojson", {});
 }
 
-inline std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 }  // namespace catf::test

@@ -122,6 +122,8 @@ TEST_F(Cli, GzipPredictionsReadAsPlainOnes) {
   ASSERT_EQ(zipped.status, 0) << zipped.err;
   EXPECT_EQ(json_value(zipped.out, "offroad_rate"), json_value(plain.out, "offroad_rate"));
   EXPECT_EQ(json_value(zipped.out, "waypoints"), json_value(plain.out, "waypoints"));
+  // The library's own detection reads through the same path.
+  EXPECT_EQ(catf::feasibility::detect_prediction_format(gz), catf::feasibility::PredictionFormat::Long);
 }
 
 TEST_F(Cli, BadUsageAndBadInput) {

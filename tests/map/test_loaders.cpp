@@ -76,13 +76,6 @@ void expect_ring(const Ring& got, const Ring& want) {
 const UtmProjector kUtm(0.0, 0.0);
 Point ll(double lat, double lon) { return kUtm.forward(lat, lon); }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // --- Lanelet2 ---------------------------------------------------------------------------------
 
 TEST(LoadLanelet2, LaneletIsLeftBoundThenReversedRightBound) {
@@ -452,7 +445,7 @@ TEST(LoadSharedData, Argoverse2MapArchive) {
 
 TEST(LoadSharedData, LoadersAgreeWithLoadMapOnText) {
   CATF_SHARED_OR_SKIP(path, "interaction/DR_USA_Intersection_EP0.osm");
-  const DrivableMap direct = load_lanelet2(slurp(path), "EP0", {});
+  const DrivableMap direct = load_lanelet2(catf::test::read_text(path), "EP0", {});
   EXPECT_EQ(direct.report.file, "EP0");
   EXPECT_EQ(direct.vertex_count(), load_map(path).vertex_count());
 }

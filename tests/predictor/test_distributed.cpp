@@ -26,11 +26,6 @@ const std::string kTrain = kResume + " --dropout 0";
 // A port of this test process's own, so that suites running side by side do not meet.
 int port(int offset) { return 20000 + static_cast<int>(::getpid() % 20000) + offset; }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 struct RankRuns {
   int status[2] = {-1, -1};
   std::string err[2];
@@ -49,9 +44,9 @@ RankRuns two_ranks(const fs::path& dir, const std::string& args, int master_port
   RankRuns runs;
   for (int r = 0; r < 2; ++r) {
     const fs::path p = dir / ("rank" + std::to_string(r));
-    const std::string rc = read_text(p.string() + ".rc");
+    const std::string rc = catf::test::read_text(p.string() + ".rc");
     runs.status[r] = rc.empty() ? -1 : std::stoi(rc);
-    runs.err[r] = read_text(p.string() + ".err");
+    runs.err[r] = catf::test::read_text(p.string() + ".err");
   }
   return runs;
 }
@@ -77,7 +72,7 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   EXPECT_NEAR(b, a, 1e-4 * a);
   // Rank 0 alone writes the files; each rank prints its own --json line.
   EXPECT_TRUE(fs::exists(dir / "two.catf.resume"));
-  const std::string rank0 = read_text(dir / "rank0.out"), rank1 = read_text(dir / "rank1.out");
+  const std::string rank0 = catf::test::read_text(dir / "rank0.out"), rank1 = catf::test::read_text(dir / "rank1.out");
   EXPECT_EQ(json_value(rank0, "rank"), 0.0);
   EXPECT_EQ(json_value(rank1, "rank"), 1.0);
   EXPECT_EQ(json_value(rank0, "steps"), 20.0);
@@ -88,7 +83,7 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   EXPECT_LT(json_value(rank0, "allreduce_seconds"), json_value(rank0, "train_seconds"));
   EXPECT_EQ(json_value(one.out, "allreduce_seconds"), 0.0);
   // 20 steps, then nothing more (the epoch it cut counts).
-  EXPECT_EQ(json_value(read_text(dir / "rank0.out"), "last_epoch"), json_value(one.out, "last_epoch"));
+  EXPECT_EQ(json_value(catf::test::read_text(dir / "rank0.out"), "last_epoch"), json_value(one.out, "last_epoch"));
   // By default the gradients go in one all-reduce after the backward pass. Many small buckets
   // sent during it change when they travel, not what arrives: the same weights.
   EXPECT_EQ(json_value(rank0, "allreduce_buckets"), 1.0);
@@ -96,7 +91,7 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   EXPECT_EQ(json_value(one.out, "allreduce_buckets"), 0.0);
   const RankRuns small = two_ranks(dir, kTrain + " --max-steps 20 --bucket-mb 0.01 --out " + (dir / "small.catf").string(), port(6));
   ASSERT_EQ(small.status[0] + small.status[1], 0) << small.err[0] << small.err[1];
-  const std::string small0 = read_text(dir / "rank0.out");
+  const std::string small0 = catf::test::read_text(dir / "rank0.out");
   EXPECT_GT(json_value(small0, "allreduce_buckets"), 10.0);
   EXPECT_GT(json_value(small0, "allreduce_overlapped"), 0.5);  // one copy a rank: most leave before the end
   EXPECT_NEAR(param_l2(dir / "small.catf"), a, 1e-4 * a);
@@ -111,7 +106,7 @@ TEST(CliDistributed, TwoRanksEndWithTheWeightsOfOneProcess) {
   RankRuns resumed = two_ranks(dir, kResume + " --max-steps 20 --resume" + out2, port(2));
   ASSERT_EQ(resumed.status[0], 0) << resumed.err[0];
   ASSERT_EQ(resumed.status[1], 0) << resumed.err[1];
-  EXPECT_NE(read_text(dir / "rank0.out").find("\"resumed\":true"), std::string::npos) << read_text(dir / "rank0.out");
+  EXPECT_NE(catf::test::read_text(dir / "rank0.out").find("\"resumed\":true"), std::string::npos) << catf::test::read_text(dir / "rank0.out");
   const double c = param_l2(dir / "one_r.catf"), d = param_l2(dir / "two_r.catf");
   EXPECT_NEAR(d, c, 1e-4 * c);
   fs::remove_all(dir);

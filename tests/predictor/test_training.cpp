@@ -47,13 +47,6 @@ cp::TrainData make_data(const cp::ModelConfig& c, const World& w, std::size_t n 
   return d;
 }
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Do two model files hold the same weights? (Not their bytes: the records hold timings, and
 // torch archives name module types with a per-process counter.) After the same number of epochs,
 // equal weights also mean the optimiser's state was carried over a resume.
@@ -347,7 +340,7 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   o.epochs = 1;
   o.out = (dir / "m.catf").string();
   cp::train(make_data(o.model, w, 16), o);
-  const std::string good = read_bytes(o.out);
+  const std::string good = catf::test::read_text(o.out);
   const auto expect_error = [&](const std::string& bytes, const std::string& words) {
     const fs::path p = dir / "bad.catf";
     catf::test::write_text(p, bytes);
@@ -366,7 +359,7 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   EXPECT_NO_THROW(cp::Predictor::load(o.out));
   // A resume file whose training state was edited (its checksum made to match) is refused
   // naming the value, not read as 0.
-  ci::CheckpointFile resume = ci::decode_checkpoint(read_bytes(o.out + ".resume"), "m.catf.resume");
+  ci::CheckpointFile resume = ci::decode_checkpoint(catf::test::read_text(o.out + ".resume"), "m.catf.resume");
   const std::size_t at = resume.state.find("step=");
   ASSERT_NE(at, std::string::npos);
   resume.state.insert(at + 5, "x");
