@@ -43,3 +43,8 @@ get_property(CATF_TORCH_LIBRARIES GLOBAL PROPERTY CATF_TORCH_LIBRARIES)
 target_link_libraries(allreduce_bench PRIVATE catf::predictor ${CATF_TORCH_LIBRARIES})
 target_include_directories(allreduce_bench PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
 target_compile_options(allreduce_bench PRIVATE -Wall -Wextra)
+
+# memory_bench: load latency and random-line throughput of one core by working-set size, against
+# the smallest size (in L1) in the same run: what the large maps' rates in map_bench meet.
+add_executable(memory_bench memory_bench.cpp)
+target_compile_options(memory_bench PRIVATE -Wall -Wextra)

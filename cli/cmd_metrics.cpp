@@ -8,6 +8,18 @@
 #include "map_source.h"
 
 namespace catf::cli {
+namespace {
+
+// --steps asks for a horizon every prediction has: a longer one would mix horizons silently.
+void require_steps(const feasibility::Predictions& p, std::size_t steps) {
+  for (const feasibility::AgentPrediction& a : p.agents)
+    if (a.steps < steps)
+      throw UsageError("--steps " + std::to_string(steps) + " is longer than the prediction of agent " + a.agent_id +
+                       " of scene " + a.scene_id + " in " + p.source + " (line " + std::to_string(a.line) + "): " +
+                       std::to_string(a.steps) + " steps");
+}
+
+}  // namespace
 
 int cmd_metrics(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
@@ -24,6 +36,7 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   feasibility::GroundTruth truth = feasibility::read_ground_truth(truth_path);
   if (args.has("--steps")) {  // a shorter horizon: the first N steps of both
     const std::size_t steps = count_flag(args, "--steps", 0);
+    require_steps(predictions, steps);
     predictions = feasibility::first_steps(predictions, steps);
     truth = feasibility::first_steps(truth, steps);
   }

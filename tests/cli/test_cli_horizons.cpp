@@ -63,6 +63,14 @@ TEST(CliHorizons, MetricsOnTheFirstStepsAndFdeWhereTheTruthEnds) {
   EXPECT_DOUBLE_EQ(j["min_fde_1"].get<double>(), 0.0);
   EXPECT_DOUBLE_EQ(j["min_ade_1"].get<double>(), 0.0);
   EXPECT_EQ(run_catf(base + " --steps 0").status, 2);
+  r = run_catf(base + " --steps 4");  // longer than the files: refused, not measured on 3 steps
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--steps 4 is longer than the prediction of agent a of scene s in " + pred + " (line 2): 3 steps"),
+            std::string::npos)
+      << r.err;
+  r = run_catf(base + " --steps 3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["min_fde_1"].get<double>(), 1.0);
   std::filesystem::remove_all(dir);
 }
 
