@@ -5,6 +5,7 @@
 
 #include "args.h"
 #include "catf/common/error.h"
+#include "catf/common/file_io.h"
 #include "commands.h"
 #include "help.h"
 
@@ -56,6 +57,7 @@ int run_main(int argc, char** argv, const std::vector<std::pair<std::string, Com
   for (const auto& [n, c] : commands)
     if (n == first) command = &c;
   if (!command) return elsewhere(argc, argv);
+  catf::remove_partial_writes_on_signals();  // Ctrl-C during a write leaves no temporary file
   try {
     return (*command)(args);
   } catch (const UsageError& e) {

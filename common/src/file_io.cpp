@@ -13,6 +13,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "partial_writes.h"
+
 namespace catf {
 namespace {
 
@@ -80,6 +82,10 @@ std::string gunzip(std::string_view in, const std::string& name, const ReadOptio
   if (in.size() > UINT32_MAX) throw Error(name + ": compressed data over 4 GiB is not supported");
   z_stream z{};
   if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw Error(name + ": cannot start gzip decompression");
+  struct Registered {  // while the temporary file exists
+    int slot = -1;
+    ~Registered() { detail::release_partial_write(slot); }
+  } registered;
   const auto fail = [&](const std::string& what) {
     inflateEnd(&z);
     throw Error(name + ": " + what);
@@ -151,6 +157,10 @@ void write_file_atomically(const std::string& path, std::string_view data) {
   // keeps its first 200 in it (the pid, counter and time keep it unique).
   const fs::path tmp = dir / ("." + target.filename().string().substr(0, 200) + ".tmp." + std::to_string(::getpid()) +
                               "." + std::to_string(counter++) + "." + std::to_string(stamp % 1000000007));
+  struct Registered {  // while the temporary file exists
+    int slot = -1;
+    ~Registered() { detail::release_partial_write(slot); }
+  } registered;
   const auto fail = [&](const std::string& what) {
     const int e = errno;
     ::unlink(tmp.c_str());
@@ -159,6 +169,7 @@ void write_file_atomically(const std::string& path, std::string_view data) {
   {
     Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644));
     if (fd.get() < 0) throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
+    registered.slot = detail::register_partial_write(tmp.c_str());
     std::size_t done = 0;
     while (done < data.size()) {
       const ssize_t w = ::write(fd.get(), data.data() + done, data.size() - done);

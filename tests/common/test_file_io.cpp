@@ -1,8 +1,13 @@
 // Whole-file reads (plain and gzip, by content), their limits and errors, and atomic writes.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "catf/common/csv.h"
 #include "catf/common/file_io.h"
@@ -86,6 +91,52 @@ TEST(WriteFileAtomically, ANameNearTheSystemLimitStillWrites) {
   const std::string path = (dir / (std::string(250, 'a') + ".csv")).string();  // 254 bytes, under 255
   write_file_atomically(path, "x\n");
   EXPECT_EQ(read_file(path), "x\n");
+  std::filesystem::remove_all(dir);
+}
+
+// The names of the temporary files in `dir`.
+std::vector<std::string> temporaries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) names.push_back(e.path().filename().string());
+  return names;
+}
+
+TEST(WriteFileAtomically, ASignalDuringAWriteLeavesNoTemporaryAndTheOldFile) {
+  const auto dir = test::temp_dir("atomic_signal");
+  const std::string path = (dir / "out.bin").string();
+  const std::string data(std::size_t{16} << 20, 'x');
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // writes the same file again and again until the signal
+    remove_partial_writes_on_signals();
+    for (;;) write_file_atomically(path, data);
+  }
+  // Once a write has finished and the next one's temporary file exists, end the child.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool seen = false;
+  while (!seen && std::chrono::steady_clock::now() < deadline) {
+    seen = std::filesystem::exists(path) && !temporaries(dir).empty();
+    if (!seen) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  ::kill(child, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(seen) << "no write in progress seen within 60 s";
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);  // ended as the signal would have ended it
+  EXPECT_TRUE(temporaries(dir).empty()) << temporaries(dir)[0];
+  EXPECT_EQ(std::filesystem::file_size(path), data.size());  // the last finished write, whole
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WriteFileAtomically, RemovePartialWritesLeavesFinishedFiles) {
+  const auto dir = test::temp_dir("atomic_remove");
+  const std::string path = (dir / "done.csv").string();
+  write_file_atomically(path, "x\n");
+  remove_partial_writes();  // no write in progress: nothing to remove
+  EXPECT_EQ(read_file(path), "x\n");
+  EXPECT_TRUE(temporaries(dir).empty());
   std::filesystem::remove_all(dir);
 }
 

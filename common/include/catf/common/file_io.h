@@ -47,6 +47,14 @@ std::string gunzip(std::string_view compressed, const std::string& name, const R
 // even after a crash. Throws catf::Error naming `path`.
 void write_file_atomically(const std::string& path, std::string_view data);
 
+// Removes the temporary files of the atomic writes in progress, so that a process ended by a
+// signal leaves none behind (the files they would replace stay as they were). Async-signal-safe.
+void remove_partial_writes();
+// For a program's main: SIGINT, SIGTERM and SIGHUP, where they have their default action,
+// remove_partial_writes() and then end the process as before. Ignored or handled signals keep
+// their disposition.
+void remove_partial_writes_on_signals();
+
 // "dir/name.csv.gz" -> "name" (the extension and a compression suffix removed).
 std::string file_stem(const std::string& path);
 
