@@ -147,10 +147,25 @@ std::string read_file(const std::string& path, const ReadOptions& limits) {
   return bytes;
 }
 
+// The file a write to `path` replaces: a symbolic link is followed (as the shell's `>` does), so
+// the link stays and its target gets the new content. At most 40 links, as the kernel allows.
+std::filesystem::path write_target(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path p(path);
+  std::error_code ec;
+  for (int hops = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++hops) {
+    if (hops == 40) throw Error(path + ": cannot write (too many levels of symbolic links)");
+    const fs::path link = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = link.is_absolute() ? link : p.parent_path() / link;
+  }
+  return p;
+}
+
 void write_file_atomically(const std::string& path, std::string_view data) {
   namespace fs = std::filesystem;
   static std::atomic<unsigned> counter{0};
-  const fs::path target(path);
+  const fs::path target = write_target(path);
   const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
   // The temporary name adds up to 36 bytes to the file's; a name near the system's 255-byte limit
@@ -182,7 +197,7 @@ void write_file_atomically(const std::string& path, std::string_view data) {
     if (::fsync(fd.get()) != 0) fail("cannot flush to disk");
     if (::close(fd.release()) != 0) fail("write failed on close");
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file into place");
+  if (::rename(tmp.c_str(), target.c_str()) != 0) fail("cannot rename the temporary file into place");
   Fd d(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (d.get() >= 0) ::fsync(d.get());  // the rename itself reaches the disk
 }

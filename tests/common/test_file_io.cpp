@@ -94,6 +94,27 @@ TEST(WriteFileAtomically, ANameNearTheSystemLimitStillWrites) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(WriteFileAtomically, ASymbolicLinkIsFollowedAndStays) {
+  namespace fs = std::filesystem;
+  const auto dir = test::temp_dir("atomic_link");
+  fs::create_directory(dir / "models");
+  write_file_atomically((dir / "models" / "v1.txt").string(), "v1\n");
+  fs::create_symlink("models/v1.txt", dir / "current");  // relative to the link's directory
+  fs::create_symlink(dir / "current", dir / "chain");    // a link to a link
+  write_file_atomically((dir / "chain").string(), "v2\n");
+  EXPECT_TRUE(fs::is_symlink(dir / "chain"));
+  EXPECT_TRUE(fs::is_symlink(dir / "current"));
+  EXPECT_EQ(read_file((dir / "models" / "v1.txt").string()), "v2\n");
+  fs::create_symlink("models/new.txt", dir / "dangling");  // a link to nothing yet: its target is made
+  write_file_atomically((dir / "dangling").string(), "n\n");
+  EXPECT_EQ(read_file((dir / "models" / "new.txt").string()), "n\n");
+  fs::create_symlink("loop_b", dir / "loop_a");
+  fs::create_symlink("loop_a", dir / "loop_b");
+  test::expect_error<Error>([&] { write_file_atomically((dir / "loop_a").string(), "x"); },
+                            {"loop_a", "symbolic links"});
+  std::filesystem::remove_all(dir);
+}
+
 // The names of the temporary files in `dir`.
 std::vector<std::string> temporaries(const std::filesystem::path& dir) {
   std::vector<std::string> names;

@@ -44,7 +44,8 @@ std::string gunzip(std::string_view compressed, const std::string& name, const R
 
 // Writes `data` to a unique temporary file beside `path`, flushes it to disk (fsync), renames it
 // over `path` and syncs the directory: a reader sees the old file or the new one, never a part,
-// even after a crash. Throws catf::Error naming `path`.
+// even after a crash. A symbolic link at `path` is followed: its target is replaced and the link
+// stays. Throws catf::Error naming `path`.
 void write_file_atomically(const std::string& path, std::string_view data);
 
 // Removes the temporary files of the atomic writes in progress, so that a process ended by a
