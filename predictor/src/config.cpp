@@ -1,12 +1,17 @@
 #include "catf/predictor/config.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <map>
+#include <limits>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 namespace catf::predictor {
 
@@ -128,7 +133,26 @@ bool valid_rank_confidences(const std::vector<double>& q, int modes) {
 
 }  // namespace
 
+// A name in the configuration: a short word (it is written into text and JSON as it is).
+bool plain_word(const std::string& v) {
+  if (v.empty() || v.size() > 64) return false;
+  for (const char ch : v)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') return false;
+  return true;
+}
+
 void validate(const ModelConfig& c) {
+  for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection})
+    require(plain_word(*word), "'" + *word + "' is not a name (1..64 letters, digits, '_', '-', '.')");
+  // The largest weight matrices, before any is allocated (a file's configuration is its word):
+  // a transformer's layers, MTP's head. 2^30 weights are 4 GiB.
+  constexpr double kMaxWeights = 1073741824.0;
+  if (is_transformer(c.kind))
+    require(static_cast<double>(c.layers) * c.d_model * (4.0 * c.d_model + 2.0 * c.ffn) * c.ensemble <= kMaxWeights,
+            "layers x d_model x (4 d_model + 2 ffn) x ensemble must be at most 2^30 weights");
+  if (c.kind == ModelKind::Mtp)
+    require(c.mtp_hidden <= 65536 && static_cast<double>(c.mtp_hidden) * c.modes * (2.0 * c.future + 1.0) <= kMaxWeights,
+            "mtp_hidden must be at most 65536, and mtp_hidden x modes x (2 future + 1) at most 2^30 weights");
   require(c.history >= 1 && c.history <= 1000, "history must be 1..1000 frames");
   require(c.future >= 1 && c.future <= 1000, "future must be 1..1000 steps");
   require(c.modes >= 1 && c.modes <= 64, "modes must be 1..64");
@@ -210,8 +234,11 @@ std::string fmt_double(double v) {
 
 int to_int(const std::string& v, const char* key) {
   char* end = nullptr;
+  errno = 0;
   const long x = std::strtol(v.c_str(), &end, 10);
   if (v.empty() || *end) throw PredictorError(std::string("model configuration: ") + key + " '" + v + "' is not an integer");
+  if (errno == ERANGE || x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())
+    throw PredictorError(std::string("model configuration: ") + key + " '" + v + "' is out of range");
   return static_cast<int>(x);
 }
 
@@ -350,7 +377,7 @@ std::string to_json(const ModelConfig& config) {
     first = false;
     out += "\"" + std::string(f.key) + "\":";
     const std::string v = f.get(config);
-    out += f.json == Json::String ? "\"" + v + "\"" : f.json == Json::List ? "[" + v + "]" : v;
+    out += f.json == Json::String ? nlohmann::json(v).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) : f.json == Json::List ? "[" + v + "]" : v;
   }
   return out + "}";
 }

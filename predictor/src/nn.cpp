@@ -931,9 +931,14 @@ std::string save_module(nn::Module& module) {
 
 void load_module(nn::Module& module, const std::string& bytes, const std::string& name) {
   // libtorch replaces each tensor with the archive's, whatever its shape: check the shapes.
-  std::vector<std::pair<std::string, std::vector<std::int64_t>>> shapes;
-  for (const auto& p : module.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
-  for (const auto& b : module.named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
+  struct Expected {
+    std::string key;
+    std::vector<std::int64_t> sizes;
+    caffe2::TypeMeta dtype;
+  };
+  std::vector<Expected> shapes;
+  for (const auto& p : module.named_parameters()) shapes.push_back({p.key(), p.value().sizes().vec(), p.value().dtype()});
+  for (const auto& b : module.named_buffers()) shapes.push_back({b.key(), b.value().sizes().vec(), b.value().dtype()});
   try {
     torch::serialize::InputArchive archive;
     std::istringstream in(bytes);
@@ -943,13 +948,24 @@ void load_module(nn::Module& module, const std::string& bytes, const std::string
     throw PredictorError(name + ": the weights do not fit the model's configuration: " + e.what_without_backtrace());
   }
   std::size_t i = 0;
-  const auto check = [&](const std::string& key, const torch::Tensor& t) {
-    if (i >= shapes.size() || shapes[i].first != key || shapes[i].second != t.sizes().vec())
+  const auto check = [&](const std::string& key, const torch::Tensor& t, bool parameter) {
+    if (i >= shapes.size() || shapes[i].key != key || shapes[i].sizes != t.sizes().vec())
       throw PredictorError(name + ": the weights do not fit the model's configuration (tensor '" + key + "')");
+    // The archive's offsets and strides are the file's word: a tensor must lie inside its
+    // storage, each element once, and hold finite numbers.
+    if (t.dtype() != shapes[i].dtype || !t.has_storage() || !t.is_contiguous())
+      throw PredictorError(name + ": tensor '" + key + "' is not a dense array of the model's type");
     ++i;
+    const std::int64_t capacity = static_cast<std::int64_t>(t.storage().nbytes() / t.element_size());
+    if (t.storage_offset() < 0 || t.storage_offset() > capacity || t.numel() > capacity - t.storage_offset())
+      throw PredictorError(name + ": tensor '" + key + "' lies outside its storage");
+    // Weights are finite; a buffer may hold -inf (an attention mask), never NaN.
+    if (t.is_floating_point() && t.numel() > 0 &&
+        !(parameter ? torch::isfinite(t) : torch::logical_not(torch::isnan(t))).all().item<bool>())
+      throw PredictorError(name + ": tensor '" + key + (parameter ? "' holds a NaN or an infinity" : "' holds a NaN"));
   };
-  for (const auto& p : module.named_parameters()) check(p.key(), p.value());
-  for (const auto& b : module.named_buffers()) check(b.key(), b.value());
+  for (const auto& p : module.named_parameters()) check(p.key(), p.value(), true);
+  for (const auto& b : module.named_buffers()) check(b.key(), b.value(), false);
 }
 
 }  // namespace catf::predictor::internal

@@ -241,6 +241,12 @@ class Run {
       const bool late = leader() && options_.max_minutes > 0.0 && seconds() > options_.max_minutes * 60.0;
       if (group_ ? group_->any(late) : late) break;
     }
+    // A run whose every score was NaN or infinite kept no model: say so, rather than name a file
+    // it never wrote (or an older one at that name).
+    if (leader() && report_.epochs_run > 0 && state_.best_epoch == 0)
+      throw PredictorError(options_.out + ": not written: no epoch reached a finite " +
+                           (val_->count ? "validation minADE" : "training loss") +
+                           " (training diverged; a lower --lr may help)");
     report_.last_epoch = state_.epochs_done;
     report_.best_epoch = state_.best_epoch;
     report_.history = state_.history;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "catf/feasibility/losses.h"
@@ -665,6 +666,64 @@ TEST(PredictorNetworks, SeededInitialisationIsDeterministicAndSaveLoadIsExact) {
   other.d_model = 32;
   auto d = ci::make_net(other);
   EXPECT_THROW(ci::load_module(*d, ci::save_module(*a), "bytes"), cp::PredictorError);
+}
+
+// The bytes of a's weights with its first parameter replaced by `forged` (same shape).
+std::string forged_weights(const cp::ModelConfig& c, const std::function<torch::Tensor(const torch::Tensor&)>& forge) {
+  auto net = ci::make_net(c);
+  torch::NoGradGuard no_grad;
+  torch::Tensor p = net->parameters()[0];
+  p.set_(forge(p.detach().clone()));
+  return ci::save_module(*net);
+}
+
+TEST(PredictorNetworks, ForgedWeightsAreRefusedWithTheTensorsName) {
+  const cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  auto net = ci::make_net(c);
+  const std::string first = net->named_parameters()[0].key();
+  int forgery = 0;
+  const auto refused = [&](const std::string& bytes, const std::string& what) {
+    SCOPED_TRACE("forgery " + std::to_string(++forgery));
+    auto fresh = ci::make_net(c);
+    catf::test::expect_error<cp::PredictorError>([&] { ci::load_module(*fresh, bytes, "m.catf"); },
+                                                  {"m.catf", first, what});
+  };
+  refused(forged_weights(c, [](const torch::Tensor& t) { return t.fill_(std::nan("")); }), "NaN or an infinity");
+  refused(forged_weights(c, [](const torch::Tensor& t) { return t.fill_(INFINITY); }), "NaN or an infinity");
+  // Every element the same memory (stride 0): libtorch cannot train it in place.
+  refused(forged_weights(c, [](const torch::Tensor& t) { return t.flatten()[0].expand(t.sizes()); }), "not a dense array");
+  // The model's own weights load.
+  auto fresh = ci::make_net(c);
+  ci::load_module(*fresh, ci::save_module(*net), "m.catf");
+}
+
+TEST(PredictorConfig, AFilesConfigurationIsCheckedBeforeANetworkIsBuilt) {
+  cp::ModelConfig c = catf::test::tiny_config(cp::ModelKind::Catf);
+  std::string text = cp::to_text(c);
+  const auto with = [&](const std::string& key, const std::string& value) {
+    std::string t = text;
+    const std::size_t at = t.find("\n" + key + "=") + 1;
+    t.replace(at, t.find('\n', at) - at, key + "=" + value);
+    return t;
+  };
+  catf::test::expect_error<cp::PredictorError>([&] { cp::config_from_text(with("history", "4294967306"), "m.catf"); },
+                                                {"m.catf", "history '4294967306' is out of range"});
+  // 48 layers of d_model 4096 and ffn 65536: 2.9 x 10^10 weights, refused before any is allocated.
+  c.layers = 48;
+  c.d_model = 4096;
+  c.heads = 8;
+  c.ffn = 65536;
+  catf::test::expect_error<cp::PredictorError>([&] { ci::make_net(c); }, {"at most 2^30 weights"});
+  c = catf::test::tiny_config(cp::ModelKind::Mtp);
+  c.mtp_hidden = 2000000000;
+  catf::test::expect_error<cp::PredictorError>([&] { ci::make_net(c); }, {"mtp_hidden must be at most 65536"});
+  c = catf::test::tiny_config(cp::ModelKind::Mtp);
+  c.activation = "a\"b";
+  catf::test::expect_error<cp::PredictorError>([&] { cp::validate(c); }, {"is not a name"});
+  c.activation = "relu";
+  EXPECT_NO_THROW(cp::validate(c));
+  const std::string json = cp::to_json(c);
+  EXPECT_NE(json.find("\"activation\":\"relu\""), std::string::npos) << json;
 }
 
 // A coverage-choosing queries model of `seed`, written to `path`.

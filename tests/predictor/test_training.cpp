@@ -136,6 +136,22 @@ TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
   fs::remove_all(dir);
 }
 
+TEST(PredictorTraining, ADivergedRunWritesNoModelAndSaysSo) {
+  const World w;
+  const fs::path dir = catf::test::temp_dir("pred_diverged");
+  cp::TrainOptions o;
+  o.model = catf::test::tiny_config(cp::ModelKind::Catf);
+  o.epochs = 1;
+  o.learning_rate = 1e30;  // the loss goes to NaN at once
+  o.warmup_epochs = 0;
+  o.out = (dir / "m.catf").string();
+  catf::test::write_text(o.out, "an older model\n");
+  catf::test::expect_error<cp::PredictorError>([&] { cp::train(make_data(o.model, w), o); },
+                                                {"m.catf: not written", "no epoch reached a finite validation minADE"});
+  EXPECT_EQ(catf::test::read_text(o.out), "an older model\n");  // left as it was, and not reported as the result
+  fs::remove_all(dir);
+}
+
 TEST(PredictorTraining, SameSeedSameModelAndResumeContinuesExactly) {
   const World w;
   const fs::path dir = catf::test::temp_dir("pred_resume");
