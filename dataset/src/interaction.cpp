@@ -45,6 +45,7 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
   rec.format = "interaction";
   rec.scene_id = catf::file_stem(name) + (has_case ? "_case" + c.key : "");
   std::int64_t lo = INT64_MAX, hi = INT64_MIN;
+  SpanBudget spans(name);
   for (TrackRows& t : c.tracks) {
     std::sort(t.rows.begin(), t.rows.end(), [](const Row& a, const Row& b) { return a.frame < b.frame; });
     for (std::size_t k = 1; k < t.rows.size(); ++k)
@@ -52,17 +53,11 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
         fail(name, std::max(t.rows[k].line, t.rows[k - 1].line),
              "track " + t.id + " has frame " + std::to_string(t.rows[k].frame) + " twice (also line " +
                  std::to_string(std::min(t.rows[k].line, t.rows[k - 1].line)) + ")");
-    // A track holds a state for every frame of its span, so its memory follows the span, not the
-    // rows: a gap of millions of frames in a small file is refused rather than allocated.
-    const std::int64_t span = t.rows.back().frame - t.rows.front().frame + 1;
-    const std::int64_t most = 64 * static_cast<std::int64_t>(t.rows.size()) + (std::int64_t{1} << 20);
-    if (span > most)
-      fail(name, t.rows.back().line,
-           "track " + t.id + " spans " + std::to_string(span) + " frames with " + std::to_string(t.rows.size()) +
-               " rows; at most " + std::to_string(most) + " (64 a row and 2^20 more) are read");
+    spans.track(t.id, t.rows.front().frame, t.rows.back().frame, t.rows.size(), t.rows.back().line);
     lo = std::min(lo, t.rows.front().frame);
     hi = std::max(hi, t.rows.back().frame);
   }
+  spans.recording(lo, hi);
   if (hi - lo >= (std::int64_t{1} << 31)) fail(name, 1, "frame ids span more than 2^31 frames");
   rec.first_frame_id = lo;
   rec.frame_count = hi - lo + 1;

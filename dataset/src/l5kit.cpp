@@ -229,6 +229,10 @@ Recording read_scene(const L5kitZarr& z, std::size_t s, const std::vector<std::u
   z.agents.read(static_cast<std::size_t>(a_lo), static_cast<std::size_t>(a_hi), agent_rows);
 
   const SceneObservations so = collect_observations(z, frame_rows, agent_rows, f0, a_lo, a_hi, include_ego, rec);
+  SpanBudget spans(where);
+  for (std::size_t t = 0; t < so.obs.size(); ++t)
+    if (!so.obs[t].empty()) spans.track(so.ids[t], so.obs[t].front().frame, so.obs[t].back().frame, so.obs[t].size());
+  spans.recording(0, rec.frame_count - 1);
   for (std::size_t t = 0; t < so.obs.size(); ++t) rec.tracks.push_back(assemble_track(so.ids[t], so.obs[t], rec.dt));
   finish_track_types(rec);
   rec.index_frames();

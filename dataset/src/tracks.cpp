@@ -58,6 +58,37 @@ long Recording::find_track(const std::string& id) const {
   return -1;
 }
 
+std::int64_t SpanBudget::allowed(std::size_t rows) const {
+  return 64 * static_cast<std::int64_t>(std::min<std::size_t>(rows, std::size_t{1} << 40)) + (std::int64_t{1} << 20);
+}
+
+std::string SpanBudget::where(std::size_t line) const { return line ? source_ + ":" + std::to_string(line) : source_; }
+
+void SpanBudget::track(const std::string& id, std::int64_t first, std::int64_t last, std::size_t rows, std::size_t line) {
+  // Differences as unsigned: frame ids are the file's, and may be far apart.
+  if (last < first || static_cast<std::uint64_t>(last) - static_cast<std::uint64_t>(first) >= (std::uint64_t{1} << 40))
+    throw DataError(where(line) + ": track " + id + " spans more than 2^40 frames");
+  const std::int64_t span = last - first + 1;
+  if (span > allowed(rows))
+    throw DataError(where(line) + ": track " + id + " spans " + std::to_string(span) + " frames with " +
+                    std::to_string(rows) + " rows; at most " + std::to_string(allowed(rows)) +
+                    " (64 a row and 2^20 more) are read");
+  rows_ += rows;
+  spans_ += span;
+  if (spans_ > allowed(rows_))
+    throw DataError(where(line) + ": the tracks up to " + id + " span " + std::to_string(spans_) + " frames in all with " +
+                    std::to_string(rows_) + " rows; at most " + std::to_string(allowed(rows_)) +
+                    " (64 a row and 2^20 more) are read");
+}
+
+void SpanBudget::recording(std::int64_t lo, std::int64_t hi) const {
+  if (hi < lo) return;
+  const std::uint64_t span = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo) + 1;
+  if (span > static_cast<std::uint64_t>(allowed(rows_)))
+    throw DataError(source_ + ": its frames span " + std::to_string(span) + " frames with " + std::to_string(rows_) +
+                    " rows; at most " + std::to_string(allowed(rows_)) + " (64 a row and 2^20 more) are read");
+}
+
 void Recording::index_frames() {
   for (const Track& t : tracks)
     if (t.first_frame < 0 || t.end_frame() > frame_count || t.present.size() != t.states.size())

@@ -182,6 +182,27 @@ TEST(CommonRoad, Format2018bObstaclesAndBadInput) {
   dup.replace(dup.find("<exact>3</exact>"), 16, "<exact>2</exact>");
   expect_error([&] { parse_commonroad(dup, "dup.xml"); }, "time step 2 twice");
   expect_error([&] { parse_commonroad("<commonRoad/>", "empty.xml"); }, "no dynamic obstacles");
+  // Two states thirty million steps apart: a state for every step between would take 2.4 GB.
+  std::string far = doc;
+  far.replace(far.find("<exact>4</exact>"), 16, "<exact>30000000</exact>");
+  expect_error([&] { parse_commonroad(far, "far.xml"); }, "far.xml: track 11 spans 29999999 frames with 3 rows");
+}
+
+TEST(Tracks, SpansAreBoundedByTheRowsEachAndInAll) {
+  SpanBudget one("f.csv");
+  one.track("a", 0, 1048575 + 64, 1);  // 64 a row and 2^20 more: allowed
+  expect_error([&] { one.track("b", 0, 1048576 + 128, 2, 7); }, "f.csv:7: track b spans 1048705 frames with 2 rows");
+  // Each track within its own bound, but together far beyond: 100 tracks of 2 rows, 10^6 frames each.
+  SpanBudget many("z.zarr");
+  expect_error([&] { for (int k = 0; k < 100; ++k) many.track(std::to_string(k), 0, 999999, 2); },
+               "z.zarr: the tracks up to 1 span 2000000 frames in all with 4 rows");
+  // The recording's frames: two one-row tracks 5 x 10^8 frames apart (a 4 GB frame index).
+  SpanBudget apart("s.csv");
+  apart.track("1", 0, 0, 1);
+  apart.track("2", 536870000, 536870000, 1);
+  expect_error([&] { apart.recording(0, 536870000); }, "s.csv: its frames span 536870001 frames with 2 rows");
+  expect_error([&] { apart.track("3", INT64_MIN, INT64_MAX, 1); }, "track 3 spans more than 2^40 frames");
+  apart.recording(0, 1000);  // well within
 }
 
 TEST(CommonRoad, UncertainStatesAreReadAtTheirCentreAndCounted) {

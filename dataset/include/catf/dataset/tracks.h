@@ -85,6 +85,27 @@ struct Observation {
 // direction above 0.2 m/s, else the previous observed state's heading (0 for the first).
 Track assemble_track(std::string id, const std::vector<Observation>& observations, double dt);
 
+// A track holds a state for every frame of its span and a recording an entry for every frame, so
+// their memory follows the spans, not the rows: a reader checks them before it assembles, and a
+// small file whose frames lie millions apart is refused rather than allocated. Each track and all
+// of them together may span at most 64 frames a row of the file and 2^20 more, and so may the
+// recording. Errors are DataErrors naming `source` (and the line, where given).
+class SpanBudget {
+ public:
+  explicit SpanBudget(std::string source) : source_(std::move(source)) {}
+  // A track observed `rows` times between frames first and last (inclusive).
+  void track(const std::string& id, std::int64_t first, std::int64_t last, std::size_t rows, std::size_t line = 0);
+  // The recording's frames lo..hi (inclusive), once every track is in.
+  void recording(std::int64_t lo, std::int64_t hi) const;
+
+ private:
+  std::int64_t allowed(std::size_t rows) const;
+  std::string where(std::size_t line) const;
+  std::string source_;
+  std::size_t rows_ = 0;
+  std::int64_t spans_ = 0;
+};
+
 // Sets every track's type to its most frequent state type (ties: the first seen), sorts nothing.
 void finish_track_types(Recording& recording);
 
