@@ -62,7 +62,13 @@ OpenedMap open_map(const Args& args) {
   }
   map::DrivableMap loaded = map::load_map(path, load_options(args));
   const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  map::GridIndex index = map::GridIndex::build(loaded, grid_options(args));
+  map::GridIndex index = [&] {
+    try {
+      return map::GridIndex::build(loaded, grid_options(args));
+    } catch (const map::MapError& e) {  // the build's limits do not know the file
+      throw map::MapError(path + ": " + e.what());
+    }
+  }();
   for (const std::string& w : loaded.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   return OpenedMap{std::move(loaded), std::move(index), load_ms};
 }

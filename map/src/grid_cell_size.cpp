@@ -29,11 +29,17 @@ Limits limits_at(double cs, const Box& box, const BoundaryMeasure& b) {
 }
 
 double automatic_cell(const Box& box, const BoundaryMeasure& b, const GridOptions& o) {
-  const double area = std::max(box.width() * box.height(), 1e-12);
+  // The area counts as at least (longer side)^2 / 64: a map of no area (collinear or sliver
+  // rings) would otherwise get cells of nanometres, millions of them along a few edges.
+  const double side = std::max(box.width(), box.height());
+  const double area = std::max({box.width() * box.height(), side * side / 64.0, 1e-12});
   double cs = b.edges ? b.length / static_cast<double>(b.edges) / o.cells_per_edge : 0.0;
   const double fine = std::sqrt(area / static_cast<double>(o.min_cells));  // small maps: at least min_cells
   if (!(cs > 0.0) || !std::isfinite(cs) || cs > fine) cs = fine;
-  while (!limits_at(cs, box, b).fits(o, b.edges)) cs *= 1.05;
+  for (int k = 0; !limits_at(cs, box, b).fits(o, b.edges); ++k) {
+    if (k == 4000) throw MapError("no cell size fits the grid's limits for this map");  // 1.05^4000: never for finite maps
+    cs *= 1.05;
+  }
   return cs;
 }
 
@@ -48,6 +54,10 @@ void lay_out_grid(const Box& box, const BoundaryMeasure& boundary, const GridOpt
   const double w = box.width(), h = box.height();
   const double magnitude = std::max({std::fabs(box.min_x), std::fabs(box.max_x), std::fabs(box.min_y),
                                      std::fabs(box.max_y), w, h});
+  // Sums of edge lengths overflow to infinity for coordinates near the double range's end.
+  if (!std::isfinite(magnitude) || !std::isfinite(boundary.length) || !std::isfinite(boundary.l1_length))
+    throw MapError("map coordinates (up to " + std::to_string(magnitude) +
+                   " m, their edges' lengths overflowing) are too large; move the map's origin closer");
   if (cs == 0.0) {
     cs = automatic_cell(box, boundary, options);
   } else if (const Limits l = limits_at(cs, box, boundary); !l.fits(options, boundary.edges)) {

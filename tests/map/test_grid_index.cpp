@@ -148,6 +148,25 @@ TEST(GridIndex, RefusesEmptyMapsAndAbsurdSizes) {
   DrivableMap far;  // metre-sized polygon 1e13 m from the origin
   far.polygons.push_back(make_polygon({{1e13, 0}, {1e13 + 1, 0}, {1e13, 1}}));
   EXPECT_THROW(GridIndex::build(far), MapError);
+  // Edges near the end of the double range: their lengths overflow (this looped for ever).
+  DrivableMap huge;
+  huge.polygons.push_back(make_polygon({{-1e308, 0}, {1e308, 0}, {0, 1}}));
+  catf::test::expect_error<MapError>([&] { GridIndex::build(huge); }, {"too large"});
+}
+
+TEST(GridIndex, ARingOfNoAreaGetsAFewCellsNotMillions) {
+  // Collinear vertices and a 1000 m x 1 um sliver: the fine rule for small areas would make
+  // nanometre cells (a 56-byte file built a 500 MB index).
+  for (const std::vector<Point>& ring : {std::vector<Point>{{0, 0}, {1, 0}, {2, 0}},
+                                         std::vector<Point>{{0, 0}, {1000, 0}, {500, 1e-6}}}) {
+    DrivableMap m;
+    m.polygons.push_back(make_polygon(ring));
+    const GridIndex index = GridIndex::build(m);
+    EXPECT_LT(index.stats().nx * index.stats().ny, std::size_t{1} << 16);
+    EXPECT_LT(index.stats().bytes, std::size_t{1} << 20);
+    for (const Point& p : ring) EXPECT_EQ(index.drivable(p.x, p.y), drivable_exact(m, p.x, p.y));
+    EXPECT_FALSE(index.drivable(1.0, 0.5));
+  }
 }
 
 TEST(GridIndex, SaveLoadRoundTripAndCorruption) {
