@@ -112,47 +112,90 @@ void check_json_nesting(const std::string& text, const std::string& name) {
 
 }  // namespace
 
-nlohmann::json parse_json(const std::string& text, const std::string& name) {
-  check_json_nesting(text, name);
-  // Tracks where the parser is, so an error (including a number overflow, which carries no
-  // position) can name the element it happened in.
+// A pass over the text without building a document: where the parser is, so that an error
+// (including a number overflow, which carries no position) can name the element it happened in,
+// and what a document would cost. Linear: nlohmann's callback parser rescans a parent array at
+// each object's end, quadratic for arrays of objects (GeoJSON features, Argoverse points).
+class JsonScan : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::size_t values = 0, containers = 0, keys = 0;
+  std::size_t error_byte = 0;
+  std::string error;
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override { return open(false); }
+  bool key(string_t& k) override {
+    ++keys;
+    path_.back().key = k;
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(true); }
+  bool end_array() override { return close(); }
+  bool parse_error(std::size_t byte, const std::string&, const nlohmann::detail::exception& e) override {
+    error_byte = byte;
+    error = e.what();
+    return false;
+  }
+  // "features/3/geometry": the path to the element being parsed.
+  std::string where() const {
+    std::string w;
+    for (const Frame& f : path_) {
+      const std::string step = f.array ? std::to_string(f.index) : f.key;
+      if (!step.empty()) w += (w.empty() ? "" : "/") + step;
+    }
+    return w;
+  }
+
+ private:
   struct Frame {
     bool array;
     std::size_t index;
     std::string key;
   };
-  std::vector<Frame> path;
-  using Event = nlohmann::json::parse_event_t;
-  const auto track = [&path](int, Event event, nlohmann::json& parsed) {
-    switch (event) {
-      case Event::object_start: path.push_back({false, 0, {}}); break;
-      case Event::array_start: path.push_back({true, 0, {}}); break;
-      case Event::key: path.back().key = parsed.get<std::string>(); break;
-      case Event::object_end:
-      case Event::array_end:
-        path.pop_back();
-        if (!path.empty() && path.back().array) ++path.back().index;
-        break;
-      case Event::value:
-        if (!path.empty() && path.back().array) ++path.back().index;
-        break;
-    }
+  bool value() {
+    ++values;
+    if (!path_.empty() && path_.back().array) ++path_.back().index;
     return true;
-  };
-  try {
-    return nlohmann::json::parse(text, track);
-  } catch (const nlohmann::json::exception& e) {
-    std::string where;
-    for (const Frame& f : path) {
-      const std::string step = f.array ? std::to_string(f.index) : f.key;
-      if (!step.empty()) where += (where.empty() ? "" : "/") + step;
-    }
-    std::string message = name + ": JSON parse error";
-    if (const auto* pe = dynamic_cast<const nlohmann::json::parse_error*>(&e))
-      message += " at byte " + std::to_string(pe->byte);
-    if (!where.empty()) message += " in " + where;
-    throw MapError(message + ": " + e.what());
   }
+  bool open(bool array) {
+    ++containers;
+    path_.push_back({array, 0, {}});
+    return true;
+  }
+  bool close() {
+    path_.pop_back();
+    if (!path_.empty() && path_.back().array) ++path_.back().index;
+    return true;
+  }
+  std::vector<Frame> path_;
+};
+
+nlohmann::json parse_json(const std::string& text, const std::string& name) {
+  check_json_nesting(text, name);
+  JsonScan scan;
+  if (!nlohmann::json::sax_parse(text, &scan)) {
+    std::string message = name + ": JSON parse error at byte " + std::to_string(scan.error_byte);
+    if (const std::string where = scan.where(); !where.empty()) message += " in " + where;
+    throw MapError(message + ": " + scan.error);
+  }
+  // The document costs about 16 bytes a value, 48 a container and 64 a key (nlohmann's nodes):
+  // bounded before it is built, since running out of memory inside the library's destructors
+  // would abort rather than throw.
+  constexpr double kMaxDocumentBytes = 4.0 * (1u << 30);
+  const double bytes = 16.0 * static_cast<double>(scan.values) + 48.0 * static_cast<double>(scan.containers) +
+                       64.0 * static_cast<double>(scan.keys);
+  if (bytes > kMaxDocumentBytes)
+    throw MapError(name + ": a JSON document of " + std::to_string(scan.values) + " values and " +
+                   std::to_string(scan.containers) + " arrays and objects would take about " +
+                   std::to_string(static_cast<long long>(bytes / 1e9)) + " GB to read; at most 4 GiB");
+  return nlohmann::json::parse(text);
 }
 
 std::string text_place(const std::string& text, std::ptrdiff_t offset) {
