@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
+#include <functional>
 #include <optional>
+#include <type_traits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "catf/map/load.h"
 #include "catf/map/projection.h"
@@ -93,26 +97,68 @@ class Osm {
   std::unordered_map<std::string, Point> projected_;
 };
 
-// Attaches one unused part to either end of `chain` where an end of the part meets it (the part
-// reversed as needed); false when none meets.
+struct PointHash {
+  std::size_t operator()(const Point& p) const {
+    return std::hash<double>()(p.x) * 1000003u ^ std::hash<double>()(p.y);
+  }
+};
 template <class T>
-bool extend_chain(std::vector<T>& chain, const std::vector<std::vector<T>>& parts, std::vector<bool>& used) {
-  for (std::size_t j = 0; j < parts.size(); ++j) {
-    if (used[j]) continue;
-    std::vector<T> w = parts[j];
-    if (w.back() == chain.back() || w.front() == chain.front()) std::reverse(w.begin(), w.end());
-    if (w.front() == chain.back()) {
-      chain.insert(chain.end(), w.begin() + 1, w.end());
-    } else if (w.back() == chain.front()) {
-      chain.insert(chain.begin(), w.begin(), w.end() - 1);
-    } else {
-      continue;
+using HashOf = std::conditional_t<std::is_same_v<T, Point>, PointHash, std::hash<T>>;
+
+// Joins parts end to end into a chain: starting from one part, it attaches, again and again, the
+// unused part of lowest index that has an end at either end of the chain (reversed as needed).
+// Each part's ends are indexed once, so a bound of many ways joins in linear time.
+template <class T>
+class Chainer {
+ public:
+  explicit Chainer(const std::vector<std::vector<T>>& parts) : parts_(parts), used_(parts.size(), false) {
+    for (std::size_t j = 0; j < parts.size(); ++j) {
+      at_[parts[j].front()].indices.push_back(j);
+      if (!(parts[j].back() == parts[j].front())) at_[parts[j].back()].indices.push_back(j);
     }
-    used[j] = true;
+  }
+  bool used(std::size_t j) const { return used_[j]; }
+  // Starts a chain from part j.
+  std::deque<T> start(std::size_t j) {
+    used_[j] = true;
+    return std::deque<T>(parts_[j].begin(), parts_[j].end());
+  }
+  // Attaches one part to `chain`; false when no unused part meets either end.
+  bool extend(std::deque<T>& chain) {
+    const std::size_t j = std::min(first_unused(chain.back()), first_unused(chain.front()));
+    if (j == kNone) return false;
+    used_[j] = true;
+    const std::vector<T>& w = parts_[j];
+    const bool reverse = w.back() == chain.back() || w.front() == chain.front();
+    const T& first = reverse ? w.back() : w.front();
+    if (first == chain.back()) {
+      if (reverse) chain.insert(chain.end(), w.rbegin() + 1, w.rend());
+      else chain.insert(chain.end(), w.begin() + 1, w.end());
+    } else if (reverse) {
+      chain.insert(chain.begin(), w.rbegin(), w.rend() - 1);
+    } else {
+      chain.insert(chain.begin(), w.begin(), w.end() - 1);
+    }
     return true;
   }
-  return false;
-}
+
+ private:
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  struct Ends {
+    std::vector<std::size_t> indices;  // ascending
+    std::size_t next = 0;              // those before it are used
+  };
+  std::size_t first_unused(const T& end) {
+    const auto it = at_.find(end);
+    if (it == at_.end()) return kNone;
+    Ends& e = it->second;
+    while (e.next < e.indices.size() && used_[e.indices[e.next]]) ++e.next;
+    return e.next < e.indices.size() ? e.indices[e.next] : kNone;
+  }
+  const std::vector<std::vector<T>>& parts_;
+  std::vector<bool> used_;
+  std::unordered_map<T, Ends, HashOf<T>> at_;
+};
 
 // The way members with this role, in file order; a member of another type is an error.
 std::vector<std::string> member_ways(pugi::xml_node relation, const char* role, const std::string& element) {
@@ -138,26 +184,30 @@ std::string id_list(const std::vector<std::string>& ids) {
 std::vector<Point> bound_chain(Osm& osm, const std::vector<std::string>& ways, const char* role,
                                const std::string& element) {
   std::vector<std::vector<Point>> parts;
+  std::size_t vertices = 0;
   for (const std::string& way : ways) {
-    parts.push_back(osm.points(osm.way_nodes(way, element), way, element));  // missing nodes first
+    const std::vector<std::string> nodes = osm.way_nodes(way, element);
+    if ((vertices += nodes.size()) > kMaxMapVertices)  // a way listed many times counts each time
+      throw ElementError(element + ": its " + role + " bound has more than " + std::to_string(kMaxMapVertices) +
+                         " vertices (the limit)");
+    parts.push_back(osm.points(nodes, way, element));  // missing nodes first
     if (parts.back().size() < 2)
       throw ElementError(element + ": " + role + " bound (way " + way + ") has " +
                          detail::count_of(parts.back().size(), "point") + ", at least 2 are needed");
   }
-  std::vector<Point> chain = parts[0];
-  std::vector<bool> used(parts.size(), false);
-  used[0] = true;
+  Chainer<Point> chainer(parts);
+  std::deque<Point> chain = chainer.start(0);
   for (std::size_t joined = 1; joined < parts.size(); ++joined) {
-    if (!extend_chain(chain, parts, used)) {
+    if (!chainer.extend(chain)) {
       std::vector<std::string> loose;
       for (std::size_t j = 0; j < parts.size(); ++j)
-        if (!used[j]) loose.push_back(ways[j]);
+        if (!chainer.used(j)) loose.push_back(ways[j]);
       throw ElementError(element + ": the " + role + " bound's ways " + id_list(ways) +
                          " do not form one chain end to end (way" + (loose.size() > 1 ? "s " : " ") +
                          id_list(loose) + " meet" + (loose.size() > 1 ? "" : "s") + " no end of the others)");
     }
   }
-  return chain;
+  return std::vector<Point>(chain.begin(), chain.end());
 }
 
 void add_lanelet(DrivableMap& map, Osm& osm, pugi::xml_node relation, const std::string& element) {
@@ -187,33 +237,33 @@ std::vector<JoinedRing> join_rings(std::vector<std::pair<std::string, std::vecto
                          ", at least 2 are needed");
   std::vector<JoinedRing> rings;
   std::vector<std::vector<std::string>> nodes;
-  for (const auto& way : ways) nodes.push_back(way.second);
-  std::vector<bool> used(ways.size(), false);
+  for (auto& way : ways) nodes.push_back(std::move(way.second));  // ids stay in `ways`
+  Chainer<std::string> chainer(nodes);
   for (std::size_t start = 0; start < ways.size(); ++start) {
-    if (used[start]) continue;
-    used[start] = true;
-    std::vector<std::string> chain = ways[start].second;
-    while (chain.front() != chain.back() && extend_chain(chain, nodes, used)) {
+    if (chainer.used(start)) continue;
+    std::deque<std::string> chain = chainer.start(start);
+    while (chain.front() != chain.back() && chainer.extend(chain)) {
     }
     JoinedRing ring;
     ring.first_way = ways[start].first;
     ring.closed_by_edge = chain.front() != chain.back();
     if (!ring.closed_by_edge) chain.pop_back();  // the ring is stored open
-    ring.nodes = std::move(chain);
+    ring.nodes.assign(std::make_move_iterator(chain.begin()), std::make_move_iterator(chain.end()));
     rings.push_back(std::move(ring));
   }
   return rings;
 }
 
-// Decided by the first hole vertex that is not also a vertex of the outer ring.
-bool ring_contains(const Ring& outer, const Ring& hole) {
+// Decided by the first hole vertex that is not also a vertex of the outer ring (`vertices`).
+bool ring_contains(const Ring& outer, const std::unordered_set<Point, PointHash>& vertices, const Ring& hole) {
   for (const Point& p : hole)
-    if (std::find(outer.begin(), outer.end(), p) == outer.end()) return detail::ring_covers(outer, p);
+    if (!vertices.count(p)) return detail::ring_covers(outer, p);
   return true;
 }
 
 void add_multipolygon(DrivableMap& map, Osm& osm, pugi::xml_node relation, const std::string& element) {
   std::vector<std::pair<std::string, std::vector<std::string>>> ways[2];  // outer, inner
+  std::size_t vertices = 0;
   for (pugi::xml_node m : relation.children("member")) {
     std::string role = m.attribute("role").value();
     if (role.empty()) role = "outer";  // the usual OSM reading of a member without a role
@@ -222,6 +272,11 @@ void add_multipolygon(DrivableMap& map, Osm& osm, pugi::xml_node relation, const
       throw ElementError(element + ": " + role + " member is not a way");
     const std::string way = m.attribute("ref").value();
     std::vector<std::string> nodes = osm.way_nodes(way, element);
+    // A way may be listed many times: its vertices count each time, before they are copied.
+    vertices += nodes.size();
+    if (map.report.vertices + vertices > kMaxMapVertices)
+      throw ElementError(element + ": its members have more than " + std::to_string(kMaxMapVertices) +
+                         " vertices with the map's others (the limit)");
     osm.points(nodes, way, element);  // resolves every node now, so errors name the way
     ways[role == "outer" ? 0 : 1].emplace_back(way, std::move(nodes));
   }
@@ -246,14 +301,19 @@ void add_multipolygon(DrivableMap& map, Osm& osm, pugi::xml_node relation, const
   if (polygons.size() > 1)
     for (std::size_t k = 0; k < polygons.size(); ++k) polygons[k].id += " outer " + std::to_string(k);
 
+  std::vector<std::unordered_set<Point, PointHash>> outer_vertices;
+  if (polygons.size() > 1)
+    for (const Polygon& p : polygons) outer_vertices.emplace_back(p.outer.begin(), p.outer.end());
   for (const JoinedRing& ring : join_rings(ways[1], "inner", element)) {
     Ring hole = ring_points(ring, "inner");
     // The hole goes to the smallest outer ring that contains it.
     Polygon* owner = polygons.size() == 1 ? &polygons[0] : nullptr;
-    if (polygons.size() > 1)
-      for (Polygon& p : polygons)
-        if (ring_contains(p.outer, hole) && (!owner || detail::ring_area(p.outer) < detail::ring_area(owner->outer)))
-          owner = &p;
+    for (std::size_t k = 0; k < outer_vertices.size(); ++k) {
+      Polygon& p = polygons[k];
+      if (ring_contains(p.outer, outer_vertices[k], hole) &&
+          (!owner || detail::ring_area(p.outer) < detail::ring_area(owner->outer)))
+        owner = &p;
+    }
     if (!owner) throw ElementError(element + ": inner ring at node " + ring.nodes.front() + " lies in no outer ring");
     owner->holes.push_back(std::move(hole));
   }
