@@ -153,6 +153,8 @@ Corpus::Part Corpus::load(std::size_t i) {
       cached = true;
     } catch (const Error& e) {
       if (options_.warn) options_.warn(std::string(e.what()) + "; rebuilding it");
+    } catch (const std::exception& e) {  // any damage, even one that sizes an allocation: rebuild
+      if (options_.warn) options_.warn(cache + ": " + e.what() + "; rebuilding it");
     }
   }
   if (!cached) {

@@ -85,6 +85,9 @@ FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const st
   std::size_t count = 0;
   if (std::sscanf(std::string(s[0]).c_str(), "count=%zu", &count) != 1 || spec_text(spec, count) != s[0])
     throw Error(name + ": the feature cache is of another spec (" + std::string(s[0]) + ")");
+  // The count is the file's word: it must match a section's size before it sizes anything.
+  if (count != s[6].size() / sizeof(f.frame_id[0]))
+    throw Error(name + ": feature cache count " + std::to_string(count) + " does not match its frame ids");
   f.count = count;
   const std::size_t T = static_cast<std::size_t>(spec.tokens()), H = static_cast<std::size_t>(spec.future);
   read_array(s[1], count * T * kStateSize, f.history, "history", name);

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <set>
 
+#include "catf/common/container.h"
 #include "catf/predictor/corpus.h"
+#include "feature_cache.h"
 #include "test_support.h"
 
 namespace cp = catf::predictor;
@@ -134,6 +136,23 @@ TEST(Corpus, WholeFilesGoToOneSplitAndTheCacheGivesTheSameFeatures) {
   cp::Corpus neighbours_again(cp::read_manifest(files.manifest), other, o);
   EXPECT_EQ(neighbours_again.features(catf::dataset::Split::None).neighbours, n.neighbours);
   EXPECT_EQ(neighbours_again.cache_hits(), 12u);
+}
+
+TEST(Corpus, AForgedSampleCountIsRefusedBeforeItSizesAnything) {
+  // A cache entry whose checksum is right but whose count says 2^62 samples (it was an allocation
+  // that failed with "vector::_M_default_append" and escaped the rebuild).
+  catf::predictor::internal::FilePart part;
+  part.features.spec = spec();
+  const std::string bytes = catf::predictor::internal::encode_part(part);
+  const catf::ContainerFormat format = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 1, 11, "feature cache"};
+  std::vector<std::string_view> sections = catf::decode_sections(format, bytes, "x");
+  std::string header(sections[0]);
+  ASSERT_EQ(header.rfind("count=0 ", 0), 0u) << header;
+  header.replace(0, 7, "count=4611686018427387904");
+  sections[0] = header;
+  catf::test::expect_error<catf::Error>(
+      [&] { catf::predictor::internal::decode_part(catf::encode_sections(format, sections), spec(), "c.catffeat"); },
+      {"c.catffeat", "count 4611686018427387904 does not match its frame ids"});
 }
 
 TEST(Corpus, FewFilesAreSplitInTimeAndWeightsRepeatTrainingSamples) {
