@@ -176,12 +176,12 @@ const ZarrField& ZarrArray::field(const std::string& name, char kind, std::size_
 }
 
 void ZarrArray::decode_chunk(const std::string& stored, const std::string& chunk_name, std::vector<std::uint8_t>& out) const {
+  // The sizes are checked against the stored chunk before the buffer is sized from .zarray.
   const std::size_t want = chunk_ * itemsize_;
-  out.resize(want);
   if (!blosc_) {
     if (stored.size() != want)
       throw DataError(chunk_name + ": raw chunk has " + std::to_string(stored.size()) + " bytes, expected " + std::to_string(want));
-    std::memcpy(out.data(), stored.data(), want);
+    out.assign(stored.begin(), stored.end());
     return;
   }
   std::size_t nbytes = 0;
@@ -190,6 +190,7 @@ void ZarrArray::decode_chunk(const std::string& stored, const std::string& chunk
   if (nbytes != want)
     throw DataError(chunk_name + ": blosc chunk holds " + std::to_string(nbytes) + " bytes, expected " + std::to_string(want) +
                     " (" + std::to_string(chunk_) + " records of " + std::to_string(itemsize_) + ")");
+  out.resize(want);
   const int n = blosc_decompress_ctx(stored.data(), out.data(), out.size(), 1);
   if (n < 0 || static_cast<std::size_t>(n) != want) throw DataError(chunk_name + ": blosc decompression failed (" + std::to_string(n) + ")");
 }

@@ -340,6 +340,13 @@ TEST(L5kit, BadZarrIsAClearError) {
   ASSERT_NE(forged, scenes);
   catf::test::write_text(huge / "scenes" / ".zarray", forged);
   expect_error([&] { read_tracks(huge.string()); }, "scenes/.zarray: 1000000000000000 records of");
+  // Forged chunks (just under the 2 GiB a chunk may hold): the stored chunk's size is checked
+  // before the buffer is sized (it zero-filled up to 2 GB first).
+  const std::string chunked =
+      std::regex_replace(scenes, std::regex("\"chunks\"\\s*:\\s*\\[\\s*[0-9]+\\s*\\]"), "\"chunks\": [10000000]");
+  ASSERT_NE(chunked, scenes);
+  catf::test::write_text(huge / "scenes" / ".zarray", chunked);
+  expect_error([&] { read_tracks(huge.string()); }, "blosc chunk holds");
   std::filesystem::remove_all(dir);
 }
 
