@@ -1,5 +1,8 @@
 #include "checkpoint.h"
 
+#include <cstring>
+#include <fstream>
+
 #include "catf/common/container.h"
 #include "catf/common/file_io.h"
 #include "catf/predictor/error.h"
@@ -37,6 +40,12 @@ void write_checkpoint(const std::string& path, const CheckpointFile& file) {
 }
 
 std::string read_checkpoint_bytes(const std::string& path) {
+  // The magic first: a device or a huge file of something else is refused at once, not after
+  // reading up to the 4 GiB limit.
+  char magic[sizeof kFormat.magic] = {};
+  std::ifstream in(path, std::ios::binary);
+  if (in.read(magic, sizeof magic) && std::memcmp(magic, kFormat.magic, sizeof magic) != 0)
+    throw PredictorError(path + ": not a catf model file (bad magic)");
   return read_file_as<PredictorError>(path, {std::size_t{4} << 30, "model file", false});
 }
 

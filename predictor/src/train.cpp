@@ -409,7 +409,26 @@ class Run {
     } catch (const c10::Error& e) {
       throw PredictorError(resume_path() + ": cannot restore the optimiser: " + e.what_without_backtrace());
     }
+    check_optimizer_state();
     report_.resumed = true;
+  }
+
+  // Adam's moments as read must match the parameters they belong to (libtorch takes them as
+  // they are, and a mismatch would fail inside the first step).
+  void check_optimizer_state() const {
+    std::size_t k = 0;
+    for (const auto& group : optimizer_->param_groups())
+      for (const torch::Tensor& p : group.params()) {
+        ++k;
+        const auto it = optimizer_->state().find(c10::guts::to_string(p.unsafeGetTensorImpl()));
+        if (it == optimizer_->state().end()) continue;  // not stepped yet
+        const auto& state = static_cast<const torch::optim::AdamParamState&>(*it->second);
+        for (const torch::Tensor& m : {state.exp_avg(), state.exp_avg_sq()})
+          if (!m.defined() || m.sizes() != p.sizes() || m.dtype() != p.dtype() || !m.is_contiguous() ||
+              !torch::isfinite(m).all().item<bool>())
+            throw PredictorError(resume_path() + ": cannot restore the optimiser: its state for parameter " +
+                                 std::to_string(k) + " does not fit the model");
+      }
   }
 
   // A strided subset of --val-limit samples, fixed for the run.

@@ -372,6 +372,8 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   version[8] = 7;
   expect_error(version, "version 7");
   EXPECT_THROW(cp::Predictor::load((dir / "missing.catf").string()), cp::PredictorError);
+  // A device is refused by its first bytes, not after reading up to the 4 GiB limit.
+  catf::test::expect_error<cp::PredictorError>([&] { cp::Predictor::load("/dev/zero"); }, {"/dev/zero", "bad magic"});
   EXPECT_NO_THROW(cp::Predictor::load(o.out));
   // A resume file whose training state was edited (its checksum made to match) is refused
   // naming the value, not read as 0.
@@ -385,6 +387,28 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   again.epochs = 2;
   catf::test::expect_error<cp::PredictorError>([&] { cp::train(make_data(o.model, w, 16), again); },
                                                {"m.catf.resume", "'step'"});
+  fs::remove_all(dir);
+}
+
+TEST(PredictorTraining, AResumeWhoseOptimiserIsAnotherModelsIsRefused) {
+  const World w;
+  const fs::path dir = catf::test::temp_dir("pred_resume_optimiser");
+  cp::TrainOptions a;
+  a.model = catf::test::tiny_config(cp::ModelKind::Catf);
+  a.epochs = 1;
+  a.out = (dir / "a.catf").string();
+  cp::TrainOptions b = a;
+  b.model.d_model = 32;
+  b.out = (dir / "b.catf").string();
+  cp::train(make_data(a.model, w, 16), a);
+  cp::train(make_data(b.model, w, 16), b);
+  ci::CheckpointFile resume = ci::decode_checkpoint(catf::test::read_text(a.out + ".resume"), "a");
+  resume.optimizer = ci::decode_checkpoint(catf::test::read_text(b.out + ".resume"), "b").optimizer;
+  catf::test::write_text(a.out + ".resume", ci::encode_checkpoint(resume));
+  a.resume = true;
+  a.epochs = 2;
+  catf::test::expect_error<cp::PredictorError>([&] { cp::train(make_data(a.model, w, 16), a); },
+                                               {"a.catf.resume", "cannot restore the optimiser"});
   fs::remove_all(dir);
 }
 
