@@ -3,6 +3,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <cstdlib>
@@ -63,7 +64,10 @@ void run_network(NetImpl& net, std::vector<BatchBuilder>& builders, const Featur
   conf.resize(n * K);
   if (n == 0) return;
   if (builders.empty()) builders.resize(1);
-  batch = std::max<std::size_t>(1, batch);
+  // A batch's rasters as floats and the backbone's activations take about 16 bytes a raster
+  // byte: at most 1 GiB a batch (a model of 1024 x 1024 rasters asked 8 GiB at batch 256).
+  const std::size_t per_agent = std::max<std::size_t>(1, 16 * f.raster_bytes());
+  batch = std::clamp<std::size_t>(batch, 1, std::max<std::size_t>(1, (std::size_t{1} << 30) / per_agent));
   const bool was_training = net.is_training();
   net.eval();
   const int threads = torch::get_num_threads();
