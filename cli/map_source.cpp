@@ -1,6 +1,7 @@
 #include "map_source.h"
 
 #include "catf/map/error.h"
+#include "catf/map/projection.h"
 
 #include <unistd.h>
 
@@ -22,6 +23,7 @@ map::LoadOptions load_options(const Args& args) {
     options.origin_lat = parse_double(text.substr(0, comma), "--origin latitude");
     options.origin_lon = parse_double(text.substr(comma + 1), "--origin longitude");
     options.origin_set = true;
+    as_usage_error([&] { map::UtmProjector(options.origin_lat, options.origin_lon); });  // in range: exit 2, not 1
   }
   options.lenient = args.has("--lenient");
   return options;

@@ -81,6 +81,19 @@ TEST(CliRealInputs, MapInDegreesWithoutAnOriginWarns) {
   EXPECT_EQ(run.err.find("longitude/latitude"), std::string::npos) << run.err;
   run = run_catf("map-info --map " + kDemoMap);  // metres: no warning
   EXPECT_EQ(run.err.find("longitude/latitude"), std::string::npos) << run.err;
+  run = run_catf("map-info --map " + path + " --origin 85,8.4");  // beyond UTM: a value the flag does not take
+  EXPECT_EQ(run.status, 2) << run.err;
+  EXPECT_NE(run.err.find("is not a latitude in [-84, 84]"), std::string::npos) << run.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliRealInputs, AMapTheGridCannotHoldIsAnErrorNamingTheFile) {
+  const auto dir = catf::test::temp_dir("cli_huge_map");
+  const std::string path = (dir / "huge.geojson").string();
+  catf::test::write_text(path, R"({"type":"Polygon","coordinates":[[[-1e308,0],[1e308,0],[0,1]]]})");  // hung before
+  const CliRun run = run_catf("map-info --map " + path);
+  EXPECT_EQ(run.status, 1) << run.err;
+  EXPECT_NE(run.err.find(path + ": map coordinates"), std::string::npos) << run.err;
   std::filesystem::remove_all(dir);
 }
 
