@@ -83,15 +83,21 @@ void expect_seeded_repeatability(cp::TrainOptions o, const cp::TrainData& data, 
   EXPECT_FALSE(same_weights(dir / "a.catf.resume", dir / "c.catf.resume"));
 }
 
+// `epochs` of the tiny catf configuration into DIR/NAME.
+cp::TrainOptions tiny_run(const fs::path& dir, const std::string& name, int epochs) {
+  cp::TrainOptions o;
+  o.model = catf::test::tiny_config(cp::ModelKind::Catf);
+  o.epochs = epochs;
+  o.out = (dir / name).string();
+  return o;
+}
+
 }  // namespace
 
 TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
   const World w;
   const fs::path dir = catf::test::temp_dir("pred_train");
-  cp::TrainOptions o;
-  o.model = catf::test::tiny_config(cp::ModelKind::Catf);
-  o.epochs = 2;
-  o.out = (dir / "m.catf").string();
+  cp::TrainOptions o = tiny_run(dir, "m.catf", 2);
   o.curves_png = (dir / "m.png").string();
   int calls = 0, ends = 0;
   o.progress = [&](const cp::TrainProgress& p) {
@@ -139,12 +145,9 @@ TEST(PredictorTraining, WritesModelResumeAndCurvesThatLoadAndPredict) {
 TEST(PredictorTraining, ADivergedRunWritesNoModelAndSaysSo) {
   const World w;
   const fs::path dir = catf::test::temp_dir("pred_diverged");
-  cp::TrainOptions o;
-  o.model = catf::test::tiny_config(cp::ModelKind::Catf);
-  o.epochs = 1;
+  cp::TrainOptions o = tiny_run(dir, "m.catf", 1);
   o.learning_rate = 1e30;  // the loss goes to NaN at once
   o.warmup_epochs = 0;
-  o.out = (dir / "m.catf").string();
   catf::test::write_text(o.out, "an older model\n");
   catf::test::expect_error<cp::PredictorError>([&] { cp::train(make_data(o.model, w), o); },
                                                 {"m.catf: not written", "no epoch reached a finite validation minADE"});
@@ -393,13 +396,8 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
 TEST(PredictorTraining, AResumeWhoseOptimiserIsAnotherModelsIsRefused) {
   const World w;
   const fs::path dir = catf::test::temp_dir("pred_resume_optimiser");
-  cp::TrainOptions a;
-  a.model = catf::test::tiny_config(cp::ModelKind::Catf);
-  a.epochs = 1;
-  a.out = (dir / "a.catf").string();
-  cp::TrainOptions b = a;
+  cp::TrainOptions a = tiny_run(dir, "a.catf", 1), b = tiny_run(dir, "b.catf", 1);
   b.model.d_model = 32;
-  b.out = (dir / "b.catf").string();
   cp::train(make_data(a.model, w, 16), a);
   cp::train(make_data(b.model, w, 16), b);
   ci::CheckpointFile resume = ci::decode_checkpoint(catf::test::read_text(a.out + ".resume"), "a");
