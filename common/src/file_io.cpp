@@ -82,10 +82,6 @@ std::string gunzip(std::string_view in, const std::string& name, const ReadOptio
   if (in.size() > UINT32_MAX) throw Error(name + ": compressed data over 4 GiB is not supported");
   z_stream z{};
   if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw Error(name + ": cannot start gzip decompression");
-  struct Registered {  // while the temporary file exists
-    int slot = -1;
-    ~Registered() { detail::release_partial_write(slot); }
-  } registered;
   const auto fail = [&](const std::string& what) {
     inflateEnd(&z);
     throw Error(name + ": " + what);
