@@ -17,11 +17,8 @@ int cmd_dataset(const std::vector<std::string>& argv) {
   std::vector<dataset::Recording> recordings;
   std::string source, format;
   if (args.has("--tracks")) {
-    dataset::TrackReadOptions options;
-    options.format = tracks_format_flag(args);
-    options.l5kit_ego = args.has("--l5kit-ego");
     source = args.get("--tracks");
-    recordings = dataset::read_tracks(source, options);
+    recordings = read_tracks_flag(args, nullptr);  // no map here to check the positions against
     format = recordings.front().format;
   } else {  // the default data: the synthetic town
     dataset::TownOptions town;

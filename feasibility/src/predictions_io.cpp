@@ -451,9 +451,7 @@ PredictionFormat detect_prediction_format(const std::string& path) {
   return prediction_format(read_predictions_text(path), path);
 }
 
-namespace {
-
-Predictions parse_predictions_text(std::string text, const std::string& name, const ReadOptions& options) {
+Predictions parse_predictions(std::string text, const std::string& name, const ReadOptions& options) {
   CsvReader reader(std::move(text), name);
   std::vector<std::string_view> header;
   if (!reader.next(header)) fail(name, 1, "empty file, expected a header");
@@ -466,14 +464,8 @@ Predictions parse_predictions_text(std::string text, const std::string& name, co
   }
 }
 
-}  // namespace
-
-Predictions parse_predictions(std::string text, const std::string& name, const ReadOptions& options) {
-  return parse_predictions_text(std::move(text), name, options);
-}
-
 Predictions read_predictions(const std::string& path, const ReadOptions& options) {
-  return parse_predictions_text(read_predictions_text(path), path, options);
+  return parse_predictions(read_predictions_text(path), path, options);
 }
 
 // ---- agent positions ------------------------------------------------------------------------

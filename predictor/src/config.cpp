@@ -131,8 +131,6 @@ bool valid_rank_confidences(const std::vector<double>& q, int modes) {
   return std::abs(sum - 1.0) < 1e-6;
 }
 
-}  // namespace
-
 // A name in the configuration: a short word (it is written into text and JSON as it is).
 bool plain_word(const std::string& v) {
   if (v.empty() || v.size() > 64) return false;
@@ -140,6 +138,8 @@ bool plain_word(const std::string& v) {
     if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') return false;
   return true;
 }
+
+}  // namespace
 
 void validate(const ModelConfig& c) {
   for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection})
@@ -377,7 +377,10 @@ std::string to_json(const ModelConfig& config) {
     first = false;
     out += "\"" + std::string(f.key) + "\":";
     const std::string v = f.get(config);
-    out += f.json == Json::String ? nlohmann::json(v).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) : f.json == Json::List ? "[" + v + "]" : v;
+    if (f.json == Json::String)
+      out += nlohmann::json(v).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // escaped
+    else
+      out += f.json == Json::List ? "[" + v + "]" : v;
   }
   return out + "}";
 }
