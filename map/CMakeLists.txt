@@ -15,7 +15,9 @@ target_include_directories(catf_map
 target_link_libraries(catf_map
   PUBLIC catf::common Threads::Threads
   PRIVATE CGAL::CGAL pugixml::pugixml nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
-target_compile_options(catf_map PRIVATE -Wall -Wextra)
+# The filtered predicates' error bounds assume every product is rounded on its own: no fused
+# multiply-adds, even when a user's flags target a CPU that has them.
+target_compile_options(catf_map PRIVATE -Wall -Wextra -ffp-contract=off)
 # The grid query counts bits on every query near an edge; every x86-64 CPU since 2008 has POPCNT.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_compile_options(catf_map PRIVATE -mpopcnt)

@@ -21,19 +21,20 @@ namespace catf::map {
 template <typename Get>
 void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) const {
   double x, y;
+  std::uint64_t i4, j4;  // quarter-cell coordinates (Locator)
+  const Locator locate = locator();
   if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10)) {
-    std::size_t tile;
-    std::uint32_t column, bit;
     for (std::size_t k = 0; k < n; ++k) {  // all in cache: a point at a time
       get(k, x, y);
-      out[k] = locate(x, y, tile, column, bit) && answer(tile, bit, column, x, y);
+      out[k] = locate(x, y, i4, j4) && answer(i4, j4, x, y);
     }
     return;
   }
   constexpr std::size_t kChunk = 128;  // a point's place in its chunk fits 8 bits, its cell's bit 6 more
   constexpr std::size_t kStages = 6;
-  // A chunk's points still to be answered: key = place in the chunk | cell bit << 8, and the
-  // index the next stage reads (tile, block, run start, word).
+  // A chunk's points still to be answered: key = place in the chunk | (i4 & 31) << 8 |
+  // (j4 & 31) << 13 (the low bits of the quarter-cell coordinates: the cell in its tile and the
+  // sub-cell in its cell), and the index the next stage reads (tile, block, run start, word).
   struct Chunk {
     std::size_t begin = 0, count = 0;
     std::uint32_t key[kChunk];
@@ -44,12 +45,12 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     std::size_t found = 0;
     for (std::size_t k = 0; k < c.count; ++k) {
       get(c.begin + k, x, y);
-      std::size_t tile = 0;
-      std::uint32_t column = 0, bit = 0;  // a point outside the grid keeps these, and is dropped
-      const bool valid = locate(x, y, tile, column, bit);
+      i4 = j4 = 0;  // a point outside the grid keeps these, and is dropped
+      const bool valid = locate(x, y, i4, j4);
+      const std::size_t tile = tile_of(i4, j4);
       __builtin_prefetch(&groups[tile >> 6]);
       out[c.begin + k] = 0;
-      c.key[found] = static_cast<std::uint32_t>(k) | bit << 8;
+      c.key[found] = static_cast<std::uint32_t>(k | (i4 & 31) << 8 | (j4 & 31) << 13);
       c.index[found] = tile;
       found += valid;
     }
@@ -73,7 +74,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     std::size_t found = 0;
     for (std::size_t e = 0; e < c.count; ++e) {
       const detail::Block& b = blocks[c.index[e]];
-      const std::uint32_t b_bit = c.key[e] >> 8;
+      const std::uint32_t b_bit = bit_of(c.key[e] >> 8 & 31, c.key[e] >> 13);
       out[c.begin + (c.key[e] & 255)] = (b.inside >> b_bit) & 1;
       c.key[found] = c.key[e];
       c.index[found] = run_of(b, b_bit);
@@ -87,8 +88,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     for (std::size_t e = 0; e < c.count; ++e) {
       const detail::RunStart r = run_starts[c.index[e]];
       const std::uint32_t at = c.key[e] & 255;
-      get(c.begin + at, x, y);
-      const std::uint32_t state = subcell_state(r.subcells, x, y);
+      const std::uint32_t state = (r.subcells >> subcell_shift(c.key[e] >> 8, c.key[e] >> 13)) & 3;
       out[c.begin + at] = state >> 1;
       c.key[found] = c.key[e];
       c.index[found] = r.word;
@@ -112,10 +112,8 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     for (std::size_t e = 0; e < c.count; ++e) {
       const std::uint32_t at = c.key[e] & 255;
       get(c.begin + at, x, y);
-      std::size_t tile = 0;
-      std::uint32_t column = 0, bit = 0;
-      locate(x, y, tile, column, bit);  // its column again (valid: it reached a block)
-      out[c.begin + at] = query_run(c.index[e], column, x, y);
+      locate(x, y, i4, j4);  // its column again (valid: it reached a block)
+      out[c.begin + at] = query_run(c.index[e], static_cast<std::uint32_t>(i4 >> detail::kSubcellShift), x, y);
     }
   };
   const std::size_t chunks = (n + kChunk - 1) / kChunk;

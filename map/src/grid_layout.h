@@ -138,24 +138,9 @@ struct GridIndex::Impl {
 
   // Points the views at `owned`.
   void bind_owned();
-  bool query_boundary(const detail::Block& block, std::uint32_t bit, std::uint32_t column, double x, double y) const {
-    const detail::RunStart r = run_starts[run_of(block, bit)];
-    const std::uint32_t state = subcell_state(r.subcells, x, y);
-    return state ? state == 2 : query_run(r.word, column, x, y);
-  }
   // The answer in the boundary cell of `column` whose run starts at words[word].
   bool query_run(std::size_t word, std::uint32_t column, double x, double y) const {
     return detail::run_answer(&words[word], vertices.data, corner_x[column], x, y);
-  }
-  // The state of (x, y)'s sub-cell (RunStart) in its cell's `subcells`; (x, y) in the grid.
-  std::uint32_t subcell_state(std::uint32_t subcells, double x, double y) const {
-    const double fx = (x - x0) * inv_cell_size, fy = (y - y0) * inv_cell_size;
-    // fx - floor(fx) is exact, and so is its product by 4: a point's sub-cell is decided exactly
-    // as its cell is, and the margin covers the rounding of fx itself.
-    const auto sub = [](double f) {
-      return std::min(detail::kSubcells - 1, static_cast<std::uint32_t>((f - static_cast<std::uint32_t>(f)) * detail::kSubcells));
-    };
-    return (subcells >> (2 * (sub(fy) * detail::kSubcells + sub(fx)))) & 3;
   }
   std::size_t memory_bytes() const;
   // Fills the cell counts and the size in stats from the arrays (not boundary_edge_refs).
@@ -163,25 +148,43 @@ struct GridIndex::Impl {
   // Edges over all boundary runs (a walk over every run).
   std::size_t count_edge_refs() const;
 
-  // The tile holding (x, y) and the cell's column and bit in it; false outside the grid.
-  bool locate(double x, double y, std::size_t& tile, std::uint32_t& column, std::uint32_t& bit) const {
-    const double fx = (x - x0) * inv_cell_size;
-    const double fy = (y - y0) * inv_cell_size;
-    // Written so that NaN fails the test.
-    if (!(fx >= 0.0 && fy >= 0.0 && fx < static_cast<double>(nx) && fy < static_cast<double>(ny))) return false;
-    const auto i = static_cast<std::uint32_t>(fx);
-    const auto j = static_cast<std::uint32_t>(fy);
-    column = i;
-    bit = ((j & detail::kBlockMask) << detail::kBlockShift) | (i & detail::kBlockMask);
-    tile = static_cast<std::size_t>(j >> detail::kBlockShift) * bx + (i >> detail::kBlockShift);
-    return true;
+  // Finds the sub-cell (RunStart) of a point: quarter-cell coordinates i4, j4 whose cell is
+  // (i4 >> 2, j4 >> 2). Scaling by 4 is exact, so this is the cell and sub-cell that
+  // (x - x0) / cell_size decides, and the margin covers its rounding. A copy in locals keeps the
+  // batch's loops from reloading the fields after every byte they write.
+  struct Locator {
+    double x0, y0, scale, nx4, ny4;
+    bool operator()(double x, double y, std::uint64_t& i4, std::uint64_t& j4) const {
+      const double fx = (x - x0) * scale, fy = (y - y0) * scale;
+      // Written so that NaN fails the test.
+      if (!(fx >= 0.0 && fy >= 0.0 && fx < nx4 && fy < ny4)) return false;
+      i4 = static_cast<std::uint64_t>(fx);
+      j4 = static_cast<std::uint64_t>(fy);
+      return true;
+    }
+  };
+  Locator locator() const {
+    constexpr double k = detail::kSubcells;
+    return {x0, y0, inv_cell_size * k, static_cast<double>(nx) * k, static_cast<double>(ny) * k};
+  }
+  // From quarter-cell coordinates: the cell's tile, its bit in the tile's block, and the shift
+  // of its sub-cell's state in RunStart::subcells.
+  std::size_t tile_of(std::uint64_t i4, std::uint64_t j4) const {
+    constexpr std::uint32_t shift = detail::kSubcellShift + detail::kBlockShift;
+    return static_cast<std::size_t>(j4 >> shift) * bx + static_cast<std::size_t>(i4 >> shift);
+  }
+  static std::uint32_t bit_of(std::uint64_t i4, std::uint64_t j4) {
+    const auto c = [](std::uint64_t q) { return static_cast<std::uint32_t>(q >> detail::kSubcellShift) & detail::kBlockMask; };
+    return c(j4) << detail::kBlockShift | c(i4);
+  }
+  static std::uint32_t subcell_shift(std::uint64_t i4, std::uint64_t j4) {
+    constexpr std::uint32_t mask = detail::kSubcells - 1;
+    return 2 * ((static_cast<std::uint32_t>(j4) & mask) * detail::kSubcells + (static_cast<std::uint32_t>(i4) & mask));
   }
 
   bool query(double x, double y) const {
-    std::size_t tile;
-    std::uint32_t column, bit;
-    if (!locate(x, y, tile, column, bit)) return false;
-    return answer(tile, bit, column, x, y);
+    std::uint64_t i4, j4;
+    return locator()(x, y, i4, j4) && answer(i4, j4, x, y);
   }
 
   // The block of a mixed tile; else null, with `inside` the whole tile's state.
@@ -193,12 +196,16 @@ struct GridIndex::Impl {
     return &blocks[g.first_block + detail::popcount64(g.mixed & (mask - 1))];
   }
 
-  bool answer(std::size_t tile, std::uint32_t bit, std::uint32_t column, double x, double y) const {
+  // The answer at (x, y), in the grid at quarter cell (i4, j4).
+  bool answer(std::uint64_t i4, std::uint64_t j4, double x, double y) const {
     bool inside;
-    const detail::Block* block = block_of(tile, inside);
+    const detail::Block* block = block_of(tile_of(i4, j4), inside);
     if (!block) return inside;
-    if ((block->boundary >> bit) & 1) return query_boundary(*block, bit, column, x, y);
-    return (block->inside >> bit) & 1;
+    const std::uint32_t bit = bit_of(i4, j4);
+    if (!((block->boundary >> bit) & 1)) return (block->inside >> bit) & 1;
+    const detail::RunStart r = run_starts[run_of(*block, bit)];
+    const std::uint32_t state = (r.subcells >> subcell_shift(i4, j4)) & 3;
+    return state ? state == 2 : query_run(r.word, static_cast<std::uint32_t>(i4 >> detail::kSubcellShift), x, y);
   }
 
   // Index in run_starts of the boundary cell at `bit` of the block.

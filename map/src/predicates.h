@@ -11,18 +11,19 @@ namespace catf::map::detail {
 // Exact sign of the determinant (b - a) x (c - a): +1 if c is left of a->b, -1 right, 0 collinear.
 int orientation_exact(double ax, double ay, double bx, double by, double cx, double cy);
 
+// Does det = left - right have the sign its double value shows, with sum = |left| + |right|?
+// Shewchuk's ccwerrboundA = (3 + 16 eps) eps for this evaluation order; the lower bound keeps
+// the test away from underflow, and a non-finite sum (overflow) also fails it. Without branches,
+// for callers that combine several.
+inline bool certain(double det, double sum) {
+  return (std::fabs(det) > 3.3306690738754716e-16 * sum) & (sum > 1e-280) & (sum < 1e280);
+}
+
 inline int orientation(double ax, double ay, double bx, double by, double cx, double cy) {
   const double left = (bx - ax) * (cy - ay);
   const double right = (by - ay) * (cx - ax);
   const double det = left - right;
-  // Shewchuk's ccwerrboundA = (3 + 16 eps) eps for this evaluation order; the lower bound keeps
-  // the test away from underflow, and a non-finite sum (overflow) also goes to the exact path.
-  const double sum = std::fabs(left) + std::fabs(right);
-  const double bound = 3.3306690738754716e-16 * sum;
-  if (sum > 1e-280 && sum < 1e280) {
-    if (det > bound) return 1;
-    if (-det > bound) return -1;
-  }
+  if (certain(det, std::fabs(left) + std::fabs(right))) return det > 0 ? 1 : -1;
   return orientation_exact(ax, ay, bx, by, cx, cy);
 }
 
