@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace catf::map {
 
@@ -23,7 +24,10 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   double x, y;
   std::uint64_t i4, j4;  // quarter-cell coordinates (Locator)
   const Locator locate = locator();
-  if ((groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10)) {
+  // The stages keep their indexes in 32 bits (a larger grid, impossible in practice, takes the
+  // plain loop).
+  const bool small = (groups.size * sizeof(detail::TileGroup) + blocks.size * sizeof(detail::Block)) < (std::size_t{256} << 10);
+  if (small || std::max(groups.size * 64, run_starts.size) > 0xffffffffu) {
     for (std::size_t k = 0; k < n; ++k) {  // all in cache: a point at a time
       get(k, x, y);
       out[k] = locate(x, y, i4, j4) && answer(i4, j4, x, y);
@@ -38,20 +42,20 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   struct Chunk {
     std::size_t begin = 0, count = 0;
     std::uint32_t key[kChunk];
-    std::size_t index[kChunk];
+    std::uint32_t index[kChunk];
   };
   Chunk ring[kStages];
   const auto locate_all = [&](Chunk& c) {
     std::size_t found = 0;
+    std::memset(out + c.begin, 0, c.count);
     for (std::size_t k = 0; k < c.count; ++k) {
       get(c.begin + k, x, y);
       i4 = j4 = 0;  // a point outside the grid keeps these, and is dropped
       const bool valid = locate(x, y, i4, j4);
       const std::size_t tile = tile_of(i4, j4);
       __builtin_prefetch(&groups[tile >> 6]);
-      out[c.begin + k] = 0;
       c.key[found] = static_cast<std::uint32_t>(k | (i4 & 31) << 8 | (j4 & 31) << 13);
-      c.index[found] = tile;
+      c.index[found] = static_cast<std::uint32_t>(tile);
       found += valid;
     }
     c.count = found;
@@ -64,7 +68,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
       const std::uint64_t mask = std::uint64_t{1} << (t & 63);
       out[c.begin + (c.key[e] & 255)] = (g.inside & mask) != 0;
       c.key[found] = c.key[e];
-      c.index[found] = g.first_block + detail::popcount64(g.mixed & (mask - 1));
+      c.index[found] = static_cast<std::uint32_t>(g.first_block + detail::popcount64(g.mixed & (mask - 1)));
       found += (g.mixed & mask) != 0;
     }
     c.count = found;
@@ -77,7 +81,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
       const std::uint32_t b_bit = bit_of(c.key[e] >> 8 & 31, c.key[e] >> 13);
       out[c.begin + (c.key[e] & 255)] = (b.inside >> b_bit) & 1;
       c.key[found] = c.key[e];
-      c.index[found] = run_of(b, b_bit);
+      c.index[found] = static_cast<std::uint32_t>(run_of(b, b_bit));
       found += (b.boundary >> b_bit) & 1;
     }
     c.count = found;
