@@ -34,7 +34,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     }
     return;
   }
-  constexpr std::size_t kChunk = 128;  // a point's place in its chunk fits 8 bits, its cell's bit 6 more
+  constexpr std::size_t kChunk = 128;  // a point's place in its chunk fits the key's low 8 bits
   constexpr std::size_t kStages = 6;
   // A chunk's points still to be answered: key = place in the chunk | (i4 & 31) << 8 |
   // (j4 & 31) << 13 (the low bits of the quarter-cell coordinates: the cell in its tile and the
