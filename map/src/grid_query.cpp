@@ -8,7 +8,6 @@
 // The first two terms are the stored base. The edges of a ring in the cell are chains of
 // consecutive vertices of the shared vertex array (grid_layout.h).
 #include <algorithm>
-#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -21,36 +20,14 @@ using detail::Block;
 
 namespace {
 
-// The winding number change of edge a->b from t = (tx, y) to q = (x, y) plus its upward
-// crossing from s down to t; sets `on_edge` when q lies on it. The three crossings of
-// predicates.h test the edge's orientation at only two points, q and t, with one shared
-// product: when the filter certifies both determinants (nearly always), neither point is on the
-// edge and the crossings follow without branches; otherwise the predicates decide.
-int edge_winding(const Point& a, const Point& b, double tx, double x, double y, bool& on_edge) {
-  const double left = (b.x - a.x) * (y - a.y);
-  const double right_q = (b.y - a.y) * (x - a.x), right_t = (b.y - a.y) * (tx - a.x);
-  const double det_q = left - right_q, det_t = left - right_t;
-  const double sum_q = std::fabs(left) + std::fabs(right_q), sum_t = std::fabs(left) + std::fabs(right_t);
-  if (detail::certain(det_q, sum_q) & detail::certain(det_t, sum_t)) {
-    const int q_left = det_q > 0, q_right = det_q < 0, t_left = det_t > 0, t_right = det_t < 0;
-    const int up = (a.y <= y) & (b.y > y), down = (a.y > y) & (b.y <= y);        // crosses q's row
-    const int east = (a.x <= tx) & (b.x > tx), west = (a.x > tx) & (b.x <= tx);  // crosses t's column
-    return (west & t_left) - (east & t_right) + up * (q_left - t_left) - down * (q_right - t_right);
-  }
-  if (detail::on_segment(a.x, a.y, b.x, b.y, x, y)) {
-    on_edge = true;
-    return 0;
-  }
-  return detail::crossing_up(a.x, a.y, b.x, b.y, tx, y) + detail::crossing_right(a.x, a.y, b.x, b.y, x, y) -
-         detail::crossing_right(a.x, a.y, b.x, b.y, tx, y);
-}
-
-// The same summed over the chain at `chain`.
+// The winding number change of the chain at `chain` from t = (tx, y) to q = (x, y) plus its
+// upward crossings from s down to t (detail::edge_winding); sets `on_edge` when q lies on one
+// of its edges.
 int chain_winding(const Point* vertices, std::uint32_t chain, double tx, double x, double y, bool& on_edge) {
   int w = 0;
   const Point* v = &vertices[chain & detail::kChainVertexMask];
   for (const Point* end = v + (chain >> detail::kChainShift) + 1; v != end; ++v) {
-    w += edge_winding(v[0], v[1], tx, x, y, on_edge);
+    w += detail::edge_winding(v[0].x, v[0].y, v[1].x, v[1].y, tx, x, y, on_edge);
     if (on_edge) return 0;
   }
   return w;

@@ -65,4 +65,27 @@ inline int crossing_up(double ax, double ay, double bx, double by, double cx, do
   return 0;
 }
 
+// For a boundary cell's query (grid_query.cpp): the winding number change of edge a->b from
+// t = (tx, y) to q = (x, y), plus its upward crossing at t, that is crossing_up(t) +
+// crossing_right(q) - crossing_right(t); sets `on_edge` (and returns 0) when q lies on the edge.
+// The three crossings test the edge's orientation at only two points, q and t, which share one
+// product: when the filter certifies both signs (nearly always), q is not on the edge and the
+// crossings follow without branches, which a query near an edge would mispredict.
+inline int edge_winding(double ax, double ay, double bx, double by, double tx, double x, double y, bool& on_edge) {
+  const double left = (bx - ax) * (y - ay);
+  const double right_q = (by - ay) * (x - ax), right_t = (by - ay) * (tx - ax);
+  const double det_q = left - right_q, det_t = left - right_t;
+  if (certain(det_q, std::fabs(left) + std::fabs(right_q)) & certain(det_t, std::fabs(left) + std::fabs(right_t))) {
+    const int q_left = det_q > 0, q_right = det_q < 0, t_left = det_t > 0, t_right = det_t < 0;
+    const int up = (ay <= y) & (by > y), down = (ay > y) & (by <= y);        // crosses the row of q and t
+    const int east = (ax <= tx) & (bx > tx), west = (ax > tx) & (bx <= tx);  // crosses t's column
+    return (west & t_left) - (east & t_right) + up * (q_left - t_left) - down * (q_right - t_right);
+  }
+  if (on_segment(ax, ay, bx, by, x, y)) {
+    on_edge = true;
+    return 0;
+  }
+  return crossing_up(ax, ay, bx, by, tx, y) + crossing_right(ax, ay, bx, by, x, y) - crossing_right(ax, ay, bx, by, tx, y);
+}
+
 }  // namespace catf::map::detail

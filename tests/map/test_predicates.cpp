@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "predicates.h"
 
 namespace catf::map::detail {
@@ -58,6 +61,41 @@ TEST(Predicates, PerturbedCrossingsGiveWindingOfSquare) {
   EXPECT_EQ(wind_right(2, 0.5), 0);
   EXPECT_EQ(wind_right(0, 0), 1);  // (0,0) perturbed up-right lies inside
   EXPECT_EQ(wind_right(1, 1), 0);  // (1,1) perturbed up-right lies outside
+}
+
+// edge_winding's branch-free path must equal the three crossings it stands for, on points a
+// lattice makes degenerate (on the edge, on its line, at its endpoints' heights and columns,
+// axis-parallel edges) and on points one ulp from a long diagonal edge.
+TEST(Predicates, EdgeWindingEqualsTheThreeCrossings) {
+  const auto expect_same = [](double ax, double ay, double bx, double by, double tx, double x, double y) {
+    bool on_edge = false;
+    const int w = edge_winding(ax, ay, bx, by, tx, x, y, on_edge);
+    const bool on = on_segment(ax, ay, bx, by, x, y);
+    const int expected = on ? 0 : crossing_up(ax, ay, bx, by, tx, y) + crossing_right(ax, ay, bx, by, x, y) -
+                                      crossing_right(ax, ay, bx, by, tx, y);
+    EXPECT_EQ(on_edge, on) << ax << "," << ay << " " << bx << "," << by << " t.x " << tx << " q " << x << "," << y;
+    EXPECT_EQ(w, expected) << ax << "," << ay << " " << bx << "," << by << " t.x " << tx << " q " << x << "," << y;
+  };
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> lattice(0, 4);
+  int on_edges = 0, crossings = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double ax = lattice(rng), ay = lattice(rng), bx = lattice(rng), by = lattice(rng);
+    if (ax == bx && ay == by) continue;
+    const double tx = lattice(rng), x = lattice(rng) * 0.5, y = lattice(rng) * 0.5;
+    expect_same(ax, ay, bx, by, tx, x, y);
+    on_edges += on_segment(ax, ay, bx, by, x, y);
+    crossings += crossing_right(ax, ay, bx, by, x, y) != 0;
+  }
+  EXPECT_GT(on_edges, 1000) << "the lattice should put many points on edges";
+  EXPECT_GT(crossings, 10000);
+  for (int i = -8; i <= 8; ++i)
+    for (int j = -8; j <= 8; ++j) {
+      const double x = 0.5 + i * 0x1p-53, y = 0.5 + j * 0x1p-53;
+      expect_same(12, 12, 0.5, 0.5, 0.5 + j * 0x1p-53, x, y);
+      expect_same(-1, -1, 3, 3, 0.75, x, y);
+      expect_same(3, 3, -1, -1, std::nextafter(y, 2.0), x, y);
+    }
 }
 
 }  // namespace
