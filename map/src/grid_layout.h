@@ -158,8 +158,9 @@ struct GridIndex::Impl {
       const double fx = (x - x0) * scale, fy = (y - y0) * scale;
       // Written so that NaN fails the test.
       if (!(fx >= 0.0 && fy >= 0.0 && fx < nx4 && fy < ny4)) return false;
-      i4 = static_cast<std::uint64_t>(fx);
-      j4 = static_cast<std::uint64_t>(fy);
+      // Below 2^34 here: the signed conversion is one instruction, the unsigned one is not.
+      i4 = static_cast<std::uint64_t>(static_cast<std::int64_t>(fx));
+      j4 = static_cast<std::uint64_t>(static_cast<std::int64_t>(fy));
       return true;
     }
   };
