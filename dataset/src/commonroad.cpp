@@ -233,13 +233,9 @@ Obstacle read_obstacle(const Ctx& ctx, pugi::xml_node node) {
 
 // The frames span every obstacle's time steps; each obstacle becomes a track.
 void add_tracks(std::vector<Obstacle>& obstacles, Recording& rec) {
-  std::int64_t lo = INT64_MAX, hi = INT64_MIN;
   SpanBudget spans(rec.source);
-  for (const Obstacle& ob : obstacles) {
-    spans.track(ob.id, ob.states.front().time, ob.states.back().time, ob.states.size());
-    lo = std::min(lo, ob.states.front().time), hi = std::max(hi, ob.states.back().time);
-  }
-  spans.recording(lo, hi);
+  for (const Obstacle& ob : obstacles) spans.track(ob.id, ob.states.front().time, ob.states.back().time, ob.states.size());
+  const auto [lo, hi] = spans.tracks_frames();
   if (hi - lo >= (std::int64_t{1} << 31)) throw DataError(rec.source + ": time steps span more than 2^31 steps");
   rec.first_frame_id = lo;
   rec.frame_count = hi - lo + 1;

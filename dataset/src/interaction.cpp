@@ -44,7 +44,6 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
   rec.source = name;
   rec.format = "interaction";
   rec.scene_id = catf::file_stem(name) + (has_case ? "_case" + c.key : "");
-  std::int64_t lo = INT64_MAX, hi = INT64_MIN;
   SpanBudget spans(name);
   for (TrackRows& t : c.tracks) {
     std::sort(t.rows.begin(), t.rows.end(), [](const Row& a, const Row& b) { return a.frame < b.frame; });
@@ -54,10 +53,8 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
              "track " + t.id + " has frame " + std::to_string(t.rows[k].frame) + " twice (also line " +
                  std::to_string(std::min(t.rows[k].line, t.rows[k - 1].line)) + ")");
     spans.track(t.id, t.rows.front().frame, t.rows.back().frame, t.rows.size(), t.rows.back().line);
-    lo = std::min(lo, t.rows.front().frame);
-    hi = std::max(hi, t.rows.back().frame);
   }
-  spans.recording(lo, hi);
+  const auto [lo, hi] = spans.tracks_frames();
   if (hi - lo >= (std::int64_t{1} << 31)) fail(name, 1, "frame ids span more than 2^31 frames");
   rec.first_frame_id = lo;
   rec.frame_count = hi - lo + 1;

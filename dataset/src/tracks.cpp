@@ -75,6 +75,8 @@ void SpanBudget::track(const std::string& id, std::int64_t first, std::int64_t l
                     " (64 a row and 2^20 more) are read");
   rows_ += rows;
   spans_ += span;
+  first_ = std::min(first_, first);
+  last_ = std::max(last_, last);
   if (spans_ > allowed(rows_))
     throw DataError(where(line) + ": the tracks up to " + id + " span " + std::to_string(spans_) + " frames in all with " +
                     std::to_string(rows_) + " rows; at most " + std::to_string(allowed(rows_)) +
@@ -87,6 +89,11 @@ void SpanBudget::recording(std::int64_t lo, std::int64_t hi) const {
   if (span > static_cast<std::uint64_t>(allowed(rows_)))
     throw DataError(source_ + ": its frames span " + std::to_string(span) + " frames with " + std::to_string(rows_) +
                     " rows; at most " + std::to_string(allowed(rows_)) + " (64 a row and 2^20 more) are read");
+}
+
+std::pair<std::int64_t, std::int64_t> SpanBudget::tracks_frames() const {
+  recording(first_, last_);
+  return {first_, last_};
 }
 
 void Recording::index_frames() {

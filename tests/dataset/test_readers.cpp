@@ -201,6 +201,11 @@ TEST(Tracks, SpansAreBoundedByTheRowsEachAndInAll) {
   apart.track("1", 0, 0, 1);
   apart.track("2", 536870000, 536870000, 1);
   expect_error([&] { apart.recording(0, 536870000); }, "s.csv: its frames span 536870001 frames with 2 rows");
+  expect_error([&] { apart.tracks_frames(); }, "s.csv: its frames span 536870001 frames with 2 rows");
+  SpanBudget close("c.csv");
+  close.track("1", 7, 9, 3);
+  close.track("2", 4, 5, 2);
+  EXPECT_EQ(close.tracks_frames(), (std::pair<std::int64_t, std::int64_t>{4, 9}));
   expect_error([&] { apart.track("3", INT64_MIN, INT64_MAX, 1); }, "track 3 spans more than 2^40 frames");
   apart.recording(0, 1000);  // well within
 }

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace catf::dataset {
@@ -97,6 +98,9 @@ class SpanBudget {
   void track(const std::string& id, std::int64_t first, std::int64_t last, std::size_t rows, std::size_t line = 0);
   // The recording's frames lo..hi (inclusive), once every track is in.
   void recording(std::int64_t lo, std::int64_t hi) const;
+  // For a recording that spans its tracks' frames: the first and last of them, checked as
+  // recording() checks (first > last when no track came).
+  std::pair<std::int64_t, std::int64_t> tracks_frames() const;
 
  private:
   std::int64_t allowed(std::size_t rows) const;
@@ -104,6 +108,7 @@ class SpanBudget {
   std::string source_;
   std::size_t rows_ = 0;
   std::int64_t spans_ = 0;
+  std::int64_t first_ = INT64_MAX, last_ = INT64_MIN;
 };
 
 // Sets every track's type to its most frequent state type (ties: the first seen), sorts nothing.
