@@ -95,6 +95,24 @@ inline std::uint32_t popcount64(std::uint64_t v) {
 constexpr std::uint32_t kBlockShift = 3;  // 8 x 8 cells
 constexpr std::uint32_t kBlockMask = 7;
 
+// The batch query's chunks (grid_batch.h). A chunk's points still to be answered: key = place
+// in the chunk | (i4 & 31) << kBatchPlaceBits | (j4 & 31) << (kBatchPlaceBits + 5) (the low
+// bits of the quarter-cell coordinates: the cell in its tile and the sub-cell in its cell), and
+// the index the next stage reads (tile, block, run start, word). Chunks of 2048 points measured
+// 1.1-1.3x those of 128 on the large maps: a step's prefetches (about 300 KB) still fit a 1 MiB
+// L2 cache, and chunks of 4096 did not gain (docs/benchmarks.md).
+constexpr std::uint32_t kBatchPlaceBits = 11;
+constexpr std::size_t kBatchChunk = std::size_t{1} << kBatchPlaceBits;
+constexpr std::size_t kBatchStages = 6;
+struct BatchChunk {
+  std::size_t begin, count;
+  std::uint32_t key[kBatchChunk];
+  std::uint32_t index[kBatchChunk];
+};
+// This thread's ring of kBatchStages chunks (96 KiB, more than every caller's thread should have
+// to give on its stack), reused by each batch it runs.
+BatchChunk* batch_ring();
+
 // A read-only array: into an owned vector or a mapped file.
 template <typename T>
 struct View {

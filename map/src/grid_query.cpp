@@ -130,6 +130,11 @@ void GridIndex::Impl::finish() {
   stats.bytes = memory_bytes();
 }
 
+detail::BatchChunk* detail::batch_ring() {
+  thread_local BatchChunk ring[kBatchStages];
+  return ring;
+}
+
 GridIndex::GridIndex(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GridIndex::GridIndex(GridIndex&&) noexcept = default;
 GridIndex& GridIndex::operator=(GridIndex&&) noexcept = default;

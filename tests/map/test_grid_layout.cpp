@@ -5,8 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
+#include <thread>
 
 #include "catf/map/grid_index.h"
+#include "grid_layout.h"
 #include "grid_test_maps.h"
 
 namespace catf::map {
@@ -82,8 +85,8 @@ TEST(GridLayout, LongChainsInOneCellSplitAndStayExact) {
 
 TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   // Cells fine enough that the batch goes by chunks and stages (tile groups and blocks over
-  // 256 KiB); lengths around the chunk's 128 points and the pipeline's six chunks exercise
-  // their starts and ends.
+  // 64 KiB); lengths around a chunk and the pipeline's six chunks exercise their starts and
+  // ends, and two threads at once their own chunks.
   const DrivableMap map = awkward_map(6);
   GridOptions options;
   options.cell_size = 0.01;
@@ -93,14 +96,26 @@ TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   std::vector<Point> pts = probe_points(map, index, 6);
   for (int k = 0; k < 50; ++k)  // outside the grid every way
     pts.insert(pts.end(), {{std::nan(""), 0.0}, {0.0, std::numeric_limits<double>::infinity()}, {-1e300, 1e300}});
+  constexpr std::size_t c = detail::kBatchChunk, stages = detail::kBatchStages;
+  while (pts.size() < 2 * stages * c) pts.insert(pts.end(), pts.begin(), pts.begin() + std::min(pts.size(), 2 * stages * c - pts.size()));
   std::shuffle(pts.begin(), pts.end(), std::mt19937_64(6));
-  for (std::size_t n : {0u, 1u, 2u, 19u, 127u, 128u, 129u, 255u, 256u, 257u, 767u, 768u, 769u, 1000u, 5000u}) {
+  std::vector<std::uint8_t> single(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) single[k] = index.drivable(pts[k].x, pts[k].y) ? 1 : 0;
+  const auto check = [&](std::size_t n) {
     std::vector<std::uint8_t> out(n + 1, 7);
     index.drivable(pts.data(), n, out.data());
     for (std::size_t k = 0; k < n; ++k)
-      ASSERT_EQ(out[k], index.drivable(pts[k].x, pts[k].y) ? 1 : 0) << "batch of " << n << ", point " << k;
-    EXPECT_EQ(out[n], 7) << "wrote past the batch of " << n;
-  }
+      if (out[k] != single[k]) return "batch of " + std::to_string(n) + ": point " + std::to_string(k) + " differs";
+    return std::string(out[n] == 7 ? "" : "wrote past the batch of " + std::to_string(n));
+  };
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{19}, c - 1, c, c + 1, 2 * c + 1,
+                        stages * c - 1, stages * c, stages * c + 1, 2 * stages * c})
+    EXPECT_EQ(check(n), "");
+  std::string other;
+  std::thread t([&] { other = check(2 * stages * c - 3); });
+  EXPECT_EQ(check(2 * stages * c - 5), "");
+  t.join();
+  EXPECT_EQ(other, "");
   expect_agrees(map, options, 6);
 }
 
