@@ -99,9 +99,10 @@ constexpr std::uint32_t kBlockMask = 7;
 // in the chunk | (i4 & 31) << kBatchPlaceBits | (j4 & 31) << (kBatchPlaceBits + 5) (the low
 // bits of the quarter-cell coordinates: the cell in its tile and the sub-cell in its cell), and
 // the index the next stage reads (tile, block, run start, word). Chunks of 2048 points measured
-// 1.1-1.3x those of 128 on the large maps: a step's prefetches (about 300 KB) still fit a 1 MiB
-// L2 cache, and chunks of 4096 did not gain (docs/benchmarks.md).
+// 1.1-1.3x those of 128 on the large maps: a step's prefetches (at most about 320 KB) still fit
+// a 1 MiB L2 cache, and chunks of 4096 did not gain (docs/benchmarks.md).
 constexpr std::uint32_t kBatchPlaceBits = 11;
+static_assert(kBatchPlaceBits + 10 <= 32, "a key's place and low bits fit 32 bits");
 constexpr std::size_t kBatchChunk = std::size_t{1} << kBatchPlaceBits;
 constexpr std::size_t kBatchStages = 6;
 struct BatchChunk {
