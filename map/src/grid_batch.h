@@ -35,10 +35,10 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     }
     return;
   }
+  using detail::BatchChunk;
   constexpr std::size_t kChunk = detail::kBatchChunk, kStages = detail::kBatchStages;
-  constexpr std::uint32_t kPlace = detail::kBatchPlaceBits;
-  detail::BatchChunk* const ring = detail::batch_ring();
-  const auto locate_all = [&](detail::BatchChunk& c) {
+  BatchChunk* const ring = detail::batch_ring();
+  const auto locate_all = [&](BatchChunk& c) {
     std::size_t found = 0;
     std::memset(out + c.begin, 0, c.count);
     for (std::size_t k = 0; k < c.count; ++k) {
@@ -47,19 +47,19 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
       const bool valid = locate(x, y, i4, j4);
       const std::size_t tile = tile_of(i4, j4);
       __builtin_prefetch(&groups[tile >> 6]);
-      c.key[found] = static_cast<std::uint32_t>(k | (i4 & 31) << kPlace | (j4 & 31) << (kPlace + 5));
+      c.key[found] = BatchChunk::key_of(k, i4, j4);
       c.index[found] = static_cast<std::uint32_t>(tile);
       found += valid;
     }
     c.count = found;
   };
-  const auto read_tiles = [&](detail::BatchChunk& c) {
+  const auto read_tiles = [&](BatchChunk& c) {
     std::size_t found = 0;
     for (std::size_t e = 0; e < c.count; ++e) {
       const std::size_t t = c.index[e];
       const detail::TileGroup& g = groups[t >> 6];
       const std::uint64_t mask = std::uint64_t{1} << (t & 63);
-      out[c.begin + (c.key[e] & (kChunk - 1))] = (g.inside & mask) != 0;
+      out[c.begin + BatchChunk::place(c.key[e])] = (g.inside & mask) != 0;
       c.key[found] = c.key[e];
       c.index[found] = static_cast<std::uint32_t>(g.first_block + detail::popcount64(g.mixed & (mask - 1)));
       found += (g.mixed & mask) != 0;
@@ -67,12 +67,12 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     c.count = found;
     for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&blocks[c.index[e]]);
   };
-  const auto read_blocks = [&](detail::BatchChunk& c) {
+  const auto read_blocks = [&](BatchChunk& c) {
     std::size_t found = 0;
     for (std::size_t e = 0; e < c.count; ++e) {
       const detail::Block& b = blocks[c.index[e]];
-      const std::uint32_t b_bit = bit_of(c.key[e] >> kPlace & 31, c.key[e] >> (kPlace + 5));
-      out[c.begin + (c.key[e] & (kChunk - 1))] = (b.inside >> b_bit) & 1;
+      const std::uint32_t b_bit = bit_of(BatchChunk::low_i4(c.key[e]), BatchChunk::low_j4(c.key[e]));
+      out[c.begin + BatchChunk::place(c.key[e])] = (b.inside >> b_bit) & 1;
       c.key[found] = c.key[e];
       c.index[found] = static_cast<std::uint32_t>(run_of(b, b_bit));
       found += (b.boundary >> b_bit) & 1;
@@ -80,12 +80,12 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     c.count = found;
     for (std::size_t e = 0; e < found; ++e) __builtin_prefetch(&run_starts[c.index[e]]);
   };
-  const auto read_runs = [&](detail::BatchChunk& c) {
+  const auto read_runs = [&](BatchChunk& c) {
     std::size_t found = 0;  // the points whose sub-cell is not decided
     for (std::size_t e = 0; e < c.count; ++e) {
       const detail::RunStart r = run_starts[c.index[e]];
-      const std::uint32_t at = c.key[e] & (kChunk - 1);
-      const std::uint32_t state = (r.subcells >> subcell_shift(c.key[e] >> kPlace, c.key[e] >> (kPlace + 5))) & 3;
+      const std::uint32_t at = BatchChunk::place(c.key[e]);
+      const std::uint32_t state = (r.subcells >> subcell_shift(BatchChunk::low_i4(c.key[e]), BatchChunk::low_j4(c.key[e]))) & 3;
       out[c.begin + at] = state >> 1;
       c.key[found] = c.key[e];
       c.index[found] = r.word;
@@ -98,16 +98,16 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
   // prefetched: on the large maps the exact stage still stalled on prefetched vertices, and
   // loading them in this short loop measured 1.04-1.10x along trajectories (docs/benchmarks.md).
   double touched = 0.0;
-  const auto read_words = [&](detail::BatchChunk& c) {
+  const auto read_words = [&](BatchChunk& c) {
     for (std::size_t e = 0; e < c.count; ++e) {
       const std::uint32_t chain = words[detail::first_chain(words.data, c.index[e])];
       const Point* v = &vertices[chain & detail::kChainVertexMask];
       touched += v[0].x + v[(chain >> detail::kChainShift) + 1].y;
     }
   };
-  const auto exact = [&](detail::BatchChunk& c) {
+  const auto exact = [&](BatchChunk& c) {
     for (std::size_t e = 0; e < c.count; ++e) {
-      const std::uint32_t at = c.key[e] & (kChunk - 1);
+      const std::uint32_t at = BatchChunk::place(c.key[e]);
       get(c.begin + at, x, y);
       locate(x, y, i4, j4);  // its column again (valid: it reached a block)
       out[c.begin + at] = query_run(c.index[e], static_cast<std::uint32_t>(i4 >> detail::kSubcellShift), x, y);
@@ -118,7 +118,7 @@ void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) con
     for (std::size_t s = kStages; s-- > 0;) {  // stage s works on chunk step - s, late stages first
       if (step < s || step - s >= chunks) continue;
       const std::size_t chunk = step - s;
-      detail::BatchChunk& c = ring[chunk % kStages];
+      BatchChunk& c = ring[chunk % kStages];
       switch (s) {
         case 0:
           c.begin = chunk * kChunk;

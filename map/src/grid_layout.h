@@ -109,6 +109,13 @@ struct BatchChunk {
   std::size_t begin, count;
   std::uint32_t key[kBatchChunk];
   std::uint32_t index[kBatchChunk];
+
+  static std::uint32_t key_of(std::size_t place, std::uint64_t i4, std::uint64_t j4) {
+    return static_cast<std::uint32_t>(place | (i4 & 31) << kBatchPlaceBits | (j4 & 31) << (kBatchPlaceBits + 5));
+  }
+  static std::uint32_t place(std::uint32_t key) { return key & (kBatchChunk - 1); }
+  static std::uint32_t low_i4(std::uint32_t key) { return key >> kBatchPlaceBits & 31; }
+  static std::uint32_t low_j4(std::uint32_t key) { return key >> (kBatchPlaceBits + 5); }
 };
 // This thread's ring of kBatchStages chunks (96 KiB, more than every caller's thread should have
 // to give on its stack), reused by each batch it runs.

@@ -2,6 +2,7 @@
 // boundary rather than the extent, chains of edges, and the batch pipeline at every length.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -97,7 +98,9 @@ TEST(GridLayout, BatchesOfEveryLengthMatchSingleQueries) {
   for (int k = 0; k < 50; ++k)  // outside the grid every way
     pts.insert(pts.end(), {{std::nan(""), 0.0}, {0.0, std::numeric_limits<double>::infinity()}, {-1e300, 1e300}});
   constexpr std::size_t c = detail::kBatchChunk, stages = detail::kBatchStages;
-  while (pts.size() < 2 * stages * c) pts.insert(pts.end(), pts.begin(), pts.begin() + std::min(pts.size(), 2 * stages * c - pts.size()));
+  const std::size_t probes = pts.size();
+  pts.resize(std::max(probes, 2 * stages * c));  // the probes repeated
+  for (std::size_t k = probes; k < pts.size(); ++k) pts[k] = pts[k % probes];
   std::shuffle(pts.begin(), pts.end(), std::mt19937_64(6));
   std::vector<std::uint8_t> single(pts.size());
   for (std::size_t k = 0; k < pts.size(); ++k) single[k] = index.drivable(pts[k].x, pts[k].y) ? 1 : 0;
