@@ -29,7 +29,7 @@ std::string csv_row(const std::vector<std::string_view>& fields) {
 
 // Reads a CSV whose header names columns x and y (any case, in any place; a gzip file too).
 PointsFile read_points(const std::string& path) {
-  csv::CsvReader reader(read_file(path, {std::size_t{2} << 30, "points file"}), path);
+  csv::CsvReader reader(read_file(path, text_input("points file", true)), path);
   std::vector<std::string_view> fields;
   if (!reader.next(fields)) throw map::MapError(path + ": empty file, expected a header x,y");
   const std::size_t columns = fields.size();

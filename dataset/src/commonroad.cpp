@@ -271,6 +271,6 @@ Recording parse_commonroad(const std::string& text, const std::string& name) {
   return rec;
 }
 
-Recording read_commonroad(const std::string& path) { return parse_commonroad(read_file_as<DataError>(path, {detail::kMaxTextBytes, "CommonRoad file"}), path); }
+Recording read_commonroad(const std::string& path) { return parse_commonroad(read_file_as<DataError>(path, text_input("CommonRoad file", false)), path); }
 
 }  // namespace catf::dataset

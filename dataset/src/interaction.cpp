@@ -165,7 +165,7 @@ std::vector<Recording> parse_interaction_csv(const std::string& text, const std:
 }
 
 std::vector<Recording> read_interaction_csv(const std::string& path) {
-  return parse_interaction_csv(read_file_as<DataError>(path, {detail::kMaxTextBytes, "tracks file"}), path);
+  return parse_interaction_csv(read_file_as<DataError>(path, text_input("tracks file", true)), path);
 }
 
 std::string format_interaction_csv(const Recording& rec) {

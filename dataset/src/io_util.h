@@ -13,9 +13,6 @@
 
 namespace catf::dataset::detail {
 
-// Text inputs (track files) above this size, after decompression, are refused (docs/reliability.md, "Limits").
-constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
-
 inline std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '\n')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n')) s.remove_suffix(1);

@@ -34,7 +34,7 @@ std::vector<std::string> read_labels(const std::filesystem::path& root, std::siz
   std::error_code ec;
   if (std::filesystem::exists(attrs, ec)) {
     try {
-      const nlohmann::json j = nlohmann::json::parse(read_file_as<DataError>(attrs.string(), {std::size_t{64} << 20, "zarr attributes"}));
+      const nlohmann::json j = nlohmann::json::parse(read_file_as<DataError>(attrs.string(), text_input("zarr attributes", false, std::size_t{64} << 20)));
       if (j.is_object() && j.contains("labels") && j["labels"].is_array()) {
         std::vector<std::string> from_file;
         for (const auto& l : j["labels"])

@@ -39,7 +39,7 @@ TrackFormat detect_track_format(const std::string& path) {
   if (ext == ".xml") return TrackFormat::CommonRoad;
   if (ext == ".csv") return TrackFormat::Interaction;
   // Otherwise by content (decompressed when it is gzip).
-  const std::string head = read_file_as<DataError>(path, {detail::kMaxTextBytes, "tracks file"}).substr(0, 512);
+  const std::string head = rethrow_as<DataError>([&] { return read_head(path, 512, {kMaxTextBytes, "tracks file"}); });
   if (head.find("<commonRoad") != std::string::npos) return TrackFormat::CommonRoad;
   const std::string first = head.substr(0, head.find('\n'));
   if (first.find("track_id") != std::string::npos && first.find("frame_id") != std::string::npos) return TrackFormat::Interaction;

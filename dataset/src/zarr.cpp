@@ -78,7 +78,7 @@ ZarrArray ZarrArray::open(const std::string& directory) {
   const std::string meta = (std::filesystem::path(directory) / ".zarray").string();
   std::error_code ec;
   if (!std::filesystem::exists(meta, ec)) throw DataError(directory + ": not a zarr array (no .zarray)");
-  return from_metadata(read_file_as<DataError>(meta, {std::size_t{64} << 20, "zarr metadata"}), meta, directory);
+  return from_metadata(read_file_as<DataError>(meta, text_input("zarr metadata", false, std::size_t{64} << 20)), meta, directory);
 }
 
 ZarrArray ZarrArray::from_metadata(const std::string& text, const std::string& name, const std::string& directory) {

@@ -16,7 +16,6 @@
 namespace catf::feasibility {
 
 // Text inputs above this size (decompressed) are refused (docs/reliability.md, "Limits").
-constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
 
 using csv::append_field;
 using csv::append_number;
@@ -434,7 +433,7 @@ Predictions parse_l5kit(CsvReader& reader, const std::vector<std::string_view>& 
 }  // namespace
 
 std::string read_predictions_text(const std::string& path) {
-  return read_file(path, {kMaxTextBytes, "predictions file"});
+  return read_file(path, text_input("predictions file", true));
 }
 
 PredictionFormat prediction_format(std::string_view text, const std::string& name) {
@@ -498,7 +497,7 @@ std::vector<AgentPosition> parse_agent_positions(const std::string& text, const 
 }
 
 std::vector<AgentPosition> read_agent_positions(const std::string& path) {
-  return parse_agent_positions(read_file(path, {kMaxTextBytes, "agents file"}), path);
+  return parse_agent_positions(read_file(path, text_input("agents file", true)), path);
 }
 
 // ---- ground truth ---------------------------------------------------------------------------
@@ -580,7 +579,7 @@ GroundTruth parse_ground_truth(const std::string& text, const std::string& name)
 }
 
 GroundTruth read_ground_truth(const std::string& path) {
-  return parse_ground_truth_text(read_file(path, {kMaxTextBytes, "ground truth file"}), path);
+  return parse_ground_truth_text(read_file(path, text_input("ground truth file", true)), path);
 }
 
 // ---- writers --------------------------------------------------------------------------------

@@ -17,9 +17,6 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// Files above this size (decompressed) are refused (docs/reliability.md, "Limits").
-constexpr std::size_t kMaxMapFileBytes = std::size_t{2} << 30;
-
 }  // namespace
 
 MapFormat parse_format(const std::string& name) {
@@ -63,7 +60,7 @@ MapFormat detect_format(const std::string& path, const std::string& text) {
 }
 
 DrivableMap load_map(const std::string& path, const LoadOptions& options) {
-  const std::string text = read_file_as<MapError>(path, {kMaxMapFileBytes, "map"});
+  const std::string text = read_file_as<MapError>(path, text_input("map", false));
   const MapFormat format = options.format == MapFormat::Auto ? detect_format(path, text) : options.format;
   DrivableMap map;
   switch (format) {

@@ -25,7 +25,7 @@ using internal::FilePart;
 constexpr const char* kCacheVersion = "catf-features-2";
 
 std::vector<RecordingFile> read_manifest(const std::string& path) {
-  std::istringstream in(read_file(path, {std::size_t{64} << 20, "manifest"}));
+  std::istringstream in(read_file(path, text_input("manifest", true, std::size_t{64} << 20)));
   const fs::path dir = fs::path(path).parent_path();
   std::vector<RecordingFile> files;
   std::string line;

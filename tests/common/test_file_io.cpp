@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -60,6 +61,88 @@ TEST(ReadFile, TheLimitAppliesToDecompressedBytesAndStopsEarly) {
   test::write_text(dir / "big.csv", std::string(2000, 'x'));
   test::expect_error<Error>([&] { read_file((dir / "big.csv").string(), {1000, "points file"}); },
                             {"big.csv", "points file is larger than the 1000 bytes limit"});
+  std::filesystem::remove_all(dir);
+}
+
+// Sets an environment variable for one scope.
+struct ScopedEnv {
+  ScopedEnv(const char* name, const char* value) : name_(name) { ::setenv(name, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name_); }
+  const char* name_;
+};
+
+TEST(ReadFile, AControlByteInTextIsRefusedWhereItIsRead) {
+  const auto dir = test::temp_dir("read_text_bytes");
+  // The XML bomb's shape: a valid start, then NUL bytes (here inside a comment), gzip or plain.
+  const std::string start = "<?xml version=\"1.0\"?>\n<osm>\n<!-- ";
+  test::write_text(dir / "nul.osm.gz", gzip(start + std::string(std::size_t{32} << 20, '\0') + " -->\n</osm>\n"));
+  test::write_text(dir / "nul.osm", start + std::string(100, '\0'));
+  for (const char* name : {"nul.osm.gz", "nul.osm"})
+    test::expect_error<Error>([&] { read_file((dir / name).string(), text_input("map", false)); },
+                              {name, "byte 33 (line 3) is 0x00 (NUL)", "not a text file"});
+  test::write_text(dir / "bell.csv", "x,y\n1,\a2\n");
+  test::expect_error<Error>([&] { read_file((dir / "bell.csv").string(), text_input("points file", true)); },
+                            {"bell.csv", "byte 6 (line 2) is 0x07"});
+  // Tabs, carriage returns, form feeds and bytes of UTF-8 are text; binary reads check nothing.
+  const std::string fine = "x\ty\r\n\f\xC3\xA9,1\n";
+  test::write_text(dir / "fine.csv", fine);
+  EXPECT_EQ(read_file((dir / "fine.csv").string(), text_input("points file", true)), fine);
+  EXPECT_EQ(read_file((dir / "nul.osm").string()), start + std::string(100, '\0'));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, ALineLongerThanTheLimitIsRefusedOnceItPassesIt) {
+  const auto dir = test::temp_dir("read_long_line");
+  // The CSV bomb's shape: a header, then one endless line of spaces.
+  test::write_text(dir / "spaces.csv.gz", gzip("x,y\n" + std::string(std::size_t{16} << 20, ' ')));
+  test::expect_error<Error>([&] { read_file((dir / "spaces.csv.gz").string(), text_input("points file", true)); },
+                            {"spaces.csv.gz", "line 2 is longer than the 1 MiB limit for a line", "CATF_MAX_LINE_BYTES"});
+  {
+    const ScopedEnv env("CATF_MAX_LINE_BYTES", "10");
+    test::write_text(dir / "short.csv", "x,y\n1,2\n" + std::string(11, '3') + "\n");
+    test::expect_error<Error>([&] { read_file((dir / "short.csv").string(), text_input("points file", true)); },
+                              {"short.csv", "line 3 is longer than the 10 bytes limit"});
+    test::write_text(dir / "ok.csv", "x,y\n" + std::string(10, '3') + "\n" + std::string(10, '4'));
+    EXPECT_NO_THROW(read_file((dir / "ok.csv").string(), text_input("points file", true)));
+    // Formats whose lines may be long (JSON, XML) have no line limit.
+    EXPECT_NO_THROW(read_file((dir / "short.csv").string(), text_input("map", false)));
+  }
+  {
+    const ScopedEnv env("CATF_MAX_LINE_BYTES", "ten");
+    test::expect_error<Error>([] { max_line_bytes(); }, {"CATF_MAX_LINE_BYTES=ten", "not a positive number"});
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, ABombIsRefusedByItsCompressionRatioFarBelowTheSizeLimit) {
+  const auto dir = test::temp_dir("read_ratio");
+  // 96 MiB of newlines compress about 1,000 times; real text 5 to 25 times.
+  test::write_text(dir / "bomb.osm.gz", gzip("<osm>\n" + std::string(std::size_t{96} << 20, '\n') + "</osm>\n"));
+  test::expect_error<Error>([&] { read_file((dir / "bomb.osm.gz").string(), text_input("map", false)); },
+                            {"bomb.osm.gz", "decompresses to more than 200 times its compressed size", "CATF_MAX_GZIP_RATIO"});
+  {
+    const ScopedEnv env("CATF_MAX_GZIP_RATIO", "0");  // no ratio limit: the size limit still holds
+    EXPECT_EQ(read_file((dir / "bomb.osm.gz").string(), text_input("map", false)).size(), (std::size_t{96} << 20) + 13);
+  }
+  // Under 64 MiB of output the ratio is not judged: small files may compress well.
+  const std::string small = "x,y\n" + std::string(std::size_t{8} << 20, '\n');
+  test::write_text(dir / "small.csv.gz", gzip(small));
+  EXPECT_EQ(read_file((dir / "small.csv.gz").string(), text_input("points file", true)), small);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReadFile, ReadHeadDecodesOnlyTheStart) {
+  const auto dir = test::temp_dir("read_head");
+  const std::string text = "track_id,frame_id\n" + std::string(std::size_t{4} << 20, '1');
+  test::write_text(dir / "t.csv.gz", gzip(text));
+  test::write_text(dir / "t.csv", text);
+  for (const char* name : {"t.csv.gz", "t.csv"}) {
+    EXPECT_EQ(read_head((dir / name).string(), 17), "track_id,frame_id");
+    // Under a limit that the whole file passes: the head is all that is decoded.
+    EXPECT_EQ(read_head((dir / name).string(), 5, {std::size_t{1} << 20, "tracks file"}), "track");
+  }
+  test::write_text(dir / "tiny.csv", "ab");
+  EXPECT_EQ(read_head((dir / "tiny.csv").string(), 512), "ab");
   std::filesystem::remove_all(dir);
 }
 

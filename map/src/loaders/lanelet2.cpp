@@ -227,6 +227,39 @@ struct JoinedRing {
   std::string first_way;
 };
 
+// A ring of fewer than three distinct nodes that shares a node with another ring is an
+// out-and-back whose ways were chained on their own (way 6 -> 7, then way 7 -> 6, leaving the
+// ring's other ways at node 6): it goes back into that ring at the shared node, so the spike is
+// a line of its edges as docs/design.md says, not a degenerate ring of its own.
+void splice_spikes(std::vector<JoinedRing>& rings) {
+  const auto degenerate = [](const JoinedRing& r) {
+    return std::unordered_set<std::string>(r.nodes.begin(), r.nodes.end()).size() < 3;
+  };
+  for (std::size_t s = 0; s < rings.size();) {
+    bool spliced = false;
+    if (degenerate(rings[s])) {
+      const std::vector<std::string>& spike = rings[s].nodes;
+      for (std::size_t r = 0; r < rings.size() && !spliced; ++r) {
+        if (r == s || degenerate(rings[r])) continue;
+        std::vector<std::string>& ring = rings[r].nodes;
+        for (std::size_t k = 0; k < spike.size() && !spliced; ++k) {
+          const auto at = std::find(ring.begin(), ring.end(), spike[k]);
+          if (at == ring.end()) continue;
+          // The spike from its node k round to k again, after that node's place in the ring.
+          std::vector<std::string> loop;
+          for (std::size_t j = 1; j <= spike.size(); ++j) loop.push_back(spike[(k + j) % spike.size()]);
+          ring.insert(at + 1, loop.begin(), loop.end());
+          spliced = true;
+        }
+      }
+    }
+    if (spliced)
+      rings.erase(rings.begin() + static_cast<std::ptrdiff_t>(s));
+    else
+      ++s;
+  }
+}
+
 // Chains ways end to end (reversing where needed) into rings of node ids. A closed way is a ring
 // by itself; a chain that meets no further way is closed by an edge between its ends.
 std::vector<JoinedRing> join_rings(std::vector<std::pair<std::string, std::vector<std::string>>> ways,
@@ -251,6 +284,7 @@ std::vector<JoinedRing> join_rings(std::vector<std::pair<std::string, std::vecto
     ring.nodes.assign(std::make_move_iterator(chain.begin()), std::make_move_iterator(chain.end()));
     rings.push_back(std::move(ring));
   }
+  splice_spikes(rings);
   return rings;
 }
 

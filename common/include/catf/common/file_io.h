@@ -1,10 +1,13 @@
 // Whole-file reads and atomic writes, shared by every part.
 //
-// read_file reads a regular file into memory. A gzip file (recognised by its content, the magic
-// bytes 1f 8b, whatever its name) is decompressed as it is read: the limit applies to the
-// decompressed bytes, so a small file that would expand past it is refused as soon as it does,
-// without exhausting memory. Errors (catf::Error) name the file and say what went wrong: a
-// directory, a missing file, a file over the limit, a truncated or corrupt gzip stream.
+// read_file reads a file into memory in chunks. A gzip file (recognised by its content, the magic
+// bytes 1f 8b, whatever its name) is decompressed as it is read, and each decoded chunk is
+// checked before the next is read: against the size limit, the compression ratio no real file
+// reaches (a decompression bomb) and, for text, bytes no text format holds and over-long lines.
+// So a file that cannot be valid is refused after its first bad chunk, in a few megabytes, and a
+// valid one is held once, never as two whole copies. Errors (catf::Error) name the file and say
+// what went wrong: a directory, a missing file, a limit passed (with the place), a truncated or
+// corrupt gzip stream. The limits a person can raise are in docs/reliability.md.
 #pragma once
 
 #include <cstddef>
@@ -15,24 +18,50 @@
 
 namespace catf {
 
+// Text inputs above this size, after decompression, are refused (docs/reliability.md, "Limits").
+inline constexpr std::size_t kMaxTextBytes = std::size_t{2} << 30;
+
 struct ReadOptions {
-  std::size_t max_bytes = std::size_t{2} << 30;  // 2 GiB, after decompression
+  std::size_t max_bytes = kMaxTextBytes;  // after decompression
   std::string what = "file";                     // for messages: "map", "tracks file", ...
   bool gunzip = true;  // false for binary formats of catf's own (index, model) and raw zarr chunks
+  // Text (maps, tracks, predictions, manifests): a NUL or another control byte but tab, line
+  // feed, vertical tab, form feed and carriage return is refused where it is read.
+  bool text = false;
+  // Line-based text (CSV, manifests): a line longer than this is refused once it passes it (0: no limit).
+  std::size_t max_line = 0;
 };
 
-std::string read_file(const std::string& path, const ReadOptions& limits = {});
+// The limits people with unusual files may raise, from the environment (catf::Error for a
+// value that is not a number): CATF_MAX_LINE_BYTES (default 1 MiB) and CATF_MAX_GZIP_RATIO
+// (default 200, 0 for none: decoded bytes per compressed byte, judged past 64 MiB of output;
+// real maps and recordings compress 5-25 times, a bomb about 1,000).
+std::size_t max_line_bytes();
+double max_gzip_ratio();
 
-// The same, throwing a part's own error type (MapError, DataError, ...) with the same message.
-template <class E>
-std::string read_file_as(const std::string& path, const ReadOptions& limits = {}) {
+// Options for a text input: `lines` for line-based formats (the line limit applies).
+ReadOptions text_input(std::string what, bool lines, std::size_t max_bytes = kMaxTextBytes);
+
+std::string read_file(const std::string& path, const ReadOptions& limits = {});
+// The first `bytes` bytes of the file's content (decompressed when it is gzip), or all of it
+// when it is shorter: to tell a format by its start without reading the rest.
+std::string read_head(const std::string& path, std::size_t bytes, const ReadOptions& limits = {});
+
+// Runs f(), a catf::Error from it becoming a part's own error type (MapError, DataError, ...)
+// with the same message.
+template <class E, class F>
+auto rethrow_as(F&& f) {
   try {
-    return read_file(path, limits);
+    return f();
   } catch (const E&) {
     throw;
   } catch (const Error& e) {
     throw E(e.what());
   }
+}
+template <class E>
+std::string read_file_as(const std::string& path, const ReadOptions& limits = {}) {
+  return rethrow_as<E>([&] { return read_file(path, limits); });
 }
 
 // True when the bytes start like a gzip stream.
