@@ -10,13 +10,29 @@
 namespace catf::cli {
 namespace {
 
-// --steps asks for a horizon every prediction has: a longer one would mix horizons silently.
-void require_steps(const feasibility::Predictions& p, std::size_t steps) {
+// --steps asks for a horizon every prediction and every ground truth has: a longer one would mix
+// horizons silently. The message names both files' shortest horizons.
+void require_steps(const feasibility::Predictions& p, const feasibility::GroundTruth& truth, std::size_t steps) {
+  const feasibility::AgentPrediction* short_pred = nullptr;
+  const feasibility::AgentTruth* short_truth = nullptr;
   for (const feasibility::AgentPrediction& a : p.agents)
-    if (a.steps < steps)
-      throw UsageError("--steps " + std::to_string(steps) + " is longer than the prediction of agent " + a.agent_id +
-                       " of scene " + a.scene_id + " in " + p.source + " (line " + std::to_string(a.line) + "): " +
-                       std::to_string(a.steps) + " steps");
+    if (!short_pred || a.steps < short_pred->steps) short_pred = &a;
+  for (const feasibility::AgentTruth& a : truth.agents)
+    if (!short_truth || a.steps < short_truth->steps) short_truth = &a;
+  const bool pred_short = short_pred && short_pred->steps < steps, truth_short = short_truth && short_truth->steps < steps;
+  if (!pred_short && !truth_short) return;
+  const auto lengths = [](const std::string& file, const std::string& scene, const std::string& agent, std::size_t line,
+                          std::size_t n) {
+    return file + " has " + std::to_string(n) + " steps (agent " + agent + " of scene " + scene + ", line " +
+           std::to_string(line) + ")";
+  };
+  throw UsageError("--steps " + std::to_string(steps) + " is longer than the files: " +
+                   (short_pred ? lengths(p.source, short_pred->scene_id, short_pred->agent_id, short_pred->line, short_pred->steps)
+                               : p.source + " has no agent") +
+                   ", " +
+                   (short_truth ? lengths(truth.source, short_truth->scene_id, short_truth->agent_id, short_truth->line,
+                                          short_truth->steps)
+                                : truth.source + " has no agent"));
 }
 
 }  // namespace
@@ -36,7 +52,7 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   feasibility::GroundTruth truth = feasibility::read_ground_truth(truth_path);
   if (args.has("--steps")) {  // a shorter horizon: the first N steps of both
     const std::size_t steps = count_flag(args, "--steps", 0);
-    require_steps(predictions, steps);
+    require_steps(predictions, truth, steps);
     predictions = feasibility::first_steps(predictions, steps);
     truth = feasibility::first_steps(truth, steps);
   }

@@ -65,12 +65,20 @@ TEST(CliHorizons, MetricsOnTheFirstStepsAndFdeWhereTheTruthEnds) {
   EXPECT_EQ(run_catf(base + " --steps 0").status, 2);
   r = run_catf(base + " --steps 4");  // longer than the files: refused, not measured on 3 steps
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--steps 4 is longer than the prediction of agent a of scene s in " + pred + " (line 2): 3 steps"),
+  EXPECT_NE(r.err.find("--steps 4 is longer than the files: " + pred + " has 3 steps (agent a of scene s, line 2), " +
+                       truth + " has 3 steps (agent a of scene s, line 2)"),
             std::string::npos)
       << r.err;
   r = run_catf(base + " --steps 3");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["min_fde_1"].get<double>(), 1.0);
+  // A ground truth shorter than the predictions and --steps: refused too, naming both lengths.
+  const std::string short_truth = (dir / "short_truth.csv").string();
+  catf::test::write_text(short_truth, "scene_id,agent_id,step,x,y\ns,a,1,20,1\ns,a,2,21,1\n");
+  r = run_catf("metrics --map " + kDemoMap + " --pred " + pred + " --truth " + short_truth + " --steps 3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(pred + " has 3 steps (agent a of scene s, line 2), " + short_truth + " has 2 steps"), std::string::npos)
+      << r.err;
   std::filesystem::remove_all(dir);
 }
 

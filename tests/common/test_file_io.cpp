@@ -244,6 +244,24 @@ TEST(WriteFileAtomically, RemovePartialWritesLeavesFinishedFiles) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(WriteFileAtomically, TheNextWriteRemovesTheTemporariesOfAKilledWriter) {
+  const auto dir = test::temp_dir("atomic_stale");
+  const pid_t child = ::fork();  // a process that is gone once waited for, as after SIGKILL
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);
+  const std::string dead = ".out.csv.tmp." + std::to_string(child) + ".0.12345";
+  const std::string live = ".out.csv.tmp." + std::to_string(::getppid()) + ".0.12345";  // a running process's
+  const std::string other = ".other.csv.tmp." + std::to_string(child) + ".0.12345";     // another file's
+  for (const std::string& name : {dead, live, other}) test::write_text(dir / name, "partial");
+  write_file_atomically((dir / "out.csv").string(), "x\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / dead));
+  EXPECT_TRUE(std::filesystem::exists(dir / live));
+  EXPECT_TRUE(std::filesystem::exists(dir / other));
+  EXPECT_EQ(read_file((dir / "out.csv").string()), "x\n");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FileStem, DropsTheExtensionAndACompressionSuffix) {
   EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv.gz"), "vehicle_tracks_000");
   EXPECT_EQ(file_stem("a/b/vehicle_tracks_000.csv"), "vehicle_tracks_000");
