@@ -41,17 +41,27 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
   if (features.count == 0) data.no_samples(args.get("--split", "val"));
   const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
-  std::string list;
-  for (double v : q) list += (list.empty() ? "" : ",") + json_number(v);
+  const auto list = [](const std::vector<double>& values) {
+    std::string out;
+    for (double v : values) out += (out.empty() ? "" : ",") + json_number(v);
+    return out;
+  };
+  const predictor::ModelConfig calibrated = predictor::read_model_info(args.get("--out")).config;
   if (args.has("--json")) {
-    std::printf("{\"model\":%s,\"out\":%s,\"samples\":%zu,\"split\":%s,\"rank_confidences\":[%s]}\n",
+    std::printf("{\"model\":%s,\"out\":%s,\"samples\":%zu,\"split\":%s,\"rank_confidences\":[%s],"
+                "\"stay_probabilities\":[%s],\"confidences\":%s,\"top_confidences\":[%s]}\n",
                 json_string(path).c_str(), json_string(args.get("--out")).c_str(), features.count,
-                json_string(args.get("--split", "val")).c_str(), list.c_str());
+                json_string(args.get("--split", "val")).c_str(), list(q).c_str(), list(calibrated.stay_probabilities).c_str(),
+                json_string(calibrated.confidences).c_str(), list(calibrated.top_confidences).c_str());
     return 0;
   }
   std::printf("%s: outputs chosen by coverage, rank confidences %s (from %zu samples of the %s split, %s)\n",
-              args.get("--out").c_str(), list.c_str(), features.count, args.get("--split", "val").c_str(),
+              args.get("--out").c_str(), list(q).c_str(), features.count, args.get("--split", "val").c_str(),
               data.description.c_str());
+  if (!calibrated.stay_probabilities.empty())
+    std::printf("stopped agents stay, by speed bin: %s\n", list(calibrated.stay_probabilities).c_str());
+  if (calibrated.confidences == "calibrated")
+    std::printf("first output's confidence, by its mass: %s\n", list(calibrated.top_confidences).c_str());
   return 0;
 }
 

@@ -207,27 +207,6 @@ predictor::Predictor load_model_flag(const Args& args) {
   return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(model_path(name));
 }
 
-namespace {
-
-void parked_cars(const predictor::Features& f, Evaluated& e) {
-  const std::size_t T = static_cast<std::size_t>(f.spec.tokens()), H = static_cast<std::size_t>(f.spec.future);
-  std::size_t stay = 0;
-  std::vector<std::size_t> top;
-  for (std::size_t i = 0; i < f.count; ++i) {
-    const float* now = f.history_of(i) + (T - 1) * predictor::kStateSize;
-    const float* end = f.future_of(i) + (H - 1) * 2;
-    if (std::hypot(now[2], now[3]) >= 0.5 || !f.future_avail_of(i)[H - 1] || std::hypot(end[0], end[1]) >= 1.0) continue;
-    ++e.parked;
-    const feasibility::AgentPrediction& a = e.predictions.agents[i];
-    feasibility::most_confident(a, 1, top);
-    const map::Point last = e.predictions.waypoints[a.offset + top[0] * a.steps + a.steps - 1];
-    stay += std::hypot(last.x - f.pose[3 * i], last.y - f.pose[3 * i + 1]) < 2.0;
-  }
-  e.parked_stay_rate = e.parked ? static_cast<double>(stay) / static_cast<double>(e.parked) : 0.0;
-}
-
-}  // namespace
-
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
                             const feasibility::CheckOptions& checks) {
@@ -255,13 +234,29 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
-  parked_cars(features, out);
+  out.agents = predictor::agent_metrics(features, out.predictions, indexes);
   return out;
 }
 
 std::string metrics_json(const Evaluated& e) {
-  return metrics_json(e.after, e.samples) + ",\"parked_samples\":" + std::to_string(e.parked) +
-         ",\"parked_stay_rate\":" + json_number(e.parked_stay_rate);
+  std::string out = metrics_json(e.after, e.samples);
+  const std::pair<const char*, const predictor::GroupMetrics*> groups[] = {
+      {"moving", &e.agents.moving}, {"parked", &e.agents.parked}, {"parked_off_map", &e.agents.parked_off_map}};
+  for (const auto& [name, g] : groups) {
+    const std::string n = name;
+    out += ",\"" + n + "_samples\":" + std::to_string(g->samples);
+    const std::pair<const char*, double> values[] = {
+        {"minADE_1", g->min_ade_1}, {"minADE_6", g->min_ade_6}, {"minFDE_1", g->min_fde_1}, {"minFDE_6", g->min_fde_6},
+        {"offroad_rate_3", g->offroad_rate_3}, {"stay_rate", g->stay_rate}, {"drift_m", g->drift_m}};
+    for (const auto& [key, v] : values) out += ",\"" + n + "_" + key + "\":" + json_number(v);
+  }
+  out += ",\"confidence_ece\":" + json_number(e.agents.confidence_ece) + ",\"confidence_reliability\":[";
+  for (std::size_t b = 0; b < e.agents.reliability.size(); ++b) {
+    const predictor::ReliabilityBin& r = e.agents.reliability[b];
+    out += std::string(b ? "," : "") + "{\"samples\":" + std::to_string(r.samples) + ",\"confidence\":" +
+           json_number(r.confidence) + ",\"closest\":" + json_number(r.closest) + "}";
+  }
+  return out + "]";
 }
 
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {

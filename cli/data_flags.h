@@ -15,6 +15,7 @@
 #include "catf/feasibility/filter.h"
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/metrics.h"
+#include "catf/predictor/agent_metrics.h"
 #include "catf/map/drivable_map.h"
 #include "catf/map/grid_index.h"
 #include "catf/predictor/corpus.h"
@@ -92,18 +93,17 @@ struct Evaluated {
   feasibility::GroundTruth truth;
   feasibility::Evaluation before, after;
   double predict_s = 0.0;
-  // Parked cars: samples whose speed at t is under 0.5 m/s and whose true displacement over the
-  // horizon is under 1 m, and the fraction of them whose most confident hypothesis ends within
-  // 2 m of where the car is at t (after the filter).
-  std::size_t parked = 0;
-  double parked_stay_rate = 0.0;
+  // Moving, parked and parked-off-map samples (predictor/agent_metrics.h), after the filter.
+  predictor::AgentMetrics agents;
 };
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
                             const feasibility::CheckOptions& checks = {});
 // "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"outside_map_rate":..,"nll":.. (no braces).
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples);
-// The same with "parked_samples" and "parked_stay_rate" appended.
+// The same with the groups' metrics appended: "{moving,parked,parked_off_map}_{samples,minADE_1,
+// minADE_6,minFDE_1,minFDE_6,offroad_rate_3,stay_rate,drift_m}" (parked_stay_rate, parked_drift_m,
+// moving_minADE_1, ...) and "confidence_ece".
 std::string metrics_json(const Evaluated& e);
 
 }  // namespace catf::cli

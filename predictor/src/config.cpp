@@ -131,6 +131,18 @@ bool valid_rank_confidences(const std::vector<double>& q, int modes) {
   return std::abs(sum - 1.0) < 1e-6;
 }
 
+bool valid_stay_probabilities(const std::vector<double>& q) {
+  if (q.size() != 2 * kStayBinEnds.size()) return false;
+  return std::all_of(q.begin(), q.end(), [](double v) { return v >= 0.0 && v <= 1.0; });
+}
+
+bool valid_top_confidences(const std::vector<double>& q) {
+  if (q.size() != static_cast<std::size_t>(kConfidenceBins)) return false;
+  for (std::size_t t = 0; t < q.size(); ++t)
+    if (!(q[t] > 0.0 && q[t] <= 1.0) || (t > 0 && q[t] < q[t - 1])) return false;
+  return true;
+}
+
 // A name in the configuration: a short word (it is written into text and JSON as it is).
 bool plain_word(const std::string& v) {
   if (v.empty() || v.size() > 64) return false;
@@ -142,7 +154,7 @@ bool plain_word(const std::string& v) {
 }  // namespace
 
 void validate(const ModelConfig& c) {
-  for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection})
+  for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection, &c.confidences})
     require(plain_word(*word), "'" + *word + "' is not a name (1..64 letters, digits, '_', '-', '.')");
   // The largest weight matrices, before any is allocated (a file's configuration is its word):
   // a transformer's layers, MTP's head. 2^30 weights are 4 GiB.
@@ -194,6 +206,15 @@ void validate(const ModelConfig& c) {
     require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
             "rank_confidences must be modes non-increasing numbers in (0, 1] that sum to 1");
     require(c.ensemble == 1 || c.mode_selection == "coverage", "an ensemble needs mode_selection coverage");
+    require(c.stay_probabilities.empty() || valid_stay_probabilities(c.stay_probabilities),
+            "stay_probabilities must be empty or " + std::to_string(2 * kStayBinEnds.size()) + " numbers in [0, 1]");
+    require(c.stay_probabilities.empty() || c.mode_selection == "coverage", "stay_probabilities need mode_selection coverage");
+    require(c.confidences == "rank" || c.confidences == "mass" || c.confidences == "calibrated",
+            "confidences must be rank, mass or calibrated");
+    require(c.confidences == "rank" || c.mode_selection == "coverage", "confidences mass or calibrated need mode_selection coverage");
+    require(c.confidences != "calibrated" || valid_top_confidences(c.top_confidences),
+            "confidences calibrated needs top_confidences: " + std::to_string(kConfidenceBins) +
+                " non-decreasing numbers in (0, 1]");
   }
   require(c.ensemble >= 1 && c.ensemble <= 16, "ensemble must be 1..16 members");
   require(c.ensemble == 1 || (is_transformer(c.kind) && c.decoder == "queries"),
@@ -250,12 +271,33 @@ double to_double(const std::string& v, const char* key) {
   return x;
 }
 
+std::string fmt_list(const std::vector<double>& values) {
+  std::string out;
+  for (double v : values) out += (out.empty() ? "" : ",") + fmt_double(v);
+  return out;
+}
+
+std::vector<double> to_list(const std::string& v, const char* key) {
+  std::vector<double> out;
+  std::size_t at = 0;
+  while (at < v.size()) {
+    if (out.size() >= 1024) throw PredictorError(std::string("model configuration: ") + key + " has more than 1024 numbers");
+    const std::size_t comma = std::min(v.find(',', at), v.size());
+    out.push_back(to_double(v.substr(at, comma - at), key));
+    at = comma + 1;
+  }
+  return out;
+}
+
 #define CATF_INT_FIELD(name) \
   Field{#name, [](const ModelConfig& c) { return std::to_string(c.name); }, \
         [](ModelConfig& c, const std::string& v) { c.name = to_int(v, #name); }, Json::Number}
 #define CATF_DOUBLE_FIELD(name) \
   Field{#name, [](const ModelConfig& c) { return fmt_double(c.name); }, \
         [](ModelConfig& c, const std::string& v) { c.name = to_double(v, #name); }, Json::Number}
+#define CATF_LIST_FIELD(name) \
+  Field{#name, [](const ModelConfig& c) { return fmt_list(c.name); }, \
+        [](ModelConfig& c, const std::string& v) { c.name = to_list(v, #name); }, Json::List}
 #define CATF_STRING_FIELD(name) \
   Field{#name, [](const ModelConfig& c) { return c.name; }, [](ModelConfig& c, const std::string& v) { c.name = v; }, Json::String}
 
@@ -282,24 +324,12 @@ const std::vector<Field>& fields() {
       CATF_INT_FIELD(decoder_modes),
       CATF_DOUBLE_FIELD(merge_radius),
       CATF_STRING_FIELD(mode_selection),
-      Field{"rank_confidences",
-            [](const ModelConfig& c) {
-              std::string out;
-              for (double v : c.rank_confidences) out += (out.empty() ? "" : ",") + fmt_double(v);
-              return out;
-            },
-            [](ModelConfig& c, const std::string& v) {
-              c.rank_confidences.clear();
-              std::size_t at = 0;
-              while (at < v.size()) {
-                const std::size_t comma = std::min(v.find(',', at), v.size());
-                c.rank_confidences.push_back(to_double(v.substr(at, comma - at), "rank_confidences"));
-                at = comma + 1;
-              }
-            },
-            Json::List},
+      CATF_LIST_FIELD(rank_confidences),
       CATF_DOUBLE_FIELD(coverage_cap_moving),
       CATF_DOUBLE_FIELD(stationary_speed),
+      CATF_LIST_FIELD(stay_probabilities),
+      CATF_STRING_FIELD(confidences),
+      CATF_LIST_FIELD(top_confidences),
       CATF_INT_FIELD(ensemble),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),

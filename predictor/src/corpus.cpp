@@ -36,12 +36,19 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
     for (std::string w; fields >> w;) f.push_back(w);
     if (f.empty()) continue;
     const std::string where = path + ": line " + std::to_string(number) + ": ";
-    if (f.size() < 2) throw Error(where + "expected MAP TRACKS [stride=S] [weight=W], got one field");
+    if (f.size() < 2) throw Error(where + "expected MAP TRACKS [stride=S] [weight=W] [split=NAME], got one field");
     RecordingFile r;
     for (std::size_t k = 2; k < f.size(); ++k) {
       const std::size_t eq = f[k].find('=');
       long long v = 0;
       const std::string name = f[k].substr(0, eq);
+      if (name == "split" && eq != std::string::npos) {
+        const std::string value = f[k].substr(eq + 1);
+        if (value != "train" && value != "val" && value != "test")
+          throw Error(where + "'" + f[k] + "' is not split=train, split=val or split=test");
+        r.split = dataset::parse_split(value);
+        continue;
+      }
       if (eq == std::string::npos || !csv::parse_int(f[k].substr(eq + 1), v) || v < 1 || v > 1000 ||
           (name != "stride" && name != "weight"))
         throw Error(where + "'" + f[k] + "' is not stride=S or weight=W (1..1000)");
@@ -121,9 +128,15 @@ Corpus::Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, Corpus
   }
   for (std::size_t i = 0; i < files_.size(); ++i)
     if (names[file_name_[i]] > 1) file_name_[i] = files_[i].key;
-  by_file_ = files_.size() >= std::max<std::size_t>(options_.split.min_scenes, 3);
-  file_split_.assign(files_.size(), dataset::Split::None);
-  if (by_file_) file_split_ = deal_files(files_, options_.split);
+  // Pinned files keep their split; the others are dealt out whole when there are enough of them,
+  // else each is split by time blocks (file_split_ None).
+  std::vector<RecordingFile> dealt;
+  for (const RecordingFile& f : files_)
+    if (f.split == dataset::Split::None) dealt.push_back(f);
+  by_file_ = dealt.size() >= std::max<std::size_t>(options_.split.min_scenes, 3);
+  const std::vector<dataset::Split> deal = by_file_ ? deal_files(dealt, options_.split) : std::vector<dataset::Split>(dealt.size(), dataset::Split::None);
+  for (std::size_t i = 0, d = 0; i < files_.size(); ++i)
+    file_split_.push_back(files_[i].split != dataset::Split::None ? files_[i].split : deal[d++]);
 }
 
 Corpus::Part Corpus::load(std::size_t i) {
@@ -198,7 +211,11 @@ Corpus::Part Corpus::load(std::size_t i) {
   }
   // Each sample's split: the file's when whole files are dealt out, else the file's own plan.
   const std::size_t n = part.data.features.count;
-  if (by_file_) {
+  Features& features = part.data.features;
+  features.off_road.resize(n);
+  for (std::size_t s = 0; s < n; ++s)
+    features.off_road[s] = maps_[file_map_[i]].index->drivable(features.pose[3 * s], features.pose[3 * s + 1]) ? 0 : 1;
+  if (file_split_[i] != dataset::Split::None) {
     part.split.assign(n, file_split_[i]);
   } else {
     std::vector<dataset::Recording> named(part.data.recordings.size());
@@ -232,7 +249,7 @@ Corpus::Part Corpus::load(std::size_t i) {
 Features Corpus::features(dataset::Split split, std::size_t max_samples) {
   std::vector<std::size_t> chosen;
   for (std::size_t i = 0; i < files_.size(); ++i)
-    if (!by_file_ || split == dataset::Split::None || file_split_[i] == split) chosen.push_back(i);
+    if (file_split_[i] == dataset::Split::None || split == dataset::Split::None || file_split_[i] == split) chosen.push_back(i);
   // With a cap, count first so the stride through the split is even and the same on every run.
   std::size_t total = 0;
   if (max_samples)

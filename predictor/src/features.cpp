@@ -38,7 +38,7 @@ std::size_t Features::raster_bytes() const {
 
 std::size_t Features::bytes() const {
   std::size_t b = (history.size() + neighbours.size() + future.size()) * sizeof(float) + raster.size() +
-                  future_avail.size() + pose.size() * sizeof(double) + map_id.size() * sizeof(std::uint16_t) +
+                  future_avail.size() + off_road.size() + pose.size() * sizeof(double) + map_id.size() * sizeof(std::uint16_t) +
                   frame_id.size() * 8;
   for (std::size_t i = 0; i < scene_id.size(); ++i) b += scene_id[i].capacity() + agent_id[i].capacity();
   return b;
@@ -53,6 +53,7 @@ void Features::clear() {
   future_avail.clear();
   pose.clear();
   map_id.clear();
+  off_road.clear();
   scene_id.clear();
   agent_id.clear();
   frame_id.clear();
@@ -66,6 +67,7 @@ void Features::reserve(std::size_t n) {
   future_avail.reserve(n * spec.future);
   pose.reserve(n * 3);
   map_id.reserve(n);
+  off_road.reserve(n);
   scene_id.reserve(n);
   agent_id.reserve(n);
   frame_id.reserve(n);
@@ -82,6 +84,9 @@ void Features::append(const Features& o, std::uint16_t map_offset) {
   future_avail.insert(future_avail.end(), o.future_avail.begin(), o.future_avail.end());
   pose.insert(pose.end(), o.pose.begin(), o.pose.end());
   for (std::uint16_t m : o.map_id) map_id.push_back(static_cast<std::uint16_t>(m + map_offset));
+  off_road.resize(count - o.count, 0);  // either side may not know it: unknown is drivable
+  off_road.insert(off_road.end(), o.off_road.begin(), o.off_road.end());
+  off_road.resize(count, 0);
   scene_id.insert(scene_id.end(), o.scene_id.begin(), o.scene_id.end());
   agent_id.insert(agent_id.end(), o.agent_id.begin(), o.agent_id.end());
   frame_id.insert(frame_id.end(), o.frame_id.begin(), o.frame_id.end());
@@ -107,6 +112,7 @@ Features Features::subset(const std::vector<std::size_t>& rows) const {
     }
     copy(out.pose, pose, r, 3);
     out.map_id.push_back(map_id.empty() ? 0 : map_id[r]);
+    out.off_road.push_back(r < off_road.size() ? off_road[r] : 0);
     out.scene_id.push_back(scene_id[r]);
     out.agent_id.push_back(agent_id[r]);
     out.frame_id.push_back(frame_id[r]);
@@ -208,6 +214,7 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
   out.future_avail.resize(out.count * steps);
   out.pose.resize(out.count * 3);
   out.map_id.resize(out.count, map_id);
+  out.off_road.resize(out.count, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const dataset::SampleRef& ref = refs[i];
     if (ref.recording >= recordings.size() || ref.track >= recordings[ref.recording].tracks.size())
@@ -220,6 +227,7 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
     if (spec.neighbours)
       neighbour_features(rec, ref.track, ref.frame, spec.history, out.neighbours.data() + row * tokens * kStateSize);
     const double* pose = out.pose.data() + row * 3;
+    out.off_road[row] = context.index().drivable(pose[0], pose[1]) ? 0 : 1;
     const double c = std::cos(pose[2]), s = std::sin(pose[2]);
     for (std::size_t k = 0; k < steps; ++k) {
       const dataset::AgentState* st = track.at(ref.frame + 1 + static_cast<std::int64_t>(k));

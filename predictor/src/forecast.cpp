@@ -62,51 +62,88 @@ void constant_velocity(const Features& f, std::size_t steps, std::vector<float>&
 
 namespace {
 
-// The closest non-increasing sequence in least squares (pool adjacent violators).
-std::vector<double> non_increasing(const std::vector<double>& v) {
-  std::vector<double> sum, count;
-  for (double x : v) {
-    sum.push_back(x);
-    count.push_back(1.0);
-    while (sum.size() > 1 && sum.back() / count.back() > sum[sum.size() - 2] / count[count.size() - 2]) {
-      sum[sum.size() - 2] += sum.back();
-      count[count.size() - 2] += count.back();
-      sum.pop_back();
-      count.pop_back();
+// The closest non-increasing sequence in weighted least squares (pool adjacent violators);
+// weights must be positive.
+std::vector<double> non_increasing(const std::vector<double>& v, const std::vector<double>& weight) {
+  struct Run {
+    double sum, weight;
+    std::size_t n;
+    double mean() const { return sum / weight; }
+  };
+  std::vector<Run> runs;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    runs.push_back({v[k] * weight[k], weight[k], 1});
+    while (runs.size() > 1 && runs.back().mean() > runs[runs.size() - 2].mean()) {
+      Run& prev = runs[runs.size() - 2];
+      prev.sum += runs.back().sum;
+      prev.weight += runs.back().weight;
+      prev.n += runs.back().n;
+      runs.pop_back();
     }
   }
   std::vector<double> out;
-  for (std::size_t b = 0; b < sum.size(); ++b) out.insert(out.end(), static_cast<std::size_t>(count[b]), sum[b] / count[b]);
+  for (const Run& r : runs) out.insert(out.end(), r.n, r.mean());
   return out;
 }
 
 }  // namespace
 
-std::vector<double> rank_confidences(const Features& f, const std::vector<float>& xy, std::size_t modes, std::size_t steps) {
+std::size_t closest_hypothesis(const Features& f, std::size_t i, const float* xy, std::size_t modes, std::size_t steps) {
   const std::size_t H = std::min(steps, static_cast<std::size_t>(std::max(f.spec.future, 0)));
+  const float* g = f.future_of(i);
+  const std::uint8_t* avail = f.future_avail_of(i);
+  std::size_t best = modes;
+  double best_sum = 0.0;
+  for (std::size_t k = 0; k < modes && H > 0; ++k) {
+    const float* p = xy + k * steps * 2;
+    double sum = 0.0, n = 0.0;
+    for (std::size_t t = 0; t < H; ++t)
+      if (avail[t]) sum += std::hypot(p[2 * t] - g[2 * t], p[2 * t + 1] - g[2 * t + 1]), n += 1.0;
+    if (n == 0.0) break;
+    if (best == modes || sum < best_sum) best = k, best_sum = sum;
+  }
+  return best;
+}
+
+std::vector<double> rank_confidences(const Features& f, const std::vector<float>& xy, std::size_t modes, std::size_t steps) {
   if (xy.size() < f.count * modes * steps * 2) throw PredictorError("rank_confidences: fewer hypotheses than samples");
   std::vector<double> wins(modes, 1.0);
   double samples = 0.0;
-  for (std::size_t i = 0; i < f.count && H > 0; ++i) {
-    const float* g = f.future_of(i);
-    const std::uint8_t* avail = f.future_avail_of(i);
-    std::size_t best = modes;
-    double best_sum = 0.0;
-    for (std::size_t k = 0; k < modes; ++k) {
-      const float* p = xy.data() + (i * modes + k) * steps * 2;
-      double sum = 0.0, n = 0.0;
-      for (std::size_t t = 0; t < H; ++t)
-        if (avail[t]) sum += std::hypot(p[2 * t] - g[2 * t], p[2 * t + 1] - g[2 * t + 1]), n += 1.0;
-      if (n == 0.0) break;
-      if (best == modes || sum < best_sum) best = k, best_sum = sum;
-    }
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const std::size_t best = closest_hypothesis(f, i, xy.data() + i * modes * steps * 2, modes, steps);
     if (best == modes) continue;
     wins[best] += 1.0;
     samples += 1.0;
   }
   if (samples == 0.0) throw PredictorError("rank_confidences: no sample has a future step to compare with");
   for (double& w : wins) w /= samples + static_cast<double>(modes);
-  return non_increasing(wins);
+  return non_increasing(wins, std::vector<double>(modes, 1.0));
+}
+
+std::vector<double> top_confidences(const Features& f, const std::vector<float>& xy, const std::vector<float>& mass,
+                                    std::size_t modes, std::size_t steps) {
+  if (xy.size() < f.count * modes * steps * 2 || mass.size() < f.count * modes)
+    throw PredictorError("top_confidences: fewer hypotheses than samples");
+  const std::size_t bins = static_cast<std::size_t>(kConfidenceBins);
+  std::vector<double> first(bins, 0.0), all(bins, 0.0);
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const std::size_t best = closest_hypothesis(f, i, xy.data() + i * modes * steps * 2, modes, steps);
+    if (best == modes) continue;
+    const double m = std::clamp(static_cast<double>(mass[i * modes]), 0.0, 1.0);
+    const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(m * static_cast<double>(bins)));
+    all[bin] += 1.0;
+    first[bin] += best == 0 ? 1.0 : 0.0;
+  }
+  // Laplace-smoothed rates, made non-decreasing in the mass (the reverse of the non-increasing
+  // fit of the reversed bins), each bin weighing its samples (an empty one next to nothing).
+  std::vector<double> rate(bins), weight(bins);
+  for (std::size_t b = 0; b < bins; ++b) {
+    rate[bins - 1 - b] = (first[b] + 1.0) / (all[b] + 2.0);
+    weight[bins - 1 - b] = std::max(all[b], 1e-6);
+  }
+  std::vector<double> fit = non_increasing(rate, weight);
+  std::reverse(fit.begin(), fit.end());
+  return fit;
 }
 
 }  // namespace catf::predictor::internal

@@ -24,4 +24,14 @@ void constant_velocity(const Features& f, std::size_t steps, std::vector<float>&
 // pooling adjacent violators. Throws PredictorError when no sample has a future step.
 std::vector<double> rank_confidences(const Features& f, const std::vector<float>& xy, std::size_t modes, std::size_t steps);
 
+// Which of sample i's `modes` hypotheses (agent frame, modes x steps x 2 at xy) has the lowest
+// mean displacement from its future over the available steps; `modes` when none is available.
+std::size_t closest_hypothesis(const Features& f, std::size_t i, const float* xy, std::size_t modes, std::size_t steps);
+
+// ModelConfig::top_confidences from outputs in their rank order and their masses (count x K,
+// ModelConfig::confidences "mass"): in kConfidenceBins equal bins of the first output's mass,
+// (1 + the samples whose first output is the closest) / (samples + 2), made non-decreasing.
+std::vector<double> top_confidences(const Features& f, const std::vector<float>& xy, const std::vector<float>& mass,
+                                    std::size_t modes, std::size_t steps);
+
 }  // namespace catf::predictor::internal

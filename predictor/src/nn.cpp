@@ -1,5 +1,7 @@
 #include "nn.h"
 
+#include "coverage.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -37,6 +39,8 @@ Batch BatchBuilder::build(const Features& f, const std::size_t* rows, std::size_
   }
   b.map_id.resize(n);
   for (std::size_t i = 0; i < n; ++i) b.map_id[i] = f.map_id.empty() ? 0 : f.map_id[rows[i]];
+  b.off_road.resize(n);
+  for (std::size_t i = 0; i < n; ++i) b.off_road[i] = rows[i] < f.off_road.size() ? f.off_road[rows[i]] : 0;
   if (with_future) {
     if (H <= 0 || f.future.empty()) throw PredictorError("training needs features with futures");
     const std::size_t fs = static_cast<std::size_t>(H);
@@ -729,7 +733,7 @@ NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
   if (queries()) {
     const NetOutput all = forward_queries(b);
     if (config_.mode_selection == "coverage")
-      return select_modes_by_coverage(all, config_.modes, coverage_caps(b, config_), config_.rank_confidences);
+      return select_modes_by_coverage(all, config_.modes, coverage_options(b, config_));
     if (mode_emb_.size(0) == config_.modes) return all;
     return select_modes(all, config_.modes, config_.merge_radius);
   }
@@ -750,93 +754,6 @@ NetOutput TransformerNetImpl::forward_infer(const Batch& b) {
     anchor = next;
   }
   return NetOutput{out.narrow(1, 0, H).reshape({B, K, H, 2}), logits_from(memory)};
-}
-
-namespace {
-
-// D(m, j): the mean displacement between hypotheses m and j of one agent (M x H x 2 floats),
-// capped at `cap` when it is positive.
-void pairwise_displacement(const float* t, std::int64_t M, std::int64_t H, double cap, std::vector<double>& d) {
-  d.assign(static_cast<std::size_t>(M * M), 0.0);
-  for (std::int64_t m = 0; m < M; ++m)
-    for (std::int64_t j = m + 1; j < M; ++j) {
-      const float* a = t + m * H * 2;
-      const float* e = t + j * H * 2;
-      // sqrt rather than hypot (no overflow at these magnitudes; hypot's care made it most of
-      // an ensemble's inference time).
-      float sum = 0.0f;
-      for (std::int64_t h = 0; h < H; ++h) {
-        const float dx = a[2 * h] - e[2 * h], dy = a[2 * h + 1] - e[2 * h + 1];
-        sum += std::sqrt(dx * dx + dy * dy);
-      }
-      const double mean = static_cast<double>(sum) / static_cast<double>(H);
-      d[static_cast<std::size_t>(m * M + j)] = d[static_cast<std::size_t>(j * M + m)] = cap > 0.0 ? std::min(mean, cap) : mean;
-    }
-}
-
-}  // namespace
-
-std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
-  const std::int64_t B = b.size(), T = b.history.size(1);
-  std::vector<double> caps(static_cast<std::size_t>(B), c.merge_radius);
-  if (c.coverage_cap_moving < 0.0) return caps;
-  const Tensor now = b.history.select(1, T - 1).contiguous();  // (B, 7): x, y, vx, vy, ...
-  const float* s = now.data_ptr<float>();
-  const std::int64_t n = now.size(1);
-  for (std::int64_t i = 0; i < B; ++i)
-    if (std::hypot(s[i * n + 2], s[i * n + 3]) >= c.stationary_speed) caps[static_cast<std::size_t>(i)] = c.coverage_cap_moving;
-  return caps;
-}
-
-NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
-                                   const std::vector<double>& rank_confidences) {
-  return select_modes_by_coverage(all, k, std::vector<double>(static_cast<std::size_t>(all.traj.size(0)), cap),
-                                  rank_confidences);
-}
-
-NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
-                                   const std::vector<double>& rank_confidences) {
-  const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).to(torch::kDouble).contiguous();
-  const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
-  if (k > M) throw PredictorError("select_modes_by_coverage: more outputs than hypotheses");
-  if (caps.size() != static_cast<std::size_t>(B)) throw PredictorError("select_modes_by_coverage: one cap per agent");
-  Tensor out = torch::empty({B, k, H, 2});
-  Tensor conf = torch::empty({B, k});
-  float* c = conf.data_ptr<float>();
-  for (std::int64_t s = 0; s < k; ++s)  // the same confidences for every agent
-    c[s] = static_cast<float>(rank_confidences.empty() ? 2.0 * static_cast<double>(k - s) / static_cast<double>(k * (k + 1))
-                                                        : rank_confidences[static_cast<std::size_t>(s)]);
-  for (std::int64_t b = 1; b < B; ++b) std::copy_n(c, k, c + b * k);
-  const float* t = traj.data_ptr<float>();
-  const double* p = prob.data_ptr<double>();
-  float* o = out.data_ptr<float>();
-  std::vector<double> d, nearest(static_cast<std::size_t>(M));
-  std::vector<char> taken(static_cast<std::size_t>(M));
-  for (std::int64_t b = 0; b < B; ++b) {
-    const float* tb = t + b * M * H * 2;
-    const double* pb = p + b * M;
-    pairwise_displacement(tb, M, H, caps[static_cast<std::size_t>(b)], d);
-    std::fill(nearest.begin(), nearest.end(), std::numeric_limits<double>::infinity());
-    std::fill(taken.begin(), taken.end(), 0);
-    for (std::int64_t s = 0; s < k; ++s) {
-      // The expected distance from the mixture to its nearest chosen hypothesis, were m added.
-      std::int64_t best = -1;
-      double best_cost = std::numeric_limits<double>::infinity();
-      for (std::int64_t m = 0; m < M; ++m) {
-        if (taken[static_cast<std::size_t>(m)]) continue;
-        double cost = 0.0;
-        for (std::int64_t j = 0; j < M; ++j)
-          cost += pb[j] * std::min(nearest[static_cast<std::size_t>(j)], d[static_cast<std::size_t>(m * M + j)]);
-        if (best < 0 || cost < best_cost) best = m, best_cost = cost;
-      }
-      if (best < 0) break;  // not reached: k <= M
-      taken[static_cast<std::size_t>(best)] = 1;
-      for (std::int64_t j = 0; j < M; ++j)
-        nearest[static_cast<std::size_t>(j)] = std::min(nearest[static_cast<std::size_t>(j)], d[static_cast<std::size_t>(best * M + j)]);
-      std::copy_n(tb + best * H * 2, H * 2, o + (b * k + s) * H * 2);
-    }
-  }
-  return NetOutput{out, torch::log(conf)};
 }
 
 void NetImpl::set_rank_confidences(const std::vector<double>& q) {
@@ -903,7 +820,7 @@ NetOutput EnsembleNetImpl::forward_hypotheses(const Batch& b) {
 }
 
 NetOutput EnsembleNetImpl::forward_infer(const Batch& b) {
-  return select_modes_by_coverage(forward_hypotheses(b), config_.modes, coverage_caps(b, config_), config_.rank_confidences);
+  return select_modes_by_coverage(forward_hypotheses(b), config_.modes, coverage_options(b, config_));
 }
 
 std::shared_ptr<NetImpl> make_net(const ModelConfig& c) {

@@ -22,6 +22,7 @@ struct Batch {
   torch::Tensor future_avail;  // (B, H) float 0/1, or undefined
   torch::Tensor pose;          // (B, 3) float: x, y, heading (map frame), or undefined
   std::vector<std::uint16_t> map_id;
+  std::vector<std::uint8_t> off_road;  // Features::off_road of each row (0 where unknown)
   std::int64_t size() const { return history.size(0); }
 };
 
@@ -78,19 +79,6 @@ std::shared_ptr<NetImpl> make_net(const ModelConfig& config);
 // K lie apart, the most confident absorbed ones fill the rest with their own confidence.
 // Returns (B, K, H, 2) and log-confidences (B, K) that sum to 1 per agent.
 NetOutput select_modes(const NetOutput& all, std::int64_t k, double radius);
-// The K outputs of M >= K hypotheses by coverage (ModelConfig::mode_selection): greedily, the
-// hypothesis that most lowers sum_j p_j min_chosen D(chosen, j), D the mean displacement between
-// two hypotheses capped at `cap` (none when cap <= 0) and p the softmax of the logits.
-// Confidences: rank_confidences, or linear in the rank when it is empty. Returns (B, K, H, 2) in
-// the order chosen and log-confidences (B, K).
-NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
-                                   const std::vector<double>& rank_confidences);
-// The same with a cap per agent (caps.size() == B).
-NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
-                                   const std::vector<double>& rank_confidences);
-// Each agent's coverage cap: merge_radius, or coverage_cap_moving when it moves at
-// stationary_speed or faster at t (its last history state).
-std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
 
 // Inverted dropout (training only) with masks from a per-thread stream; seed_dropout sets the
 // calling thread's stream, so a run that seeds it the same way repeats exactly.

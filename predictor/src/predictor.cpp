@@ -14,6 +14,7 @@
 #include "checkpoint.h"
 #include "forecast.h"
 #include "nn.h"
+#include "stationary.h"
 
 namespace catf::predictor {
 
@@ -250,12 +251,15 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
   if (selection.empty()) return config;
   std::string text = to_text(config);
   for (const std::string& kv : selection) {
+    if (kv == "stay=0" || kv == "stay=1" || kv == "confidences=rank" || kv == "confidences=calibrated")
+      continue;  // what calibrate_ranks measures, not the configuration's
     const std::size_t eq = kv.find('=');
     const std::string key = kv.substr(0, eq);
     // One setting a line in the config text: a line break would smuggle in another key.
     if (eq == std::string::npos || kv.find_first_of("\r\n") != std::string::npos ||
         (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
-      throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), not '" + kv + "'");
+      throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), "
+                           "stay=0|1 or confidences=rank|calibrated, not '" + kv + "'");
     text += kv + "\n";
   }
   return config_from_text(text, "the calibration's settings");
@@ -264,18 +268,37 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
                                     std::size_t batch, const std::vector<std::string>& selection) {
   internal::CheckpointFile file = internal::read_checkpoint(path);
-  ModelConfig config = with_selection(config_from_text(file.config, path), selection);
+  // stay=0|1 and confidences=rank|calibrated say what to measure; the other keys go into the
+  // configuration first.
+  bool stay = true;
+  std::string confidences = "calibrated";
+  std::vector<std::string> settings;
+  for (const std::string& kv : selection) {
+    if (kv == "stay=0" || kv == "stay=1")
+      stay = kv == "stay=1";
+    else if (kv == "confidences=rank" || kv == "confidences=calibrated")
+      confidences = kv.substr(kv.find('=') + 1);
+    else
+      settings.push_back(kv);
+  }
+  ModelConfig config = with_selection(config_from_text(file.config, path), settings);
   if (!is_transformer(config.kind) || config.decoder != "queries")
     throw PredictorError(path + ": rank calibration needs a model with the queries decoder");
   config.mode_selection = "coverage";
   config.rank_confidences.clear();
+  config.stay_probabilities.clear();
+  if (stay) config.stay_probabilities = internal::measure_stay_probabilities(features, config.dt);
+  config.confidences = "mass";  // measured here; calibrated below
+  config.top_confidences.clear();
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   internal::load_module(*net, file.weights, path);
   std::vector<internal::BatchBuilder> builders(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));
   std::vector<float> xy, conf;
   internal::run_network(*net, builders, features, batch, xy, conf);
-  config.rank_confidences = internal::rank_confidences(features, xy, static_cast<std::size_t>(config.modes),
-                                                       static_cast<std::size_t>(config.future));
+  const std::size_t K = static_cast<std::size_t>(config.modes), H = static_cast<std::size_t>(config.future);
+  config.rank_confidences = internal::rank_confidences(features, xy, K, H);
+  config.confidences = confidences;
+  if (confidences == "calibrated") config.top_confidences = internal::top_confidences(features, xy, conf, K, H);
   validate(config);
   file.config = to_text(config);
   file.state.clear();

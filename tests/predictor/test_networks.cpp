@@ -14,6 +14,7 @@
 #include "forecast.h"
 #include "losses.h"
 #include "nn.h"
+#include "coverage.h"
 #include "predictor/predictor_test_support.h"
 #include "test_support.h"
 

@@ -2,6 +2,7 @@
 // from a preset in one place (make_config) and stored as text in every model file.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +27,12 @@ const char* kind_name(ModelKind kind);
 bool is_transformer(ModelKind kind);  // Catf, CatfLinear, Tf
 bool uses_raster(ModelKind kind);     // Catf, CatfLinear, Mtp, RasterCnn
 bool uses_neighbours(ModelKind kind); // Trajectron (features.h: the neighbours' summed states)
+
+// The speed bins (m/s, upper ends) of ModelConfig::stay_probabilities: an agent slower than the
+// last end is stopped.
+inline constexpr std::array<double, 5> kStayBinEnds = {0.05, 0.1, 0.2, 0.35, 0.5};
+// Equal bins of [0, 1] of ModelConfig::top_confidences.
+inline constexpr int kConfidenceBins = 10;
 
 struct ModelConfig {
   ModelKind kind = ModelKind::Catf;
@@ -88,6 +95,23 @@ struct ModelConfig {
   // medoid (docs/experiments/moving_cap.md).
   double coverage_cap_moving = -1.0;
   double stationary_speed = 0.5;
+  // Stopped agents (coverage; predictor/src/stationary.h): an agent whose speed over its observed
+  // history is in bin b of kStayBinEnds gets a "stay" hypothesis (every waypoint where it is at
+  // t) in the pool the K outputs are chosen from, weighing stay_probabilities[b] (on the road) or
+  // stay_probabilities[5 + b] (its position at t not drivable: Features::off_road), the model's
+  // own hypotheses weighing the rest. So a parked car's best single guess is to stay put unless
+  // its history says otherwise, however its raster looks (a car parked off the mapped road).
+  // Measured by catf calibrate on validation: the share of that entry's samples that stayed
+  // within 1 m. Empty: no stay hypothesis.
+  std::vector<double> stay_probabilities;
+  // The outputs' confidences (coverage). "rank": rank_confidences, the same for every agent.
+  // "mass": each output's share of the pooled mixture nearest to it, per agent, uncalibrated
+  // (what catf calibrate measures). "calibrated": the first output's mass mapped through
+  // top_confidences (the share of validation samples whose first output was the closest, in
+  // kConfidenceBins equal bins of its mass); the others share the rest in the ratios of the rank
+  // confidences, never above the first.
+  std::string confidences = "rank";
+  std::vector<double> top_confidences;
   // An ensemble: `ensemble` (> 1) networks of this configuration, trained separately (other
   // seeds) and joined by `catf ensemble`. Inference pools the members' hypotheses, each member's
   // confidences divided by their number, and chooses the K outputs from the pool by coverage;

@@ -36,13 +36,18 @@ struct RecordingFile {
   std::string key;          // the name splits and the cache use: the tracks path as written
   int stride = 0;           // frames between candidate samples (0: the corpus's)
   int weight = 1;           // copies of each training sample (val and test take one)
+  // The split the manifest pins this file to (split=NAME); None: dealt out with the others.
+  dataset::Split split = dataset::Split::None;
 };
 
 // MANIFEST: one recording per line, "MAP TRACKS [stride=S] [weight=W]", whitespace-separated,
 // paths relative to the manifest's directory unless absolute; '#' starts a comment, blank lines
 // are skipped. stride=S samples this file every S frames instead of the corpus's stride;
 // weight=W repeats its training samples W times (a small data set of another kind of traffic,
-// such as highways, weighs more). Errors name the manifest and the line.
+// such as highways, weighs more); split=train|val|test pins the file to that split, outside the
+// shuffle that deals the others (so adding pinned files leaves the others' split as it was: a
+// calibration set of another kind of traffic beside a model's own validation split). Errors name
+// the manifest and the line.
 std::vector<RecordingFile> read_manifest(const std::string& path);
 
 struct CorpusOptions {
@@ -76,6 +81,7 @@ class Corpus {
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }
+  // Whole files dealt to the splits (at least three unpinned files), rather than time blocks of each.
   bool split_by_file() const { return by_file_; }
   dataset::Split file_split(std::size_t file) const { return file_split_[file]; }
   // Cache use so far.

@@ -69,6 +69,10 @@ struct Features {
   std::vector<std::uint8_t> future_avail;  // count x future
   std::vector<double> pose;                // count x 3: x, y, heading of the agent at t (map frame)
   std::vector<std::uint16_t> map_id;       // which map (index into the caller's list of maps)
+  // 1 where the agent's position at t is not drivable on its map (a car in a parking lot the map
+  // leaves out, on a shoulder, in a driveway); empty or 0: drivable. Not cached: the corpus and
+  // append_features take it from the map's index.
+  std::vector<std::uint8_t> off_road;
   std::vector<std::string> scene_id, agent_id;
   std::vector<std::int64_t> frame_id;      // the file's frame number of t
 

@@ -100,11 +100,14 @@ std::uint64_t model_checksum(const std::string& path);
 ModelInfo read_model_info(const std::string& path);
 
 // Writes the model at `path` to `out` (atomically; the weights unchanged) with its K outputs
-// chosen by coverage (ModelConfig::mode_selection) and their rank confidences measured on
-// `features`, which need futures and should be samples the model was not trained on. Returns
-// the rank confidences. `selection` ("KEY=VALUE" lines of merge_radius, coverage_cap_moving or
-// stationary_speed) changes how the outputs are chosen first. Needs a queries-decoder model;
-// throws PredictorError otherwise.
+// chosen by coverage (ModelConfig::mode_selection), measured on `features`, which need futures
+// and should be samples the model was not trained on: the stay probabilities of stopped agents
+// (ModelConfig::stay_probabilities), the rank confidences and the calibrated per-agent
+// confidences (ModelConfig::confidences, top_confidences). Returns the rank confidences.
+// `selection` ("KEY=VALUE" lines of merge_radius, coverage_cap_moving or stationary_speed)
+// changes how the outputs are chosen first; stay=0 leaves out the stay hypothesis and
+// confidences=rank the per-agent confidences. Needs a queries-decoder model; throws
+// PredictorError otherwise.
 std::vector<double> calibrate_ranks(const std::string& path, const Features& features, const std::string& out,
                                     std::size_t batch = 256, const std::vector<std::string>& selection = {});
 // `config` with `selection`'s KEY=VALUE lines applied (merge_radius, coverage_cap_moving or

@@ -1,0 +1,170 @@
+#include "coverage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stationary.h"
+
+namespace catf::predictor::internal {
+
+using torch::Tensor;
+
+namespace {
+
+// D(m, j): the mean displacement between hypotheses m and j of one agent (M x H x 2 floats).
+void pairwise_displacement(const float* t, std::int64_t M, std::int64_t H, std::vector<double>& d) {
+  d.assign(static_cast<std::size_t>(M * M), 0.0);
+  for (std::int64_t m = 0; m < M; ++m)
+    for (std::int64_t j = m + 1; j < M; ++j) {
+      const float* a = t + m * H * 2;
+      const float* e = t + j * H * 2;
+      // sqrt rather than hypot (no overflow at these magnitudes; hypot's care made it most of
+      // an ensemble's inference time).
+      float sum = 0.0f;
+      for (std::int64_t h = 0; h < H; ++h) {
+        const float dx = a[2 * h] - e[2 * h], dy = a[2 * h + 1] - e[2 * h + 1];
+        sum += std::sqrt(dx * dx + dy * dy);
+      }
+      d[static_cast<std::size_t>(m * M + j)] = d[static_cast<std::size_t>(j * M + m)] = static_cast<double>(sum) / static_cast<double>(H);
+    }
+}
+
+double rank_confidence(const CoverageOptions& o, std::size_t s, std::size_t k) {
+  return o.rank_confidences.empty() ? 2.0 * static_cast<double>(k - s) / static_cast<double>(k * (k + 1))
+                                    : o.rank_confidences[s];
+}
+
+// One agent: the k chosen among M candidates (trajectories t, weights p), and their masses.
+void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::int64_t H, std::int64_t k, double cap,
+            std::vector<double>& d, std::vector<std::int64_t>& chosen, std::vector<double>& mass) {
+  pairwise_displacement(t, M, H, d);
+  const auto capped = [&](std::int64_t m, std::int64_t j) {
+    const double v = d[static_cast<std::size_t>(m * M + j)];
+    return cap > 0.0 ? std::min(v, cap) : v;
+  };
+  std::vector<double> nearest(static_cast<std::size_t>(M), std::numeric_limits<double>::infinity());
+  std::vector<char> taken(static_cast<std::size_t>(M), 0);
+  chosen.clear();
+  for (std::int64_t s = 0; s < k; ++s) {
+    // The expected distance from the mixture to its nearest chosen hypothesis, were m added.
+    std::int64_t best = -1;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::int64_t m = 0; m < M; ++m) {
+      if (taken[static_cast<std::size_t>(m)]) continue;
+      double cost = 0.0;
+      for (std::int64_t j = 0; j < M; ++j) cost += p[static_cast<std::size_t>(j)] * std::min(nearest[static_cast<std::size_t>(j)], capped(m, j));
+      if (best < 0 || cost < best_cost) best = m, best_cost = cost;
+    }
+    taken[static_cast<std::size_t>(best)] = 1;
+    for (std::int64_t j = 0; j < M; ++j)
+      nearest[static_cast<std::size_t>(j)] = std::min(nearest[static_cast<std::size_t>(j)], capped(best, j));
+    chosen.push_back(best);
+  }
+  mass.assign(static_cast<std::size_t>(k), 0.0);
+  for (std::int64_t j = 0; j < M; ++j) {
+    std::size_t owner = 0;
+    for (std::size_t s = 1; s < chosen.size(); ++s)
+      if (d[static_cast<std::size_t>(chosen[s] * M + j)] < d[static_cast<std::size_t>(chosen[owner] * M + j)]) owner = s;
+    mass[owner] += p[static_cast<std::size_t>(j)];
+  }
+}
+
+}  // namespace
+
+void output_confidences(const std::vector<double>& mass, const CoverageOptions& o, float* out) {
+  const std::size_t k = mass.size();
+  if (o.confidences == "mass") {
+    for (std::size_t s = 0; s < k; ++s) out[s] = static_cast<float>(std::max(mass[s], 1e-6));
+    return;
+  }
+  if (o.confidences != "calibrated" || k == 1) {
+    for (std::size_t s = 0; s < k; ++s) out[s] = static_cast<float>(rank_confidence(o, s, k));
+    return;
+  }
+  // The first output's confidence from its mass; the others share the rest as the ranks do, and
+  // the first is kept at least as high as the second so that the coverage order stays the
+  // confidence order.
+  const std::size_t bins = o.top_confidences.size();
+  const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, mass[0]) * static_cast<double>(bins)));
+  double rest = 0.0;
+  for (std::size_t s = 1; s < k; ++s) rest += rank_confidence(o, s, k);
+  const double second = rank_confidence(o, 1, k);
+  const double first = std::clamp(o.top_confidences[bin], second / (rest + second), 1.0 - 1e-6);
+  out[0] = static_cast<float>(first);
+  for (std::size_t s = 1; s < k; ++s) out[s] = static_cast<float>((1.0 - first) * rank_confidence(o, s, k) / rest);
+}
+
+std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
+  const std::int64_t B = b.size(), T = b.history.size(1);
+  std::vector<double> caps(static_cast<std::size_t>(B), c.merge_radius);
+  if (c.coverage_cap_moving < 0.0) return caps;
+  const Tensor now = b.history.select(1, T - 1).contiguous();  // (B, 7): x, y, vx, vy, ...
+  const float* s = now.data_ptr<float>();
+  const std::int64_t n = now.size(1);
+  for (std::int64_t i = 0; i < B; ++i)
+    if (std::hypot(s[i * n + 2], s[i * n + 3]) >= c.stationary_speed) caps[static_cast<std::size_t>(i)] = c.coverage_cap_moving;
+  return caps;
+}
+
+CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
+  CoverageOptions o;
+  o.caps = coverage_caps(b, c);
+  if (!c.stay_probabilities.empty()) {
+    const Tensor history = b.history.contiguous();
+    o.stay = stay_weights(history.data_ptr<float>(), b.off_road.empty() ? nullptr : b.off_road.data(),
+                          static_cast<std::size_t>(b.size()), c);
+  }
+  o.rank_confidences = c.rank_confidences;
+  o.confidences = c.confidences;
+  o.top_confidences = c.top_confidences;
+  return o;
+}
+
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const CoverageOptions& o) {
+  const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).to(torch::kDouble).contiguous();
+  const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
+  if (k > M) throw PredictorError("select_modes_by_coverage: more outputs than hypotheses");
+  if (o.caps.size() != static_cast<std::size_t>(B)) throw PredictorError("select_modes_by_coverage: one cap per agent");
+  if (!o.stay.empty() && o.stay.size() != static_cast<std::size_t>(B))
+    throw PredictorError("select_modes_by_coverage: one stay weight per agent");
+  Tensor out = torch::empty({B, k, H, 2});
+  Tensor conf = torch::empty({B, k});
+  const float* t = traj.data_ptr<float>();
+  const double* p = prob.data_ptr<double>();
+  float* o_xy = out.data_ptr<float>();
+  float* o_conf = conf.data_ptr<float>();
+  std::vector<float> pool;
+  std::vector<double> d, w, mass;
+  std::vector<std::int64_t> chosen;
+  for (std::int64_t b = 0; b < B; ++b) {
+    const double stay = o.stay.empty() ? 0.0 : o.stay[static_cast<std::size_t>(b)];
+    const std::int64_t n = M + (stay > 0.0 ? 1 : 0);
+    pool.assign(t + b * M * H * 2, t + (b + 1) * M * H * 2);
+    pool.resize(static_cast<std::size_t>(n * H * 2), 0.0f);  // the stay hypothesis: the origin throughout
+    w.assign(p + b * M, p + (b + 1) * M);
+    for (double& v : w) v *= 1.0 - stay;
+    if (n > M) w.push_back(stay);
+    choose(pool.data(), w, n, H, k, o.caps[static_cast<std::size_t>(b)], d, chosen, mass);
+    for (std::int64_t s = 0; s < k; ++s)
+      std::copy_n(pool.data() + chosen[static_cast<std::size_t>(s)] * H * 2, H * 2, o_xy + (b * k + s) * H * 2);
+    output_confidences(mass, o, o_conf + b * k);
+  }
+  return NetOutput{out, torch::log(conf)};
+}
+
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
+                                   const std::vector<double>& rank_confidences) {
+  CoverageOptions o;
+  o.caps = caps;
+  o.rank_confidences = rank_confidences;
+  return select_modes_by_coverage(all, k, o);
+}
+
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
+                                   const std::vector<double>& rank_confidences) {
+  return select_modes_by_coverage(all, k, std::vector<double>(static_cast<std::size_t>(all.traj.size(0)), cap),
+                                  rank_confidences);
+}
+
+}  // namespace catf::predictor::internal

@@ -1,0 +1,45 @@
+// Choosing a model's K outputs from its M hypotheses by coverage (ModelConfig::mode_selection),
+// with the stay hypothesis of stopped agents and per-agent confidences (internal, libtorch).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nn.h"
+
+namespace catf::predictor::internal {
+
+struct CoverageOptions {
+  std::vector<double> caps;              // per agent: D's cap in metres (<= 0: none)
+  std::vector<double> stay;              // per agent: the stay hypothesis's weight (empty or 0: none)
+  std::vector<double> rank_confidences;  // empty: linear in the rank
+  std::string confidences = "rank";      // ModelConfig::confidences
+  std::vector<double> top_confidences;   // for "calibrated"
+};
+
+// The options a model's configuration gives the agents of a batch: caps (merge_radius, or
+// coverage_cap_moving for an agent moving at stationary_speed or faster at t), stay weights
+// (stationary.h) and the confidences.
+CoverageOptions coverage_options(const Batch& b, const ModelConfig& c);
+
+// The K outputs of the M hypotheses, plus for an agent with a stay weight w the stay hypothesis
+// (every waypoint at the origin) weighing w while the model's own weigh (1 - w) p: greedily, the
+// hypothesis that most lowers sum_j p_j min_chosen D(chosen, j), D the mean displacement between
+// two hypotheses capped at the agent's cap and p the softmax of the logits. The first output is
+// so the best single guess under the mixture. Confidences as options.confidences says; the mass
+// of an output is the mixture's weight on the hypotheses nearest to it (uncapped D, ties to the
+// earlier output). Returns (B, K, H, 2) in the order chosen and log-confidences (B, K).
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const CoverageOptions& options);
+// One cap for every agent, or one per agent (caps.size() == B); rank confidences.
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double cap,
+                                   const std::vector<double>& rank_confidences);
+NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
+                                   const std::vector<double>& rank_confidences);
+// Each agent's coverage cap (coverage_options' caps).
+std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
+
+// The confidences of K outputs of masses m (summing to 1) under options (rank, mass, calibrated).
+void output_confidences(const std::vector<double>& mass, const CoverageOptions& options, float* out);
+
+}  // namespace catf::predictor::internal
