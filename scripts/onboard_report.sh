@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Moving, parked and parked-off-map agents: models against constant velocity on every sample
+# (1 s history, 5 s future) of each held-out data set, and the INTERACTION benchmark's horizon
+# (3 s) on the training locations' test split; one JSON line per (data set, model) in OUT.jsonl,
+# then the markdown tables of scripts/onboard_report.py in OUT.md.
+#   bash scripts/onboard_report.sh [OUT] [MODEL...]   # defaults: docs/onboard, the bundled model
+# The data sets: the Waymo scenes never calibrated on (data/manifests/waymo_heldout.txt), the
+# training locations' test split (whole recordings never trained on), DR_USA_Intersection_EP1
+# and DR_DEU_Merging_MT (locations never trained on).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+catf=${CATF:-build/bin/catf}
+out=${1:-docs/onboard}
+shift || true
+models=("${@:-catf_cpu}")
+export OMP_WAIT_POLICY=PASSIVE
+m=data/manifests
+train="--data $m/DR_USA_Intersection_GL.txt --data $m/DR_USA_Intersection_MA.txt --data $m/DR_USA_Roundabout_EP.txt
+  --data $m/DR_USA_Roundabout_FT.txt --data $m/DR_USA_Intersection_EP0.txt --data $m/NGSIM_US101_train.txt"
+tmp=$(mktemp)
+trap 'rm -f "$tmp"' EXIT
+run() {  # run NAME MODEL ARGS...: one JSON line with the data set and model named
+  local name=$1 model=$2
+  shift 2
+  echo "onboard: $name, model $model" >&2
+  # shellcheck disable=SC2068
+  "$catf" eval --model "$model" --threads 2 --json $@ 2>/dev/null |
+    python3 -c 'import json,sys; d=json.load(sys.stdin); d["dataset"]=sys.argv[1]; d["model_name"]=sys.argv[2]; print(json.dumps(d))' "$name" "$model" >> "$tmp"
+}
+for model in "${models[@]}" cv; do
+  run "Waymo scenes (held out)" "$model" --data $m/waymo_heldout.txt --split all
+  run "INTERACTION + NGSIM test split" "$model" $train --split test
+  run "DR_USA_Intersection_EP1 (location held out)" "$model" --data $m/DR_USA_Intersection_EP1.txt --split all
+  run "DR_DEU_Merging_MT (location held out)" "$model" --data $m/DR_DEU_Merging_MT.txt --split all
+  run "test split, 3 s (INTERACTION's horizon)" "$model" $train --split test --future 3
+done
+mkdir -p "$(dirname "$out")"
+cp "$tmp" "$out.jsonl"
+python3 scripts/onboard_report.py "$out.jsonl" > "$out.md"
+cat "$out.md"
