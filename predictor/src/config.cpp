@@ -137,9 +137,9 @@ bool valid_stay_probabilities(const std::vector<double>& q) {
 }
 
 bool valid_top_confidences(const std::vector<double>& q) {
-  if (q.size() != static_cast<std::size_t>(kConfidenceBins)) return false;
+  if (q.size() != static_cast<std::size_t>(kConfidenceBins * kConfidenceClasses)) return false;
   for (std::size_t t = 0; t < q.size(); ++t)
-    if (!(q[t] > 0.0 && q[t] <= 1.0) || (t > 0 && q[t] < q[t - 1])) return false;
+    if (!(q[t] > 0.0 && q[t] <= 1.0) || (t % kConfidenceBins > 0 && q[t] < q[t - 1])) return false;
   return true;
 }
 
@@ -213,8 +213,8 @@ void validate(const ModelConfig& c) {
             "confidences must be rank, mass or calibrated");
     require(c.confidences == "rank" || c.mode_selection == "coverage", "confidences mass or calibrated need mode_selection coverage");
     require(c.confidences != "calibrated" || valid_top_confidences(c.top_confidences),
-            "confidences calibrated needs top_confidences: " + std::to_string(kConfidenceBins) +
-                " non-decreasing numbers in (0, 1]");
+            "confidences calibrated needs top_confidences: " + std::to_string(kConfidenceClasses) + " x " +
+                std::to_string(kConfidenceBins) + " numbers in (0, 1], non-decreasing within each class");
   }
   require(c.ensemble >= 1 && c.ensemble <= 16, "ensemble must be 1..16 members");
   require(c.ensemble == 1 || (is_transformer(c.kind) && c.decoder == "queries"),

@@ -72,7 +72,7 @@ void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::i
 
 }  // namespace
 
-void output_confidences(const std::vector<double>& mass, const CoverageOptions& o, float* out) {
+void output_confidences(const std::vector<double>& mass, const CoverageOptions& o, int speed_class, float* out) {
   const std::size_t k = mass.size();
   if (o.confidences == "mass") {
     for (std::size_t s = 0; s < k; ++s) out[s] = static_cast<float>(std::max(mass[s], 1e-6));
@@ -85,8 +85,9 @@ void output_confidences(const std::vector<double>& mass, const CoverageOptions& 
   // The first output's confidence from its mass; the others share the rest as the ranks do, and
   // the first is kept at least as high as the second so that the coverage order stays the
   // confidence order.
-  const std::size_t bins = o.top_confidences.size();
-  const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, mass[0]) * static_cast<double>(bins)));
+  const std::size_t bins = static_cast<std::size_t>(kConfidenceBins);
+  const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, mass[0]) * static_cast<double>(bins))) +
+                          bins * static_cast<std::size_t>(std::clamp(speed_class, 0, kConfidenceClasses - 1));
   double rest = 0.0;
   for (std::size_t s = 1; s < k; ++s) rest += rank_confidence(o, s, k);
   const double second = rank_confidence(o, 1, k);
@@ -118,6 +119,12 @@ CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
   o.rank_confidences = c.rank_confidences;
   o.confidences = c.confidences;
   o.top_confidences = c.top_confidences;
+  if (c.confidences == "calibrated") {
+    const Tensor history = b.history.contiguous();
+    const std::int64_t T = history.size(1);
+    for (std::int64_t i = 0; i < b.size(); ++i)
+      o.speed_class.push_back(speed_class(history_speed(history.data_ptr<float>() + i * T * kStateSize, static_cast<int>(T), c.dt)));
+  }
   return o;
 }
 
@@ -148,7 +155,7 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const C
     choose(pool.data(), w, n, H, k, o.caps[static_cast<std::size_t>(b)], d, chosen, mass);
     for (std::int64_t s = 0; s < k; ++s)
       std::copy_n(pool.data() + chosen[static_cast<std::size_t>(s)] * H * 2, H * 2, o_xy + (b * k + s) * H * 2);
-    output_confidences(mass, o, o_conf + b * k);
+    output_confidences(mass, o, o.speed_class.empty() ? 0 : o.speed_class[static_cast<std::size_t>(b)], o_conf + b * k);
   }
   return NetOutput{out, torch::log(conf)};
 }

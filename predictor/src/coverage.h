@@ -16,6 +16,7 @@ struct CoverageOptions {
   std::vector<double> rank_confidences;  // empty: linear in the rank
   std::string confidences = "rank";      // ModelConfig::confidences
   std::vector<double> top_confidences;   // for "calibrated"
+  std::vector<int> speed_class;          // per agent, for "calibrated" (stationary.h)
 };
 
 // The options a model's configuration gives the agents of a batch: caps (merge_radius, or
@@ -39,7 +40,8 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const s
 // Each agent's coverage cap (coverage_options' caps).
 std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
 
-// The confidences of K outputs of masses m (summing to 1) under options (rank, mass, calibrated).
-void output_confidences(const std::vector<double>& mass, const CoverageOptions& options, float* out);
+// The confidences of K outputs of masses m (summing to 1) under options (rank, mass, calibrated),
+// for an agent of speed class `speed_class`.
+void output_confidences(const std::vector<double>& mass, const CoverageOptions& options, int speed_class, float* out);
 
 }  // namespace catf::predictor::internal

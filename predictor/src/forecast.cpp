@@ -1,6 +1,7 @@
 #include "forecast.h"
 
 #include "catf/predictor/error.h"
+#include "stationary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -121,29 +122,34 @@ std::vector<double> rank_confidences(const Features& f, const std::vector<float>
 }
 
 std::vector<double> top_confidences(const Features& f, const std::vector<float>& xy, const std::vector<float>& mass,
-                                    std::size_t modes, std::size_t steps) {
+                                    std::size_t modes, std::size_t steps, double dt) {
   if (xy.size() < f.count * modes * steps * 2 || mass.size() < f.count * modes)
     throw PredictorError("top_confidences: fewer hypotheses than samples");
-  const std::size_t bins = static_cast<std::size_t>(kConfidenceBins);
-  std::vector<double> first(bins, 0.0), all(bins, 0.0);
+  const std::size_t bins = static_cast<std::size_t>(kConfidenceBins), classes = static_cast<std::size_t>(kConfidenceClasses);
+  std::vector<double> first(bins * classes, 0.0), all(bins * classes, 0.0);
   for (std::size_t i = 0; i < f.count; ++i) {
     const std::size_t best = closest_hypothesis(f, i, xy.data() + i * modes * steps * 2, modes, steps);
     if (best == modes) continue;
     const double m = std::clamp(static_cast<double>(mass[i * modes]), 0.0, 1.0);
-    const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(m * static_cast<double>(bins)));
+    const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(m * static_cast<double>(bins))) +
+                            bins * static_cast<std::size_t>(speed_class(history_speed(f.history_of(i), f.spec.tokens(), dt)));
     all[bin] += 1.0;
     first[bin] += best == 0 ? 1.0 : 0.0;
   }
-  // Laplace-smoothed rates, made non-decreasing in the mass (the reverse of the non-increasing
-  // fit of the reversed bins), each bin weighing its samples (an empty one next to nothing).
-  std::vector<double> rate(bins), weight(bins);
-  for (std::size_t b = 0; b < bins; ++b) {
-    rate[bins - 1 - b] = (first[b] + 1.0) / (all[b] + 2.0);
-    weight[bins - 1 - b] = std::max(all[b], 1e-6);
+  // Per class, Laplace-smoothed rates made non-decreasing in the mass (the reverse of the
+  // non-increasing fit of the reversed bins), each bin weighing its samples (an empty one next
+  // to nothing).
+  std::vector<double> out;
+  for (std::size_t c = 0; c < classes; ++c) {
+    std::vector<double> rate(bins), weight(bins);
+    for (std::size_t b = 0; b < bins; ++b) {
+      rate[bins - 1 - b] = (first[c * bins + b] + 1.0) / (all[c * bins + b] + 2.0);
+      weight[bins - 1 - b] = std::max(all[c * bins + b], 1e-6);
+    }
+    std::vector<double> fit = non_increasing(rate, weight);
+    out.insert(out.end(), fit.rbegin(), fit.rend());
   }
-  std::vector<double> fit = non_increasing(rate, weight);
-  std::reverse(fit.begin(), fit.end());
-  return fit;
+  return out;
 }
 
 }  // namespace catf::predictor::internal

@@ -29,9 +29,10 @@ std::vector<double> rank_confidences(const Features& f, const std::vector<float>
 std::size_t closest_hypothesis(const Features& f, std::size_t i, const float* xy, std::size_t modes, std::size_t steps);
 
 // ModelConfig::top_confidences from outputs in their rank order and their masses (count x K,
-// ModelConfig::confidences "mass"): in kConfidenceBins equal bins of the first output's mass,
-// (1 + the samples whose first output is the closest) / (samples + 2), made non-decreasing.
+// ModelConfig::confidences "mass"): per speed class (the history speed, steps of dt seconds), in
+// kConfidenceBins equal bins of the first output's mass, (1 + the samples whose first output is
+// the closest) / (samples + 2), made non-decreasing in the mass.
 std::vector<double> top_confidences(const Features& f, const std::vector<float>& xy, const std::vector<float>& mass,
-                                    std::size_t modes, std::size_t steps);
+                                    std::size_t modes, std::size_t steps, double dt);
 
 }  // namespace catf::predictor::internal

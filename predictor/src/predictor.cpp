@@ -298,7 +298,7 @@ std::vector<double> calibrate_ranks(const std::string& path, const Features& fea
   const std::size_t K = static_cast<std::size_t>(config.modes), H = static_cast<std::size_t>(config.future);
   config.rank_confidences = internal::rank_confidences(features, xy, K, H);
   config.confidences = confidences;
-  if (confidences == "calibrated") config.top_confidences = internal::top_confidences(features, xy, conf, K, H);
+  if (confidences == "calibrated") config.top_confidences = internal::top_confidences(features, xy, conf, K, H, config.dt);
   validate(config);
   file.config = to_text(config);
   file.state.clear();

@@ -26,6 +26,12 @@ int stay_entry(double speed, bool off_road) {
   return bin < 0 ? -1 : bin + (off_road ? static_cast<int>(kStayBinEnds.size()) : 0);
 }
 
+int speed_class(double speed) {
+  int c = 0;
+  while (c < static_cast<int>(kConfidenceSpeedEnds.size()) && speed >= kConfidenceSpeedEnds[static_cast<std::size_t>(c)]) ++c;
+  return c;
+}
+
 std::vector<double> stay_weights(const float* history, const std::uint8_t* off_road, std::size_t agents,
                                  const ModelConfig& c) {
   std::vector<double> w(agents, 0.0);

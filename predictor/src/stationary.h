@@ -23,6 +23,9 @@ int stay_bin(double speed);
 // second kStayBinEnds.size() entries when the agent is off the road; -1 when it moves.
 int stay_entry(double speed, bool off_road);
 
+// The speed class of ModelConfig::top_confidences (kConfidenceSpeedEnds).
+int speed_class(double speed);
+
 // Each agent's stay weight: its entry of stay_probabilities, 0 when it moves or the model has
 // none. `history`: agents x tokens x kStateSize; `off_road`: one per agent, or null (on the road).
 std::vector<double> stay_weights(const float* history, const std::uint8_t* off_road, std::size_t agents,

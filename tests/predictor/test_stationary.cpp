@@ -83,7 +83,9 @@ TEST(Stationary, TheStayHypothesisMakesAStoppedCarsFirstOutputStayAndLeavesMovin
   o.stay = {0.9, 0.0};
   o.rank_confidences = {0.6, 0.4};
   o.confidences = "calibrated";
-  o.top_confidences = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.95};
+  for (int c = 0; c < cp::kConfidenceClasses; ++c)  // the stopped class, then the moving ones
+    o.top_confidences.insert(o.top_confidences.end(), {0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, c == 0 ? 0.95 : 0.5});
+  o.speed_class = {0, 1};
   const ci::NetOutput out = ci::select_modes_by_coverage({traj, logits}, 2, o);
   EXPECT_EQ(out.traj[0][0].abs().max().item<double>(), 0.0) << "stays where it is";
   EXPECT_GT(out.traj[0][1][H - 1][0].item<double>(), 2.0) << "then a start";
@@ -126,11 +128,12 @@ TEST(Stationary, CalibrationMeasuresStayProbabilitiesAndTopConfidences) {
     xy.insert(xy.end(), {0.0f, 0.0f, 5.0f, 0.0f});
     mass.insert(mass.end(), {i == 2 ? 0.35f : 0.95f, i == 2 ? 0.65f : 0.05f});
   }
-  const std::vector<double> top = ci::top_confidences(f, xy, mass, 2, 1);
-  ASSERT_EQ(top.size(), 10u);
+  const std::vector<double> top = ci::top_confidences(f, xy, mass, 2, 1, 0.1);
+  ASSERT_EQ(top.size(), 40u);  // every sample is stopped: the first class; the others say 0.5
+  EXPECT_NEAR(top[15], 0.5, 1e-12);
   EXPECT_NEAR(top[9], 5.0 / 6.0, 1e-9);  // (4 + 1) / (4 + 2)
   EXPECT_NEAR(top[3], 1.0 / 3.0, 1e-5);  // (0 + 1) / (1 + 2), pooled with the empty bins below (weight 1e-6 each)
-  for (std::size_t b = 1; b < top.size(); ++b) EXPECT_GE(top[b], top[b - 1]) << "non-decreasing";
+  for (std::size_t b = 1; b < 10; ++b) EXPECT_GE(top[b], top[b - 1]) << "non-decreasing";
 }
 
 TEST(Stationary, AManifestPinsAFileToASplitAndLeavesTheOthersDealtAsBefore) {

@@ -31,8 +31,11 @@ bool uses_neighbours(ModelKind kind); // Trajectron (features.h: the neighbours'
 // The speed bins (m/s, upper ends) of ModelConfig::stay_probabilities: an agent slower than the
 // last end is stopped.
 inline constexpr std::array<double, 5> kStayBinEnds = {0.05, 0.1, 0.2, 0.35, 0.5};
-// Equal bins of [0, 1] of ModelConfig::top_confidences.
+// ModelConfig::top_confidences: kConfidenceBins equal bins of [0, 1] for each speed class (m/s,
+// upper ends of all but the last: stopped, slow, fast, faster; by the history speed).
 inline constexpr int kConfidenceBins = 10;
+inline constexpr std::array<double, 3> kConfidenceSpeedEnds = {0.5, 5.0, 10.0};
+inline constexpr int kConfidenceClasses = static_cast<int>(kConfidenceSpeedEnds.size()) + 1;
 
 struct ModelConfig {
   ModelKind kind = ModelKind::Catf;
@@ -108,8 +111,9 @@ struct ModelConfig {
   // "mass": each output's share of the pooled mixture nearest to it, per agent, uncalibrated
   // (what catf calibrate measures). "calibrated": the first output's mass mapped through
   // top_confidences (the share of validation samples whose first output was the closest, in
-  // kConfidenceBins equal bins of its mass); the others share the rest in the ratios of the rank
-  // confidences, never above the first.
+  // kConfidenceBins equal bins of its mass for each of the kConfidenceClasses speed classes,
+  // class by class); the others share the rest in the ratios of the rank confidences, never
+  // above the first.
   std::string confidences = "rank";
   std::vector<double> top_confidences;
   // An ensemble: `ensemble` (> 1) networks of this configuration, trained separately (other
