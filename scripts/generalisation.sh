@@ -14,13 +14,8 @@ heldout=${HELDOUT:-DR_DEU_Merging_MT DR_USA_Intersection_EP1}
 export OMP_WAIT_POLICY=PASSIVE
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
-run() {  # run NAME MODEL ARGS...: one JSON line with the data set and model named
-  local name=$1 m=$2
-  shift 2
-  echo "generalisation: $name, model $m" >&2
-  "$catf" eval --model "$m" --json "$@" 2>/dev/null |
-    python3 -c 'import json,sys; d=json.load(sys.stdin); d["dataset"]=sys.argv[1]; d["model_name"]=sys.argv[2]; print(json.dumps(d))' "$name" "$m" >> "$tmp"
-}
+source scripts/eval_line.sh
+run() { eval_line "$tmp" "$@"; }  # run NAME MODEL ARGS...
 for location in $heldout; do
   manifest=data/manifests/$location.txt
   [ -f "$manifest" ] || { echo "generalisation: no $manifest" >&2; exit 1; }

@@ -6,7 +6,8 @@
 #   bash scripts/onboard_report.sh [OUT] [MODEL...]   # defaults: docs/onboard, the bundled model
 # The data sets: the Waymo scenes never calibrated on (data/manifests/waymo_heldout.txt), the
 # training locations' test split (whole recordings never trained on), DR_USA_Intersection_EP1
-# and DR_DEU_Merging_MT (locations never trained on).
+# and DR_DEU_Merging_MT (locations never trained on), and the held-out Waymo scenes again with
+# 5 cm of position jitter and 5 % heading flips (scripts/perturb_tracks.py, into a temporary folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 catf=${CATF:-build/bin/catf}
@@ -18,21 +19,27 @@ m=data/manifests
 train="--data $m/DR_USA_Intersection_GL.txt --data $m/DR_USA_Intersection_MA.txt --data $m/DR_USA_Roundabout_EP.txt
   --data $m/DR_USA_Roundabout_FT.txt --data $m/DR_USA_Intersection_EP0.txt --data $m/NGSIM_US101_train.txt"
 tmp=$(mktemp)
-trap 'rm -f "$tmp"' EXIT
-run() {  # run NAME MODEL ARGS...: one JSON line with the data set and model named
+source scripts/eval_line.sh
+run() {  # run NAME MODEL ARGS...; the data flags are split on whitespace on purpose
   local name=$1 model=$2
   shift 2
-  echo "onboard: $name, model $model" >&2
   # shellcheck disable=SC2068
-  "$catf" eval --model "$model" --threads 2 --json $@ 2>/dev/null |
-    python3 -c 'import json,sys; d=json.load(sys.stdin); d["dataset"]=sys.argv[1]; d["model_name"]=sys.argv[2]; print(json.dumps(d))' "$name" "$model" >> "$tmp"
+  eval_line "$tmp" "$name" "$model" --threads 2 $@
 }
+perturbed=$(mktemp -d)
+trap 'rm -f "$tmp"; rm -rf "$perturbed"' EXIT
+grep -v '^#' $m/waymo_heldout.txt | while read -r map tracks; do
+  name=$(basename "$tracks" .csv.gz)
+  python3 scripts/perturb_tracks.py "$m/$tracks" "$perturbed/$name.csv" --drop 0
+  echo "$(realpath "$m/$map") $name.csv"
+done > "$perturbed/manifest.txt"
 for model in "${models[@]}" cv; do
   run "Waymo scenes (held out)" "$model" --data $m/waymo_heldout.txt --split all
   run "INTERACTION + NGSIM test split" "$model" $train --split test
   run "DR_USA_Intersection_EP1 (location held out)" "$model" --data $m/DR_USA_Intersection_EP1.txt --split all
   run "DR_DEU_Merging_MT (location held out)" "$model" --data $m/DR_DEU_Merging_MT.txt --split all
   run "test split, 3 s (INTERACTION's horizon)" "$model" $train --split test --future 3
+  run "Waymo scenes (held out), 5 cm jitter, 5 % heading flips" "$model" --data "$perturbed/manifest.txt" --split all
 done
 mkdir -p "$(dirname "$out")"
 cp "$tmp" "$out.jsonl"

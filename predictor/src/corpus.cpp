@@ -28,6 +28,7 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
   std::istringstream in(read_file(path, text_input("manifest", true, std::size_t{64} << 20)));
   const fs::path dir = fs::path(path).parent_path();
   std::vector<RecordingFile> files;
+  std::map<std::pair<std::string, std::string>, int> seen;  // (map, tracks) -> its line
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     line = line.substr(0, line.find('#'));
@@ -62,6 +63,11 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
       std::error_code ec;
       if (!fs::exists(*p, ec)) throw Error(path + ": line " + std::to_string(number) + ": " + *p + " does not exist");
     }
+    // A recording listed twice would be read, cached and weighed twice: refused before anything is read.
+    const auto key = std::make_pair(fs::path(r.map).lexically_normal().string(), fs::path(r.tracks).lexically_normal().string());
+    if (const auto [it, fresh] = seen.emplace(key, number); !fresh)
+      throw Error(where + "the recording " + f[1] + " on " + f[0] + " is listed again (first on line " +
+                  std::to_string(it->second) + "); use weight=W to weigh a recording more");
     files.push_back(std::move(r));
   }
   if (files.empty()) throw Error(path + ": the manifest lists no recording (lines MAP TRACKS)");

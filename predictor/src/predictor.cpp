@@ -251,7 +251,8 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
   if (selection.empty()) return config;
   std::string text = to_text(config);
   for (const std::string& kv : selection) {
-    if (kv == "stay=0" || kv == "stay=1" || kv == "confidences=rank" || kv == "confidences=calibrated")
+    if (kv == "stay=0" || kv == "stay=1" || kv == "confidences=rank" || kv == "confidences=calibrated" ||
+        kv.rfind("jitter=", 0) == 0)
       continue;  // what calibrate_ranks measures, not the configuration's
     const std::size_t eq = kv.find('=');
     const std::string key = kv.substr(0, eq);
@@ -259,7 +260,7 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
     if (eq == std::string::npos || kv.find_first_of("\r\n") != std::string::npos ||
         (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed"))
       throw PredictorError("calibration may set merge_radius, coverage_cap_moving or stationary_speed (KEY=VALUE), "
-                           "stay=0|1 or confidences=rank|calibrated, not '" + kv + "'");
+                           "stay=0|1, confidences=rank|calibrated or jitter=M, not '" + kv + "'");
     text += kv + "\n";
   }
   return config_from_text(text, "the calibration's settings");
@@ -272,9 +273,14 @@ std::vector<double> calibrate_ranks(const std::string& path, const Features& fea
   // configuration first.
   bool stay = true;
   std::string confidences = "calibrated";
+  double jitter = 0.0;
   std::vector<std::string> settings;
   for (const std::string& kv : selection) {
-    if (kv == "stay=0" || kv == "stay=1")
+    if (kv.rfind("jitter=", 0) == 0) {
+      char* end = nullptr;
+      jitter = std::strtod(kv.c_str() + 7, &end);
+      if (*end || !(jitter >= 0.0 && jitter <= 1.0)) throw PredictorError("calibration: jitter must be 0..1 m, not '" + kv + "'");
+    } else if (kv == "stay=0" || kv == "stay=1")
       stay = kv == "stay=1";
     else if (kv == "confidences=rank" || kv == "confidences=calibrated")
       confidences = kv.substr(kv.find('=') + 1);
@@ -282,23 +288,31 @@ std::vector<double> calibrate_ranks(const std::string& path, const Features& fea
       settings.push_back(kv);
   }
   ModelConfig config = with_selection(config_from_text(file.config, path), settings);
+  // With jitter, a second copy of the samples whose histories onboard perception would have
+  // measured (docs/cli.md, catf calibrate): stopped cars then look slower or faster than they are.
+  Features jittered;
+  if (jitter > 0.0) {
+    jittered = features;
+    jittered.append(internal::with_jitter(features, jitter, 1));
+  }
+  const Features& samples = jitter > 0.0 ? jittered : features;
   if (!is_transformer(config.kind) || config.decoder != "queries")
     throw PredictorError(path + ": rank calibration needs a model with the queries decoder");
   config.mode_selection = "coverage";
   config.rank_confidences.clear();
   config.stay_probabilities.clear();
-  if (stay) config.stay_probabilities = internal::measure_stay_probabilities(features, config.dt);
+  if (stay) config.stay_probabilities = internal::measure_stay_probabilities(samples, config.dt);
   config.confidences = "mass";  // measured here; calibrated below
   config.top_confidences.clear();
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   internal::load_module(*net, file.weights, path);
   std::vector<internal::BatchBuilder> builders(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));
   std::vector<float> xy, conf;
-  internal::run_network(*net, builders, features, batch, xy, conf);
+  internal::run_network(*net, builders, samples, batch, xy, conf);
   const std::size_t K = static_cast<std::size_t>(config.modes), H = static_cast<std::size_t>(config.future);
-  config.rank_confidences = internal::rank_confidences(features, xy, K, H);
+  config.rank_confidences = internal::rank_confidences(samples, xy, K, H);
   config.confidences = confidences;
-  if (confidences == "calibrated") config.top_confidences = internal::top_confidences(features, xy, conf, K, H, config.dt);
+  if (confidences == "calibrated") config.top_confidences = internal::top_confidences(samples, xy, conf, K, H, config.dt);
   validate(config);
   file.config = to_text(config);
   file.state.clear();

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "catf/common/random.h"
+
 namespace catf::predictor::internal {
 
 double history_speed(const float* states, int tokens, double dt) {
@@ -42,6 +44,23 @@ std::vector<double> stay_weights(const float* history, const std::uint8_t* off_r
     if (entry >= 0) w[i] = c.stay_probabilities[static_cast<std::size_t>(entry)];
   }
   return w;
+}
+
+Features with_jitter(const Features& f, double sigma, std::uint64_t seed) {
+  Features out = f;
+  Rng rng(seed);
+  const int T = f.spec.tokens();
+  for (std::size_t i = 0; i < f.count; ++i) {
+    float* s = out.history.data() + i * T * kStateSize;
+    const double nx = sigma * rng.normal(), ny = sigma * rng.normal();  // the present's own error
+    for (int k = 0; k + 1 < T; ++k) {
+      float* o = s + k * kStateSize;
+      if (o[6] == 0.0f) continue;
+      o[0] += static_cast<float>(sigma * rng.normal() - nx);
+      o[1] += static_cast<float>(sigma * rng.normal() - ny);
+    }
+  }
+  return out;
 }
 
 bool stayed(const Features& f, std::size_t i, double radius) {

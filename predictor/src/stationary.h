@@ -34,6 +34,11 @@ std::vector<double> stay_weights(const float* history, const std::uint8_t* off_r
 // Did the agent stay put: every available future step within `radius` metres of where it was at t?
 bool stayed(const Features& f, std::size_t i, double radius = 1.0);
 
+// A copy of the features with every observed history position moved by Gaussian noise of
+// `sigma` metres per axis (drawn from `seed`), as onboard perception's jitter moves them; the
+// present stays the origin of the agent frame, so only the past moves.
+Features with_jitter(const Features& f, double sigma, std::uint64_t seed);
+
 // ModelConfig::stay_probabilities measured on features with futures: per speed bin, on the road
 // and off it (Features::off_road), the share of the agents that stayed, Laplace-smoothed (a bin
 // without samples gets 0.5).

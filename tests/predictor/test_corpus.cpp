@@ -64,6 +64,9 @@ TEST(Corpus, ManifestPathsAreRelativeToItAndBadLinesNameTheLine) {
   catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt: line 1", "nowhere.csv", "does not exist"});
   catf::test::write_text(bad, "# nothing\n");
   catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); }, {"bad.txt", "lists no recording"});
+  catf::test::write_text(bad, kDemoMap + " rec_0.csv\n" + kDemoMap + " rec_1.csv\n" + kDemoMap + " ./rec_0.csv weight=2\n");
+  catf::test::expect_error<catf::Error>([&] { cp::read_manifest(bad); },
+                                        {"bad.txt: line 3", "rec_0.csv", "listed again (first on line 1)", "weight=W"});
   catf::test::write_text(bad, kDemoMap + " rec_0.csv stride=2 weight=3\n");
   EXPECT_EQ(cp::read_manifest(bad)[0].stride, 2);
   EXPECT_EQ(cp::read_manifest(bad)[0].weight, 3);

@@ -105,6 +105,26 @@ TEST(Stationary, TheStayHypothesisMakesAStoppedCarsFirstOutputStayAndLeavesMovin
   EXPECT_NEAR(mass[0][0].item<double>(), 0.9 + 0.1 / 3.0, 1e-5);  // the stay and the 3 m hypothesis
 }
 
+TEST(Stationary, JitterMovesThePastOnlyAndLeavesUnobservedStatesEmpty) {
+  cp::Features f;
+  f.spec.history = 10;
+  f.spec.future = 0;
+  f.count = 400;
+  const std::vector<float> s = states(11, [](int k, float* o) { o[6] = k == 0 ? 0.0f : 1.0f; });
+  for (std::size_t i = 0; i < f.count; ++i) f.history.insert(f.history.end(), s.begin(), s.end());
+  const cp::Features j = ci::with_jitter(f, 0.05, 7);
+  double sum2 = 0.0, n = 0.0;
+  for (std::size_t i = 0; i < j.count; ++i) {
+    const float* h = j.history_of(i);
+    EXPECT_EQ(h[0], 0.0f) << "an unobserved state stays empty";
+    EXPECT_EQ(h[10 * cp::kStateSize], 0.0f) << "the present is the origin";
+    for (int k = 1; k < 10; ++k) sum2 += h[k * cp::kStateSize] * h[k * cp::kStateSize], n += 1.0;
+  }
+  // Each past state's error less the present's: sqrt(2) x 5 cm per axis.
+  EXPECT_NEAR(std::sqrt(sum2 / n), 0.05 * std::sqrt(2.0), 0.006);
+  EXPECT_EQ(ci::with_jitter(f, 0.05, 7).history, j.history) << "seeded";
+}
+
 TEST(Stationary, CalibrationMeasuresStayProbabilitiesAndTopConfidences) {
   // Five stopped samples (one step of future): three on the road (two stay), two off it (both stay).
   cp::Features f;
