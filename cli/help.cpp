@@ -39,7 +39,7 @@ const Flags kCheck = {
 };
 
 const Flags kData = {
-    {"--data MANIFEST", "recordings: one 'MAP TRACKS [stride=S] [weight=W]' per line, paths relative to the manifest (repeatable)"},
+    {"--data MANIFEST", "recordings: one 'MAP TRACKS [stride=S] [weight=W] [split=NAME]' per line, paths relative to the manifest (repeatable)"},
     {"--map FILE --tracks PATH", "one more recording on its map (repeatable, in pairs); the map flags apply to every map"},
     {"--tracks-format F", "interaction|commonroad|l5kit (default: by extension, then content)"},
     {"--cache DIR", "the feature cache (default $CATF_CACHE_DIR, $XDG_CACHE_HOME/catf or ~/.cache/catf)"},
@@ -205,22 +205,23 @@ std::vector<CommandHelp> make_table() {
                       {"--pred-out FILE", "every sample's predictions (long CSV)"},
                       {"--truth-out FILE", "every sample's truth (scene_id,agent_id,step,x,y,avail)"},
                       {"--threads N", "libtorch threads"},
-                      {"--json", "one line: samples, minADE_1/3/6, minFDE_1/3/6, offroad_rate_1/3/6, nll, parked_stay_rate, ..."}}}),
+                      {"--json", "one line: samples, minADE_1/3/6, minFDE_1/3/6, offroad_rate_1/3/6, nll, parked_stay_rate, parked_drift_m, moving_minADE_1, confidence_ece, ..."}}}),
                "catf eval --data data/manifests/DR_USA_Intersection_EP1.txt --split all --json", true});
-  t.push_back({"calibrate", "choose a model's K outputs by coverage, their confidences measured per rank",
+  t.push_back({"calibrate", "choose a model's K outputs by coverage, with the stay probabilities of stopped agents and the confidences measured",
                "catf calibrate [data flags] [--model catf_cpu] [--split val] [--set KEY=VALUE]... --out FILE [--json]",
                join({kData, kMap,
                      {{"--model M", "a model file or a bundled model's name (default catf_cpu); queries decoder"},
                       {"--split S", "test|val|train|all: samples the model was not trained on (default val)"},
                       {"--max-samples N", "at most N samples, evenly strided"},
                       {"--out FILE", "the calibrated model (the weights unchanged)"},
-                      {"--set KEY=VALUE", "repeatable: merge_radius, coverage_cap_moving or stationary_speed first"},
+                      {"--set KEY=VALUE", "repeatable: merge_radius, coverage_cap_moving or stationary_speed first; stay=0|1, confidences=rank|calibrated, jitter=M"},
                       {"--threads N", "libtorch threads"},
-                      {"--json", "one line: model, out, samples, split, rank_confidences"}}}),
+                      {"--json", "one line: model, out, samples, split, rank_confidences, stay_probabilities, confidences, top_confidences"}}}),
                "catf calibrate --data data/manifests/DR_USA_Intersection_GL.txt --split val --out gl.catf", true});
   t.push_back({"ensemble", "join separately trained models of one configuration into one ensemble model",
-               "catf ensemble MODEL MODEL... --out FILE [--json]",
+               "catf ensemble MODEL MODEL... --out FILE [--json] | catf ensemble ENSEMBLE --member K --out FILE",
                {{"MODEL", "2..16 model files or bundled models' names: one configuration, queries decoder"},
+                {"--member K", "instead: member K (0-based) of one ensemble, alone (then catf calibrate)"},
                 {"--out FILE", "the ensemble: the members' hypotheses pooled, K chosen by coverage (then catf calibrate)"},
                 {"--json", "one line: out, members, parameters, kind"}},
                "catf ensemble seed1.catf seed2.catf seed3.catf --out ens.catf", true});

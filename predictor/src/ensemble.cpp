@@ -64,4 +64,30 @@ ModelConfig join_ensemble(const std::vector<std::string>& members, const std::st
   return config;
 }
 
+ModelConfig ensemble_member(const std::string& path, int member, const std::string& out) {
+  const internal::CheckpointFile file = internal::read_checkpoint(path);
+  const ModelConfig config = config_from_text(file.config, path);
+  if (config.ensemble < 2) throw PredictorError(path + ": is not an ensemble");
+  if (member < 0 || member >= config.ensemble)
+    throw PredictorError(path + ": has members 0.." + std::to_string(config.ensemble - 1) + ", not " + std::to_string(member));
+  const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
+  internal::load_module(*net, file.weights, path);
+  ModelConfig one = config;
+  one.ensemble = 1;
+  one.rank_confidences.clear();  // the pool's calibration is not the member's
+  one.stay_probabilities.clear();
+  one.confidences = "rank";
+  one.top_confidences.clear();
+  internal::CheckpointFile single;
+  single.config = to_text(one);
+  single.info = "{\"member_of\":{\"checksum\":\"" + [&] {
+    char checksum[17];
+    std::snprintf(checksum, sizeof checksum, "%016" PRIx64, internal::checkpoint_checksum(path));
+    return std::string(checksum);
+  }() + "\",\"member\":" + std::to_string(member) + "}}";
+  single.weights = internal::save_module(static_cast<internal::EnsembleNetImpl&>(*net).member(static_cast<std::size_t>(member)));
+  internal::write_checkpoint(out, single);
+  return one;
+}
+
 }  // namespace catf::predictor

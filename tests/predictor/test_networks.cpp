@@ -794,6 +794,15 @@ TEST(PredictorNetworks, AnEnsemblePoolsItsMembersHypothesesAndChoosesByCoverage)
   }
   EXPECT_THROW(net->forward_train(batch), cp::PredictorError);
 
+  // A member taken out again predicts as it did before it was joined.
+  const std::string back = (dir / "back.catf").string();
+  EXPECT_EQ(cp::ensemble_member(e, 1, back).ensemble, 1);
+  const std::vector<float> xb = predict_xy(cp::Predictor::load(back), f), x1 = predict_xy(cp::Predictor::load(b), f);
+  ASSERT_EQ(xb.size(), x1.size());
+  for (std::size_t i = 0; i < xb.size(); ++i) ASSERT_NEAR(xb[i], x1[i], 1e-5) << i;
+  catf::test::expect_error<cp::PredictorError>([&] { cp::ensemble_member(e, 2, back); }, {"e.catf", "members 0..1, not 2"});
+  catf::test::expect_error<cp::PredictorError>([&] { cp::ensemble_member(a, 0, back); }, {"a.catf", "not an ensemble"});
+
   // What does not join, by name.
   const std::string other = (dir / "other.catf").string();
   write_queries_model(other, 3, 32);

@@ -119,6 +119,12 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
 // written atomically. Its rank confidences are linear until calibrate_ranks measures them.
 // Returns its configuration. Throws PredictorError naming the member that does not fit.
 ModelConfig join_ensemble(const std::vector<std::string>& members, const std::string& out);
+// The member `member` (0-based) of the ensemble at `path`, written alone to `out` (atomically), its
+// weights as they were joined and its outputs chosen by coverage with linear rank confidences
+// until catf calibrate measures them (the pool's calibration is not the member's). Returns its
+// configuration; throws PredictorError naming the file for a model that is not an ensemble or a
+// member it does not have.
+ModelConfig ensemble_member(const std::string& path, int member, const std::string& out);
 
 // Forecasts as the feasibility part's predictions (long format, modes 0..K-1), for writing,
 // filtering and metrics.
