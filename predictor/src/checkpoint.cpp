@@ -61,4 +61,15 @@ CheckpointFile read_checkpoint(const std::string& path) {
   return decode_checkpoint(read_checkpoint_bytes(path), path);
 }
 
+void check_weights_fit(const ModelConfig& c, const CheckpointFile& file, const std::string& path) {
+  double weights = 0.0;
+  if (is_transformer(c.kind))  // each encoder layer: attention 4 D^2, feed-forward 2 D ffn
+    weights += static_cast<double>(c.layers) * c.d_model * (4.0 * c.d_model + 2.0 * c.ffn) * c.ensemble;
+  if (c.kind == ModelKind::Mtp) weights += static_cast<double>(c.mtp_hidden) * c.modes * (2.0 * c.future + 1.0);
+  if (4.0 * weights <= static_cast<double>(file.weights.size())) return;
+  throw PredictorError(path + ": its configuration needs at least " + std::to_string(static_cast<long long>(weights)) +
+                       " weights (" + std::to_string(static_cast<long long>(4.0 * weights)) + " bytes) but the file holds " +
+                       std::to_string(file.weights.size()) + " bytes of weights: a damaged or forged model file");
+}
+
 }  // namespace catf::predictor::internal

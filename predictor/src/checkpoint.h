@@ -1,4 +1,4 @@
-// The model file container (no libtorch here): magic "CATFMODL", a version, four sections
+// The model file container (no libtorch here): magic "CATFMODL", a version, five sections
 // (configuration text, information JSON, training state text, weights, optimiser state), each a
 // little-endian u64 length and its bytes, then an FNV-1a 64 checksum of everything before it.
 // Written to a temporary name beside the target and renamed into place.
@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <string>
+
+#include "catf/predictor/config.h"
 
 namespace catf::predictor::internal {
 
@@ -30,5 +32,11 @@ CheckpointFile read_checkpoint(const std::string& path);
 std::string read_checkpoint_bytes(const std::string& path);
 // The checksum a valid file ends with (throws as read_checkpoint).
 std::uint64_t checkpoint_checksum(const std::string& path);
+
+// Before a network is built from a file: the weights its configuration needs at least (its
+// transformer encoder's, MTP's head; 4 bytes each) must be in the file's weights section, so a
+// configuration that asks for gigabytes in a small file is refused before anything is allocated.
+// Throws PredictorError naming `path`.
+void check_weights_fit(const ModelConfig& config, const CheckpointFile& file, const std::string& path);
 
 }  // namespace catf::predictor::internal

@@ -166,7 +166,13 @@ Corpus::Part Corpus::load(std::size_t i) {
   Part part;
   bool cached = false;
   std::error_code ec;
-  if (!cache.empty() && fs::exists(cache, ec)) {
+  // The cache is catf's own, named by no user: an entry that is not a regular file (a link, a
+  // device, a pipe) is neither read nor written through, but left alone with a warning.
+  const fs::file_status status = cache.empty() ? fs::file_status{} : fs::symlink_status(cache, ec);
+  const bool foreign = fs::exists(status) && !fs::is_regular_file(status);
+  if (foreign && options_.warn)
+    options_.warn(cache + ": a feature cache entry that is not a regular file; left alone, the features built in memory");
+  if (!cache.empty() && !foreign && fs::exists(status)) {
     try {
       part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, cache);
       cached = true;
@@ -200,7 +206,7 @@ Corpus::Part Corpus::load(std::size_t i) {
       part.data.frame.push_back(r.frame);
     }
     for (const dataset::Recording& r : recordings) part.data.recordings.push_back({r.scene_id, r.frame_count});
-    if (!cache.empty()) {
+    if (!cache.empty() && !foreign) {
       fs::create_directories(options_.cache_dir, ec);
       write_file_atomically(cache, internal::encode_part(part.data));
     }

@@ -34,6 +34,7 @@ ModelConfig join_ensemble(const std::vector<std::string>& members, const std::st
     files.push_back(internal::read_checkpoint(path));
     configs.push_back(config_from_text(files.back().config, path));
     const ModelConfig& c = configs.back();
+    internal::check_weights_fit(c, files.back(), path);
     if (c.ensemble != 1) throw PredictorError(path + ": is an ensemble already (join its members instead)");
     if (!is_transformer(c.kind) || c.decoder != "queries")
       throw PredictorError(path + ": an ensemble member needs a transformer kind with the queries decoder");
@@ -70,6 +71,7 @@ ModelConfig ensemble_member(const std::string& path, int member, const std::stri
   if (config.ensemble < 2) throw PredictorError(path + ": is not an ensemble");
   if (member < 0 || member >= config.ensemble)
     throw PredictorError(path + ": has members 0.." + std::to_string(config.ensemble - 1) + ", not " + std::to_string(member));
+  internal::check_weights_fit(config, file, path);
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   internal::load_module(*net, file.weights, path);
   ModelConfig one = config;

@@ -152,6 +152,7 @@ Predictor Predictor::load(const std::string& path) {
   impl->info.config = config_from_text(file.config, path);
   impl->info.trained = file.info;
   if (impl->info.config.kind == ModelKind::ConstantVelocity) return Predictor(std::move(impl));
+  internal::check_weights_fit(impl->info.config, file, path);
   impl->net = internal::make_net(impl->info.config);
   internal::load_module(*impl->net, file.weights, path);
   impl->net->eval();
@@ -304,6 +305,7 @@ std::vector<double> calibrate_ranks(const std::string& path, const Features& fea
   if (stay) config.stay_probabilities = internal::measure_stay_probabilities(samples, config.dt);
   config.confidences = "mass";  // measured here; calibrated below
   config.top_confidences.clear();
+  internal::check_weights_fit(config, file, path);
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   internal::load_module(*net, file.weights, path);
   std::vector<internal::BatchBuilder> builders(static_cast<std::size_t>(std::max(1, torch::get_num_threads())));

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <unistd.h>
+
 namespace catf::python {
 
 namespace {
@@ -28,6 +30,34 @@ std::string index_text(const py::array& a, std::size_t i) {
   return "[" + out + "]";
 }
 
+// A C-contiguous copy of `a` with items of `itemsize` bytes must fit in this machine's memory:
+// a zero-stride view of 2^40 rows is a few bytes to Python and terabytes once copied. Raises
+// MemoryError naming the argument before anything is allocated.
+void require_copy_fits(const py::array& a, std::size_t itemsize, const char* name) {
+  double bytes = static_cast<double>(itemsize);
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) bytes *= static_cast<double>(a.shape(d));
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (bytes <= memory) return;
+  PyErr_SetString(PyExc_MemoryError, (std::string(name) + ": an array of shape " + shape_text(a) + " needs " +
+                                      std::to_string(static_cast<long long>(bytes / 1073741824.0)) + " GiB as " +
+                                      std::to_string(itemsize) + "-byte numbers, more than this machine's memory")
+                                         .c_str());
+  throw py::error_already_set();
+}
+
+// The conversion `ensure` made, or the error it cleared raised again with the argument's name.
+template <class A>
+A converted(A a, const char* name) {
+  if (a) return a;
+  if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, (std::string(name) + ": cannot be converted to a C-contiguous numeric array").c_str());
+  throw py::error_already_set();
+}
+
+bool is_c_contiguous_of(const py::array& a, char kind, std::size_t itemsize) {
+  return a.dtype().kind() == kind && static_cast<std::size_t>(a.itemsize()) == itemsize &&
+         (a.flags() & py::array::c_style) != 0;
+}
+
 }  // namespace
 
 Doubles as_doubles(const py::handle& value, const char* name) {
@@ -36,8 +66,8 @@ Doubles as_doubles(const py::handle& value, const char* name) {
   if (kind != 'f' && kind != 'i' && kind != 'u')
     throw py::type_error(std::string(name) + " must hold real numbers, got dtype " +
                          py::str(a.dtype()).cast<std::string>());
-  Doubles d = Doubles::ensure(a);
-  if (!d) throw py::error_already_set();
+  if (!is_c_contiguous_of(a, 'f', sizeof(double))) require_copy_fits(a, sizeof(double), name);
+  Doubles d = converted(Doubles::ensure(a), name);
   // A misaligned buffer (rare: a view into raw bytes) is copied, so the C++ side reads doubles.
   if (reinterpret_cast<std::uintptr_t>(d.data()) % alignof(double) != 0) d = Doubles::ensure(d.attr("copy")());
   return d;
@@ -49,6 +79,7 @@ Flags as_flags(const py::handle& value, const char* name) {
   if (kind != 'b' && kind != 'i' && kind != 'u')
     throw py::type_error(std::string(name) + " must be bool or integer 0/1, got dtype " +
                          py::str(a.dtype()).cast<std::string>());
+  if (!is_c_contiguous_of(a, kind, 1)) require_copy_fits(a, 8, name);  // at most int64 copies
   if (kind == 'b') {
     // Read in place when every byte is 0 or 1, as numpy writes them; a bool array from raw bytes
     // can hold others (numpy reads any non-zero byte as True), so those are normalised in a copy.

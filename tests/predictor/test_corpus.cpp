@@ -158,6 +158,34 @@ TEST(Corpus, AForgedSampleCountIsRefusedBeforeItSizesAnything) {
       {"c.catffeat", "count 4611686018427387904 does not match its frame ids"});
 }
 
+TEST(Corpus, ACacheEntryThatIsNotARegularFileIsNeitherReadNorWrittenThrough) {
+  const Files files(1);
+  cp::CorpusOptions o;
+  o.cache_dir = (files.dir / "cache").string();
+  std::vector<std::string> warnings;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  {
+    cp::Corpus first(cp::read_manifest(files.manifest), spec(), o);
+    first.features(catf::dataset::Split::None);
+  }
+  // Each entry becomes a link to a file of someone else's: catf must not read or replace it.
+  const std::string victim = (files.dir / "victim.txt").string();
+  catf::test::write_text(victim, "not catf's\n");
+  std::size_t links = 0;
+  for (const auto& e : fs::directory_iterator(o.cache_dir)) {
+    fs::remove(e.path());
+    fs::create_symlink(victim, e.path());
+    ++links;
+  }
+  ASSERT_EQ(links, 1u);
+  cp::Corpus again(cp::read_manifest(files.manifest), spec(), o);
+  const cp::Features f = again.features(catf::dataset::Split::None);
+  EXPECT_GT(f.count, 0u) << "built in memory";
+  EXPECT_EQ(catf::test::read_text(victim), "not catf's\n");
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings.back().find("not a regular file"), std::string::npos) << warnings.back();
+}
+
 TEST(Corpus, FewFilesAreSplitInTimeAndWeightsRepeatTrainingSamples) {
   const Files files(2);
   cp::CorpusOptions o;

@@ -378,6 +378,16 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   // A device is refused by its first bytes, not after reading up to the 4 GiB limit.
   catf::test::expect_error<cp::PredictorError>([&] { cp::Predictor::load("/dev/zero"); }, {"/dev/zero", "bad magic"});
   EXPECT_NO_THROW(cp::Predictor::load(o.out));
+  // A configuration that asks for 200 M weights (within validate's bound) in a file of a few
+  // kilobytes is refused before the network is built, not after gigabytes of initialisation.
+  ci::CheckpointFile forged = ci::read_checkpoint(o.out);
+  cp::ModelConfig big = catf::test::tiny_config(cp::ModelKind::Catf);
+  big.d_model = 2048, big.heads = 8, big.layers = 12, big.ffn = 256;
+  forged.config = cp::to_text(big);
+  const std::string forged_path = (dir / "forged.catf").string();
+  ci::write_checkpoint(forged_path, forged);
+  catf::test::expect_error<cp::PredictorError>([&] { cp::Predictor::load(forged_path); },
+                                               {"forged.catf", "needs at least 213909504 weights", "bytes of weights"});
   // A resume file whose training state was edited (its checksum made to match) is refused
   // naming the value, not read as 0.
   ci::CheckpointFile resume = ci::decode_checkpoint(catf::test::read_text(o.out + ".resume"), "m.catf.resume");

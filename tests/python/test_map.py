@@ -221,3 +221,13 @@ def test_real_lanelet2_map_matches_catf_query(tmp_path):
     answer = run_catf("query", "--map", osm, "--points", points).splitlines()[1:]
     assert np.array_equal(index.drivable(xy), [line.endswith(",1") for line in answer])
     assert index.drivable(965.783, 988.577) is True  # the README's point
+
+
+def test_an_array_larger_than_memory_raises_memory_error_naming_it(demo_index):
+    # A zero-stride view of 2^40 points is 16 bytes to numpy and 16 TiB once made contiguous.
+    huge = np.lib.stride_tricks.as_strided(np.zeros(2), shape=(2**40, 2), strides=(0, 8))
+    with pytest.raises(MemoryError, match=r"points: an array of shape \(1099511627776, 2\) needs"):
+        demo_index.drivable(huge)
+    column = np.lib.stride_tricks.as_strided(np.zeros(1, dtype=np.float32), shape=(2**40,), strides=(0,))
+    with pytest.raises(MemoryError, match=r"x: an array of shape \(1099511627776,\) needs"):
+        demo_index.drivable(column, column)
