@@ -15,6 +15,9 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxItem = 1 << 20;          // bytes per record
 constexpr std::size_t kMaxChunkBytes = std::size_t{1} << 31;
+// Decoded bytes per stored byte one read may take (docs/reliability.md): blosc's LZ4 and BloscLZ
+// reach about 255, its zlib about 1,032; l5kit's arrays store 3-10 times less than they hold.
+constexpr double kMaxZarrRatio = 1024.0;
 
 std::vector<std::uint8_t> base64(const std::string& s, const std::string& where) {
   static const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -203,7 +206,23 @@ void ZarrArray::read(std::size_t begin, std::size_t end, std::vector<std::uint8_
   if (end - begin > kMaxReadBytes / itemsize_)
     throw DataError(name_ + ": " + std::to_string(end - begin) + " records of " + std::to_string(itemsize_) +
                     " bytes are more than the 8 GiB one read may take (its .zarray's shape)");
-  out.resize((end - begin) * itemsize_);
+  // Nor may it ask for more than its chunks can hold: past 64 MiB, at most kMaxZarrRatio times the
+  // bytes its chunk files in the range store (a few bytes of metadata and no chunks asked for
+  // gigabytes of fill values before).
+  const std::size_t want = (end - begin) * itemsize_;
+  if (want > (std::size_t{64} << 20)) {
+    std::size_t stored = 0;
+    for (std::size_t k = begin / chunk_; k * chunk_ < end; ++k) {
+      std::error_code ec;
+      const std::uintmax_t size = std::filesystem::file_size(std::filesystem::path(directory_) / std::to_string(k), ec);
+      if (!ec) stored += static_cast<std::size_t>(size);
+    }
+    if (static_cast<double>(want) > kMaxZarrRatio * static_cast<double>(stored))
+      throw DataError(name_ + ": its .zarray's shape asks for " + std::to_string(end - begin) + " records (" +
+                      std::to_string(want) + " bytes) but its chunks in that range store " + std::to_string(stored) +
+                      " bytes, more than " + std::to_string(static_cast<int>(kMaxZarrRatio)) + " times as much: a forged shape?");
+  }
+  out.resize(want);
   std::vector<std::uint8_t> chunk;
   for (std::size_t k = begin / chunk_; k * chunk_ < end; ++k) {
     const std::filesystem::path file = std::filesystem::path(directory_) / std::to_string(k);

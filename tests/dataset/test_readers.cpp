@@ -345,6 +345,12 @@ TEST(L5kit, BadZarrIsAClearError) {
   ASSERT_NE(forged, scenes);
   catf::test::write_text(huge / "scenes" / ".zarray", forged);
   expect_error([&] { read_tracks(huge.string()); }, "scenes/.zarray: 1000000000000000 records of");
+  // Under the 8 GiB bound, a shape its few chunks cannot hold is refused before it is allocated
+  // too (it zero-filled gigabytes of fill values first).
+  const std::string under =
+      std::regex_replace(scenes, std::regex("\"shape\"\\s*:\\s*\\[\\s*[0-9]+\\s*\\]"), "\"shape\": [50000000]");
+  catf::test::write_text(huge / "scenes" / ".zarray", under);
+  expect_error([&] { read_tracks(huge.string()); }, "its chunks in that range store");
   // Forged chunks (just under the 2 GiB a chunk may hold): the stored chunk's size is checked
   // before the buffer is sized (it zero-filled up to 2 GB first).
   const std::string chunked =
