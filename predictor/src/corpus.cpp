@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 using internal::FilePart;
 
 // Bump when what a cache holds, or how it is computed, changes: older entries are then rebuilt.
-constexpr const char* kCacheVersion = "catf-features-2";
+constexpr const char* kCacheVersion = "catf-features-3";
 
 std::vector<RecordingFile> read_manifest(const std::string& path) {
   std::istringstream in(read_file(path, text_input("manifest", true, std::size_t{64} << 20)));
@@ -174,7 +174,7 @@ Corpus::Part Corpus::load(std::size_t i) {
     options_.warn(cache + ": a feature cache entry that is not a regular file; left alone, the features built in memory");
   if (!cache.empty() && !foreign && fs::exists(status)) {
     try {
-      part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, cache);
+      part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, k, cache);
       cached = true;
     } catch (const Error& e) {
       if (options_.warn) options_.warn(std::string(e.what()) + "; rebuilding it");
@@ -208,7 +208,7 @@ Corpus::Part Corpus::load(std::size_t i) {
     for (const dataset::Recording& r : recordings) part.data.recordings.push_back({r.scene_id, r.frame_count});
     if (!cache.empty() && !foreign) {
       fs::create_directories(options_.cache_dir, ec);
-      write_file_atomically(cache, internal::encode_part(part.data));
+      write_file_atomically(cache, internal::encode_part(part.data, k));
     }
   }
   (cached ? hits_ : misses_) += 1;

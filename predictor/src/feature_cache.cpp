@@ -9,10 +9,11 @@ namespace {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the feature cache stores arrays as little-endian");
 
-const ContainerFormat kFormat = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 1, 11, "feature cache"};
-// With the neighbours' states (FeatureSpec::neighbours): one section more, after the history.
-// Caches without them keep version 1, so files written before neighbours existed still read.
-const ContainerFormat kFormatNeighbours = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 2, 12, "feature cache"};
+// Version 3: the last section says what the entry was built from (versions 1 and 2 had no such
+// section; their entries are rebuilt). With the neighbours' states (FeatureSpec::neighbours):
+// one section more, before that one.
+const ContainerFormat kFormat = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 3, 12, "feature cache"};
+const ContainerFormat kFormatNeighbours = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 4, 13, "feature cache"};
 
 std::string spec_text(const FeatureSpec& s, std::size_t count) {
   char buf[256];
@@ -54,7 +55,7 @@ std::string get_string(std::string_view bytes, std::size_t& at, const std::strin
 
 }  // namespace
 
-std::string encode_part(const FilePart& p) {
+std::string encode_part(const FilePart& p, const std::string& built_from) {
   const Features& f = p.features;
   std::string ids, recordings;
   for (std::size_t i = 0; i < f.count; ++i) {
@@ -72,13 +73,16 @@ std::string encode_part(const FilePart& p) {
   std::vector<std::string_view> sections = {spec, bytes_of(f.history), bytes_of(f.raster), bytes_of(f.future),
                                             bytes_of(f.future_avail), bytes_of(f.pose), bytes_of(f.frame_id),
                                             bytes_of(p.recording), bytes_of(p.frame), names, stats};
-  if (!f.spec.neighbours) return encode_sections(kFormat, sections);
-  sections.push_back(bytes_of(f.neighbours));
-  return encode_sections(kFormatNeighbours, sections);
+  if (f.spec.neighbours) sections.push_back(bytes_of(f.neighbours));
+  sections.push_back(built_from);
+  return encode_sections(f.spec.neighbours ? kFormatNeighbours : kFormat, sections);
 }
 
-FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& name) {
+FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& built_from,
+                     const std::string& name) {
   const std::vector<std::string_view> s = decode_sections(spec.neighbours ? kFormatNeighbours : kFormat, bytes, name);
+  // An entry copied or renamed from another recording's, map's or options' has another origin.
+  if (s.back() != built_from) throw Error(name + ": the feature cache entry was built from other inputs");
   FilePart p;
   Features& f = p.features;
   f.spec = spec;

@@ -25,8 +25,12 @@ struct FilePart {
   std::int64_t longest = 0;  // the most consecutive frames any track is observed in
 };
 
-std::string encode_part(const FilePart& part);
-// Throws catf::Error naming `name` when the bytes are not a well-formed cache of `spec`.
-FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& name);
+// `built_from`: what the entry is built from (the cache key's text: the format version, the map's
+// and the tracks' checksums, the feature spec and the sampling), stored in the entry.
+std::string encode_part(const FilePart& part, const std::string& built_from);
+// Throws catf::Error naming `name` when the bytes are not a well-formed cache of `spec`, or were
+// built from anything but `built_from` (an entry under another entry's name).
+FilePart decode_part(const std::string& bytes, const FeatureSpec& spec, const std::string& built_from,
+                     const std::string& name);
 
 }  // namespace catf::predictor::internal

@@ -146,16 +146,39 @@ TEST(Corpus, AForgedSampleCountIsRefusedBeforeItSizesAnything) {
   // that failed with "vector::_M_default_append" and escaped the rebuild).
   catf::predictor::internal::FilePart part;
   part.features.spec = spec();
-  const std::string bytes = catf::predictor::internal::encode_part(part);
-  const catf::ContainerFormat format = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 1, 11, "feature cache"};
+  const std::string bytes = catf::predictor::internal::encode_part(part, "key");
+  const catf::ContainerFormat format = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', 'T'}, 3, 12, "feature cache"};
   std::vector<std::string_view> sections = catf::decode_sections(format, bytes, "x");
   std::string header(sections[0]);
   ASSERT_EQ(header.rfind("count=0 ", 0), 0u) << header;
   header.replace(0, 7, "count=4611686018427387904");
   sections[0] = header;
   catf::test::expect_error<catf::Error>(
-      [&] { catf::predictor::internal::decode_part(catf::encode_sections(format, sections), spec(), "c.catffeat"); },
+      [&] { catf::predictor::internal::decode_part(catf::encode_sections(format, sections), spec(), "key", "c.catffeat"); },
       {"c.catffeat", "count 4611686018427387904 does not match its frame ids"});
+}
+
+TEST(Corpus, ACacheEntryUnderAnotherEntrysNameIsRebuiltNotBelieved) {
+  const Files files(2);
+  cp::CorpusOptions o;
+  o.cache_dir = (files.dir / "cache").string();
+  std::vector<std::string> warnings;
+  o.warn = [&](const std::string& w) { warnings.push_back(w); };
+  cp::Corpus first(cp::read_manifest(files.manifest), spec(), o);
+  const cp::Features want = first.features(catf::dataset::Split::None);
+  // Recording 1's entry replaced by recording 0's bytes (a copy under the wrong name).
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(o.cache_dir)) entries.push_back(e.path());
+  std::sort(entries.begin(), entries.end());
+  ASSERT_EQ(entries.size(), 2u);
+  ASSERT_NE(entries[0].filename().string().find("rec_0"), std::string::npos);
+  fs::copy_file(entries[0], entries[1], fs::copy_options::overwrite_existing);
+  cp::Corpus again(cp::read_manifest(files.manifest), spec(), o);
+  const cp::Features got = again.features(catf::dataset::Split::None);
+  EXPECT_EQ(got.history, want.history) << "recording 1's own features, rebuilt";
+  EXPECT_EQ(got.agent_id, want.agent_id);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_NE(warnings.back().find("built from other inputs"), std::string::npos) << warnings.back();
 }
 
 TEST(Corpus, ACacheEntryThatIsNotARegularFileIsNeitherReadNorWrittenThrough) {
