@@ -87,10 +87,10 @@ const std::string kGeoJson = R"({"type": "FeatureCollection", "features": [
 // --- parse errors -----------------------------------------------------------------------------
 
 TEST(LoadBadInput, TruncatedXmlNamesFileAndOffset) {
-  expect_load_error(load_lanelet2, kOsm.substr(0, kOsm.size() / 2), "cut.osm", {"XML parse error at byte", "line"});
+  expect_load_error(load_lanelet2, kOsm.substr(0, kOsm.size() / 2), "cut.osm", {"the file ends early", "byte", "line"});
   expect_load_error(load_commonroad, kCommonRoad.substr(0, kCommonRoad.size() / 2), "cut.xml",
-                    {"XML parse error at byte"});
-  expect_load_error(load_lanelet2, "", "empty.osm", {"XML parse error"});
+                    {"the file ends early", "byte"});
+  expect_load_error(load_lanelet2, "", "empty.osm", {"empty.osm", "the file is empty"});
 }
 
 TEST(LoadBadInput, TruncatedJsonNamesFileAndByte) {
@@ -99,6 +99,19 @@ TEST(LoadBadInput, TruncatedJsonNamesFileAndByte) {
   expect_load_error(load_geojson, kGeoJson.substr(0, kGeoJson.size() / 2), "cut.geojson",
                     {"JSON parse error at byte", "features/"});
   expect_load_error(load_geojson, "", "empty.geojson", {"JSON parse error at byte"});
+}
+
+TEST(LoadBadInput, ACutOffOsmSaysTheFileEndsEarly) {
+  // Cut inside an attribute, inside a tag, between elements and before the closing </osm>.
+  for (const std::string& cut : {"<node id='3' lat='0.0", "<way id='11'><nd ref='3'", "<way id='12'>", "</osm>"}) {
+    SCOPED_TRACE(cut);
+    const std::string text = kOsm.substr(0, kOsm.find(cut) + cut.size() - (cut == "</osm>" ? cut.size() : 0));
+    expect_load_error(load_lanelet2, text, "cut.osm", {"cut.osm", "the file ends early", "truncated?"});
+  }
+  // A bad byte in the middle is still a parse error at its place.
+  std::string bad = kOsm;
+  bad[bad.find("<way id='11'>") + 1] = '!';
+  expect_load_error(load_lanelet2, bad, "bad.osm", {"bad.osm", "XML parse error at byte"});
 }
 
 // Every prefix and many one-byte corruptions of valid maps either load or throw MapError.
@@ -360,7 +373,7 @@ TEST(LoadBadInput, DeeplyNestedXml) {
   expect_load_error(load_lanelet2, "<osm>" + open + close + "</osm>", "deep.osm", {"nesting deeper than 256", "line"});
   expect_load_error(load_commonroad, "<commonRoad>" + open + close + "</commonRoad>", "deep.xml",
                     {"nesting deeper than 256"});
-  expect_load_error(load_commonroad, "<commonRoad>" + open, "open.xml", {"XML parse error"});
+  expect_load_error(load_commonroad, "<commonRoad>" + open, "open.xml", {"open.xml", "the file ends early"});
 }
 
 }  // namespace

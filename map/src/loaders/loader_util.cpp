@@ -206,6 +206,14 @@ std::string text_place(const std::string& text, std::ptrdiff_t offset) {
 
 void parse_xml(pugi::xml_document& doc, const std::string& text, const std::string& name) {
   const pugi::xml_parse_result result = doc.load_buffer(text.data(), text.size());
+  // An error in a tag that never closes before the end is a file cut short (a copy or a download
+  // that stopped), whatever the parser calls the element it was in.
+  const auto at = static_cast<std::size_t>(std::max<std::ptrdiff_t>(result.offset, 0));
+  if (!result && text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw MapError(name + ": the file is empty, not XML");
+  if (!result && (at + 1 >= text.size() || text.find('>', at) == std::string::npos))
+    throw MapError(name + ": the file ends early, inside the element at " + text_place(text, result.offset) +
+                   " (truncated? the parser says: " + result.description() + ")");
   if (!result)
     throw MapError(name + ": XML parse error at " + text_place(text, result.offset) + ": " + result.description());
   // pugixml parses without recursion; this keeps later tree walks bounded too.
