@@ -1,5 +1,6 @@
 // catf offroad-rate: r_o,K (Li & Yu eq. 12) of anyone's predictions on a map.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -62,6 +63,13 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   const feasibility::Predictions predictions = read_predictions_flag(args);
   const Checks checks = check_options(args);
   const OpenedMap opened = open_map(args);
+  // r_o,K over more hypotheses than any agent has is r_o of all of them: say which K it is.
+  std::size_t most = 0;
+  for (const feasibility::AgentPrediction& a : predictions.agents) most = std::max(most, a.hypotheses());
+  const std::size_t k_used = std::min(k, most);
+  if (k > most)
+    std::fprintf(stderr, "warning: --k %zu, but the predictions of %s have at most %zu hypotheses an agent: r_o,%zu is reported\n",
+                 k, args.get("--pred").c_str(), most, k_used);
 
   const auto start = std::chrono::steady_clock::now();
   const feasibility::OffroadRate r = feasibility::offroad_rate(opened.index, predictions, k, checks.options);
@@ -72,16 +80,16 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     std::printf(
         "{\"offroad_rate\":%s,\"offroad_waypoints\":%zu,\"waypoints\":%zu,\"agents\":%zu,\"hypotheses\":%zu,"
-        "\"k\":%zu,\"obstacle_waypoints\":%zu,\"outside_map_rate\":%s,\"outside_waypoints\":%zu,\"unmapped\":\"%s\","
+        "\"k\":%zu,\"k_used\":%zu,\"obstacle_waypoints\":%zu,\"outside_map_rate\":%s,\"outside_waypoints\":%zu,\"unmapped\":\"%s\","
         "\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,\"query_ms\":%.3f}\n",
-        json_number(r.rate).c_str(), r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, k, r.obstacle_waypoints,
+        json_number(r.rate).c_str(), r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, k, k_used, r.obstacle_waypoints,
         json_number(r.outside_map_rate).c_str(), r.outside_waypoints,
         r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count",
         predictions.hypothesis_count(), json_string(feasibility::format_name(predictions.format)).c_str(),
         json_string(args.get("--map")).c_str(), json_string(args.get("--pred")).c_str(), query_ms);
     return 0;
   }
-  std::printf("r_o,%zu = %.6f (%zu of %zu waypoints infeasible; %zu agents, %zu of %zu hypotheses counted)\n", k, r.rate,
+  std::printf("r_o,%zu = %.6f (%zu of %zu waypoints infeasible; %zu agents, %zu of %zu hypotheses counted)\n", k_used, r.rate,
               r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, predictions.hypothesis_count());
   if (r.outside_waypoints)
     std::printf("outside the map: %zu waypoints of the counted hypotheses (%.2f %%) lie outside the map's extent%s\n",

@@ -55,10 +55,20 @@ TEST_F(Cli, OffroadRateJsonAndText) {
   EXPECT_EQ(json_value(r.out, "hypotheses"), 3);
   r = catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --k 1 --json");
   EXPECT_EQ(json_value(r.out, "offroad_rate"), 0.0);
+  EXPECT_EQ(json_value(r.out, "k_used"), 1);
+  // More than any agent has: a warning naming both, and the K used.
+  r = catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --k 10 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_value(r.out, "k"), 10);
+  EXPECT_EQ(json_value(r.out, "k_used"), 2);
+  EXPECT_NE(r.err.find("warning: --k 10, but the predictions of " + pred + " have at most 2 hypotheses an agent: r_o,2"),
+            std::string::npos) << r.err;
+  r = catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --k 10");
+  EXPECT_NE(r.out.find("r_o,2 = "), std::string::npos) << r.out;
   r = catf("offroad-rate --map " + kDemoMap + " --pred " + pred + " --per-agent " + (dir / "agents.csv").string() +
            " --per-step " + (dir / "steps.csv").string());
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("r_o,3 = 0.333333"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("r_o,2 = 0.333333"), std::string::npos) << r.out;
   EXPECT_EQ(catf::test::read_text(dir / "agents.csv"),
             "scene_id,agent_id,hypotheses,waypoints,offroad_waypoints,offroad_rate\ns,a,2,4,2,0.5\ns,b,1,2,0,0\n");
   EXPECT_EQ(catf::test::read_text(dir / "steps.csv"),
