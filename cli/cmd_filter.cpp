@@ -34,25 +34,31 @@ int cmd_filter(const std::vector<std::string>& argv) {
   feasibility::FilterReport report;
   const feasibility::Predictions filtered = feasibility::filter_predictions(predictions, flags, options, &report);
   feasibility::write_predictions(filtered, out);
+  // r_o,1 and r_o,3: the filter's work shows in the first hypothesis first (reordering leaves
+  // r_o,3 as it was when the infeasible hypothesis stays among the three).
   const double before = feasibility::offroad_rate(predictions, flags, 3).rate;
   const double after = feasibility::offroad_rate(opened.index, filtered, 3, checks.options).rate;
+  const double before1 = feasibility::offroad_rate(predictions, flags, 1).rate;
+  const double after1 = feasibility::offroad_rate(opened.index, filtered, 1, checks.options).rate;
 
   if (args.has("--json")) {
     std::printf(
         "{\"out\":%s,\"format\":%s,\"agents\":%zu,\"hypotheses_in\":%zu,\"hypotheses_out\":%zu,"
         "\"infeasible_hypotheses\":%zu,\"agents_all_infeasible\":%zu,\"agents_reordered\":%zu,"
+        "\"offroad_rate_1_before\":%s,\"offroad_rate_1_after\":%s,"
         "\"offroad_rate_3_before\":%s,\"offroad_rate_3_after\":%s,\"lambda\":%s,\"hard\":%s,\"keep\":%zu}\n",
         json_string(out).c_str(), json_string(feasibility::format_name(filtered.format)).c_str(), report.agents,
         report.hypotheses_in, report.hypotheses_out, report.infeasible_hypotheses, report.agents_all_infeasible,
-        report.agents_reordered, json_number(before).c_str(), json_number(after).c_str(),
+        report.agents_reordered, json_number(before1).c_str(), json_number(after1).c_str(), json_number(before).c_str(),
+        json_number(after).c_str(),
         json_number(options.lambda).c_str(), options.hard ? "true" : "false", options.keep);
     return 0;
   }
   std::fprintf(stderr,
                "wrote %s (%s): %zu agents, %zu -> %zu hypotheses (%zu with an infeasible waypoint), "
-               "%zu agent(s) reordered; r_o,3 %.6f -> %.6f\n",
+               "%zu agent(s) reordered; r_o,1 %.6f -> %.6f, r_o,3 %.6f -> %.6f\n",
                out.c_str(), feasibility::format_name(filtered.format), report.agents, report.hypotheses_in,
-               report.hypotheses_out, report.infeasible_hypotheses, report.agents_reordered, before, after);
+               report.hypotheses_out, report.infeasible_hypotheses, report.agents_reordered, before1, after1, before, after);
   return 0;
 }
 

@@ -117,12 +117,18 @@ int cmd_predict(const std::vector<std::string>& argv) {
                 all.outside_waypoints, json_number(all.outside_map_rate).c_str(), prep_ms,
                 predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str());
   } else {
-    std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s, %zu hypotheses of %d steps, %.1f ms; off-road rate r_o,1 %.4f r_o,%zu %.4f",
+    // One hypothesis (constant velocity, the raster CNN): r_o,1 once, and "hypothesis".
+    std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s, %zu %s of %d steps, %.1f ms; off-road rate r_o,1 %.4f",
                  model_path.c_str(), predictor::kind_name(model.config().kind), forecasts.size(), frame_list.c_str(), K,
-                 steps, predict_ms, before1, k3, before3);
+                 K == 1 ? "hypothesis" : "hypotheses", steps, predict_ms, before1);
+    if (args.has("--filter")) std::fprintf(stderr, " -> %.4f filtered", after1);
+    if (k3 > 1) {
+      std::fprintf(stderr, ", r_o,%zu %.4f", k3, before3);
+      if (args.has("--filter")) std::fprintf(stderr, " -> %.4f filtered", after3);
+    }
     if (args.has("--filter"))
-      std::fprintf(stderr, " -> %.4f and %.4f filtered (%zu of %zu hypotheses infeasible, %zu agents reordered)", after1,
-                   after3, report.infeasible_hypotheses, report.hypotheses_in, report.agents_reordered);
+      std::fprintf(stderr, " (%zu of %zu hypotheses infeasible, %zu agents reordered)", report.infeasible_hypotheses,
+                   report.hypotheses_in, report.agents_reordered);
     std::fprintf(stderr, "; %zu of %zu waypoints (%.1f %%) left the map's extent; wrote %s\n", all.outside_waypoints,
                  predictions.waypoints.size(), 100.0 * all.outside_map_rate, out_path.c_str());
   }

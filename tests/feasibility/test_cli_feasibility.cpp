@@ -102,6 +102,12 @@ TEST_F(Cli, FilterWritesTheFormatItReadAndLowersTheRate) {
   CommandRun r = catf("filter --map " + kDemoMap + " --pred " + pred + " --out " + out + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(json_value(r.out, "agents_reordered"), 1);
+  // The first hypothesis shows the filter's work; r_o,3 keeps both of a's hypotheses.
+  EXPECT_EQ(json_value(r.out, "offroad_rate_1_before"), 0.5);
+  EXPECT_EQ(json_value(r.out, "offroad_rate_1_after"), 0.0);
+  EXPECT_EQ(json_value(r.out, "offroad_rate_3_before"), json_value(r.out, "offroad_rate_3_after"));
+  r = catf("filter --map " + kDemoMap + " --pred " + pred + " --out " + out);
+  EXPECT_NE(r.err.find("r_o,1 0.500000 -> 0.000000, r_o,3 0.333333 -> 0.333333"), std::string::npos) << r.err;
   const auto filtered = catf::feasibility::read_predictions(out);
   EXPECT_EQ(filtered.format, catf::feasibility::PredictionFormat::Long);
   EXPECT_EQ(filtered.hypothesis(0, 0)[0], (catf::map::Point{20, 1}));

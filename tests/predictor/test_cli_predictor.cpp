@@ -134,6 +134,12 @@ TEST_F(PredictorCli, ConstantVelocityNeedsNoModelFileAndIsExactOnTheRoad) {
     EXPECT_NEAR(p.waypoints[a.offset + s].x, st->x, 1e-3);
     EXPECT_NEAR(p.waypoints[a.offset + s].y, st->y, 1e-3);
   }
+  // One hypothesis: said in the singular, r_o,1 once, with the filter too.
+  r = run("predict --model cv --map " + map + " --tracks " + tracks + " --out " + pred + " --filter", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find(" 1 hypothesis of 50 steps"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("r_o,1", r.err.find("r_o,1") + 1), std::string::npos) << "r_o,1 said twice: " << r.err;
+  EXPECT_NE(r.err.find(" filtered ("), std::string::npos) << r.err;
 }
 
 TEST_F(PredictorCli, TrajectronTrainsAndPredicts) {
