@@ -62,6 +62,9 @@ int cmd_predict(const std::vector<std::string>& argv) {
     std::int64_t local;
     if (args.has("--frame")) {
       local = args.integer("--frame", 0) - rec.first_frame_id;
+      if ((local < 0 || local >= rec.frame_count) && !args.has("--scene") && recordings.size() == 1)
+        throw UsageError("--frame " + args.get("--frame") + " is outside " + tracks_path + ", whose frames run " +
+                         std::to_string(rec.first_frame_id) + ".." + std::to_string(rec.first_frame_id + rec.frame_count - 1));
     } else {
       local = predictor::busiest_frame(rec, spec);
       if (local < 0) continue;
@@ -118,8 +121,9 @@ int cmd_predict(const std::vector<std::string>& argv) {
                 predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str());
   } else {
     // One hypothesis (constant velocity, the raster CNN): r_o,1 once, and "hypothesis".
-    std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s, %zu %s of %d steps, %.1f ms; off-road rate r_o,1 %.4f",
-                 model_path.c_str(), predictor::kind_name(model.config().kind), forecasts.size(), frame_list.c_str(), K,
+    std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s%s, %zu %s of %d steps, %.1f ms; off-road rate r_o,1 %.4f",
+                 model_path.c_str(), predictor::kind_name(model.config().kind), forecasts.size(), frame_list.c_str(),
+                 args.has("--frame") ? "" : " (the busiest with whole histories; --frame chooses)", K,
                  K == 1 ? "hypothesis" : "hypotheses", steps, predict_ms, before1);
     if (args.has("--filter")) std::fprintf(stderr, " -> %.4f filtered", after1);
     if (k3 > 1) {

@@ -290,16 +290,23 @@ std::vector<dataset::SampleRef> agents_at_frame(const dataset::Recording& record
 }
 
 std::int64_t busiest_frame(const dataset::Recording& recording, const FeatureSpec& spec) {
-  const dataset::SampleOptions o = agent_rule(spec);
-  std::int64_t best = -1;
-  std::size_t most = 0;
-  for (std::int64_t f = 0; f < recording.frame_count; ++f) {  // only the tracks present at f
-    std::size_t n = 0;
-    for (const dataset::Recording::Presence* p = recording.frame_begin(f); p != recording.frame_end(f); ++p)
-      n += dataset::is_sample(recording, p->track, f, o);
-    if (n > most) most = n, best = f;
+  // Agents with their whole history first: a model that takes short histories would otherwise
+  // choose the recording's first frame, where every agent has just appeared.
+  dataset::SampleOptions o = agent_rule(spec);
+  o.partial_history = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::int64_t best = -1;
+    std::size_t most = 0;
+    for (std::int64_t f = 0; f < recording.frame_count; ++f) {  // only the tracks present at f
+      std::size_t n = 0;
+      for (const dataset::Recording::Presence* p = recording.frame_begin(f); p != recording.frame_end(f); ++p)
+        n += dataset::is_sample(recording, p->track, f, o);
+      if (n > most) most = n, best = f;
+    }
+    if (best >= 0 || !spec.partial_history) return best;
+    o.partial_history = true;  // no agent has it anywhere: the frame with the most agents at all
   }
-  return best;
+  return -1;
 }
 
 }  // namespace catf::predictor

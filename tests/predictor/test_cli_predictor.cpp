@@ -190,6 +190,12 @@ TEST_F(PredictorCli, BadUsageAndBadFiles) {
   r = run("predict --model cv --map " + map + " --tracks " + tracks + " --frame 3 --out " + pred, dir);  // no history yet
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("history"), std::string::npos) << r.err;
+  // A frame past the recording names where it runs; without --frame the busiest frame is said.
+  r = run("predict --model cv --map " + map + " --tracks " + tracks + " --frame 500000 --out " + pred, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--frame 500000 is outside " + tracks + ", whose frames run "), std::string::npos) << r.err;
+  r = run("predict --model cv --map " + map + " --tracks " + tracks + " --out " + pred, dir);
+  EXPECT_NE(r.err.find("(the busiest with whole histories; --frame chooses)"), std::string::npos) << r.err;
   r = run("train --resume --out " + (dir / "none.catf").string(), dir);
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("none.catf.resume"), std::string::npos) << r.err;

@@ -166,10 +166,13 @@ TEST(PredictorFeatures, TheBusiestFrameIsTheEarliestWithTheMostAgents) {
   EXPECT_EQ(cp::busiest_frame(rec, spec), 45);
   EXPECT_EQ(cp::agents_at_frame(rec, 0, 45, spec).size(), 6u);
   EXPECT_EQ(cp::agents_at_frame(rec, 0, 44, spec).size(), 5u);
-  spec.partial_history = true;  // present at the frame is enough: all six from frame 35
+  // A model that takes short histories still gets the frame where the agents have theirs whole
+  // (all six present from frame 35, with 10 frames of history only from 45).
+  spec.partial_history = true;
+  EXPECT_EQ(cp::busiest_frame(rec, spec), 45);
+  spec.history = 100;  // longer than any track: then the frame with the most agents at all
   EXPECT_EQ(cp::busiest_frame(rec, spec), 35);
   spec.partial_history = false;
-  spec.history = 100;  // longer than any track
   EXPECT_EQ(cp::busiest_frame(rec, spec), -1);
 }
 

@@ -127,7 +127,9 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
 std::vector<dataset::SampleRef> agents_at_frame(const dataset::Recording& recording, std::uint32_t recording_index,
                                                 std::int64_t frame, const FeatureSpec& spec);
 
-// The local frame with the most agents_at_frame (the earliest of those); -1 when no frame has any.
+// The local frame with the most agents that have their whole history (the earliest of those); with
+// partial_history and no such agent anywhere, the frame with the most agents_at_frame; -1 when no
+// frame has any.
 std::int64_t busiest_frame(const dataset::Recording& recording, const FeatureSpec& spec);
 
 }  // namespace catf::predictor
