@@ -33,7 +33,8 @@ foreach(target fuzz_tracks fuzz_zarr)
 endforeach()
 
 # Model files: the container code is plain C++, compiled in directly (no libtorch needed).
-add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${CMAKE_SOURCE_DIR}/predictor/src/checkpoint.cpp)
+add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${CMAKE_SOURCE_DIR}/predictor/src/checkpoint.cpp
+  ${CMAKE_SOURCE_DIR}/predictor/src/config.cpp)  # check_weights_fit reads the configuration
 target_include_directories(fuzz_checkpoint PRIVATE ${CMAKE_SOURCE_DIR}/predictor/src ${CMAKE_SOURCE_DIR}/predictor/include)
 target_link_libraries(fuzz_checkpoint PRIVATE catf::feasibility catf::map)
 target_link_options(fuzz_checkpoint PRIVATE ${CATF_FUZZ_LINK})
