@@ -52,6 +52,9 @@ int cmd_eval(const std::vector<std::string>& argv) {
   const Evaluated e =
       evaluate_features(model, features, data.indexes(), args.has("--filter") ? &filter : nullptr, checks);
 
+  const std::string warning =
+      feasibility::plausibility_warning(e.plausible, "the samples of " + data.description, "their maps", "positions at t");
+  if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   // The samples' predictions and truth, for other tools (catf metrics reads them back).
   if (args.has("--pred-out")) feasibility::write_predictions(e.predictions, args.get("--pred-out"));
   if (args.has("--truth-out")) feasibility::write_ground_truth(e.truth, args.get("--truth-out"));

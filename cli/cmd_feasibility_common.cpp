@@ -70,5 +70,14 @@ std::size_t count_flag(const Args& args, const std::string& flag, std::size_t fa
   return static_cast<std::size_t>(v);
 }
 
+feasibility::Plausibility check_plausible(const Args& args, const map::GridIndex& index,
+                                          const std::vector<map::Point>& positions, const std::string& data,
+                                          const std::string& what) {
+  const feasibility::Plausibility p = feasibility::plausibility(index, positions);
+  const std::string warning = feasibility::plausibility_warning(p, data, args.get("--map"), what);
+  if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+  return p;
+}
+
 }  // namespace catf::cli
 

@@ -11,6 +11,7 @@
 #include "json_text.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/obstacles.h"
+#include "catf/feasibility/plausibility.h"
 #include "catf/feasibility/predictions.h"
 
 namespace catf::cli {
@@ -29,6 +30,12 @@ feasibility::Unmapped unmapped_flag(const Args& args);
 feasibility::Predictions read_predictions_flag(const Args& args);
 // The same for one of several --pred files.
 feasibility::Predictions read_predictions_file(const Args& args, const std::string& path);
+
+// Checks positions against the map (feasibility/plausibility.h): a warning on stderr, naming
+// `data` and --map, when too many are outside its extent or off its road.
+feasibility::Plausibility check_plausible(const Args& args, const map::GridIndex& index,
+                                          const std::vector<map::Point>& positions, const std::string& data,
+                                          const std::string& what);
 
 // The obstacle layer named by --obstacles (if any) and the check options for it.
 struct Checks {

@@ -32,6 +32,8 @@ int cmd_filter(const std::vector<std::string>& argv) {
 
   const std::vector<std::uint8_t> flags = feasibility::check_waypoints(opened.index, predictions, checks.options);
   feasibility::FilterReport report;
+  const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
+                                                              args.get("--pred"), "predicted positions at t");
   const feasibility::Predictions filtered = feasibility::filter_predictions(predictions, flags, options, &report);
   feasibility::write_predictions(filtered, out);
   // r_o,1 and r_o,3: the filter's work shows in the first hypothesis first (reordering leaves
@@ -46,12 +48,13 @@ int cmd_filter(const std::vector<std::string>& argv) {
         "{\"out\":%s,\"format\":%s,\"agents\":%zu,\"hypotheses_in\":%zu,\"hypotheses_out\":%zu,"
         "\"infeasible_hypotheses\":%zu,\"agents_all_infeasible\":%zu,\"agents_reordered\":%zu,"
         "\"offroad_rate_1_before\":%s,\"offroad_rate_1_after\":%s,"
-        "\"offroad_rate_3_before\":%s,\"offroad_rate_3_after\":%s,\"lambda\":%s,\"hard\":%s,\"keep\":%zu}\n",
+        "\"offroad_rate_3_before\":%s,\"offroad_rate_3_after\":%s,\"lambda\":%s,\"hard\":%s,\"keep\":%zu%s}\n",
         json_string(out).c_str(), json_string(feasibility::format_name(filtered.format)).c_str(), report.agents,
         report.hypotheses_in, report.hypotheses_out, report.infeasible_hypotheses, report.agents_all_infeasible,
         report.agents_reordered, json_number(before1).c_str(), json_number(after1).c_str(), json_number(before).c_str(),
         json_number(after).c_str(),
-        json_number(options.lambda).c_str(), options.hard ? "true" : "false", options.keep);
+        json_number(options.lambda).c_str(), options.hard ? "true" : "false", options.keep,
+        feasibility::plausibility_json(plausible).c_str());
     return 0;
   }
   std::fprintf(stderr,

@@ -58,6 +58,8 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   }
   const Checks checks = check_options(args);
   const OpenedMap opened = open_map(args);
+  const feasibility::Plausibility plausible =
+      check_plausible(args, opened.index, feasibility::truth_positions(truth), truth_path, "ground truth positions");
   const feasibility::Evaluation e = feasibility::evaluate(opened.index, predictions, truth, {1, 3, 6}, checks.options);
 
   if (args.has("--json")) {
@@ -76,7 +78,7 @@ int cmd_metrics(const std::vector<std::string>& argv) {
     line += ",\"neg_multi_log_likelihood\":" + json_number(e.neg_multi_log_likelihood);
     line += ",\"avail\":" + std::string(truth.has_avail ? "true" : "false");
     line += ",\"map\":" + json_string(args.get("--map")) + ",\"pred\":" + json_string(args.get("--pred")) +
-            ",\"truth\":" + json_string(truth_path) + "}\n";
+            ",\"truth\":" + json_string(truth_path) + feasibility::plausibility_json(plausible) + "}\n";
     std::fputs(line.c_str(), stdout);
     return 0;
   }

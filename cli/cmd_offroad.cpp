@@ -67,7 +67,9 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   std::size_t most = 0;
   for (const feasibility::AgentPrediction& a : predictions.agents) most = std::max(most, a.hypotheses());
   const std::size_t k_used = std::min(k, most);
-  if (k > most)
+  const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
+                                                              args.get("--pred"), "predicted positions at t");
+  if (k > most && args.has("--k"))  // the default 3 on fewer hypotheses is no mistake of the user's
     std::fprintf(stderr, "warning: --k %zu, but the predictions of %s have at most %zu hypotheses an agent: r_o,%zu is reported\n",
                  k, args.get("--pred").c_str(), most, k_used);
 
@@ -81,12 +83,13 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
     std::printf(
         "{\"offroad_rate\":%s,\"offroad_waypoints\":%zu,\"waypoints\":%zu,\"agents\":%zu,\"hypotheses\":%zu,"
         "\"k\":%zu,\"k_used\":%zu,\"obstacle_waypoints\":%zu,\"outside_map_rate\":%s,\"outside_waypoints\":%zu,\"unmapped\":\"%s\","
-        "\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,\"query_ms\":%.3f}\n",
+        "\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,\"query_ms\":%.3f%s}\n",
         json_number(r.rate).c_str(), r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, k, k_used, r.obstacle_waypoints,
         json_number(r.outside_map_rate).c_str(), r.outside_waypoints,
         r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count",
         predictions.hypothesis_count(), json_string(feasibility::format_name(predictions.format)).c_str(),
-        json_string(args.get("--map")).c_str(), json_string(args.get("--pred")).c_str(), query_ms);
+        json_string(args.get("--map")).c_str(), json_string(args.get("--pred")).c_str(), query_ms,
+        feasibility::plausibility_json(plausible).c_str());
     return 0;
   }
   std::printf("r_o,%zu = %.6f (%zu of %zu waypoints infeasible; %zu agents, %zu of %zu hypotheses counted)\n", k_used, r.rate,

@@ -45,7 +45,8 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const predictor::Predictor model = load_model_flag(args);
   const OpenedMap opened = open_map(args);
-  const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index);
+  feasibility::Plausibility plausible;
+  const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index, &plausible);
   const predictor::FeatureSpec spec = model.feature_spec();
   if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
     throw UsageError("--history " + args.get("--history") + ": the model reads " +
@@ -113,12 +114,13 @@ int cmd_predict(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"agents\":%zu,\"hypotheses\":%zu,\"steps\":%d,\"frames\":[%s],"
                 "\"offroad_rate_1\":%s,\"offroad_rate_3\":%s,\"filtered\":%s,\"offroad_rate_1_filtered\":%s,"
-                "\"offroad_rate_3_filtered\":%s,\"outside_map_waypoints\":%zu,\"outside_map_rate\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s}\n",
+                "\"offroad_rate_3_filtered\":%s,\"outside_map_waypoints\":%zu,\"outside_map_rate\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s%s}\n",
                 json_string(model_path).c_str(), predictor::kind_name(model.config().kind), forecasts.size(), K,
                 steps, frame_list.c_str(), json_number(before1).c_str(), json_number(before3).c_str(),
                 args.has("--filter") ? "true" : "false", json_number(after1).c_str(), json_number(after3).c_str(),
                 all.outside_waypoints, json_number(all.outside_map_rate).c_str(), prep_ms,
-                predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str());
+                predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str(),
+                feasibility::plausibility_json(plausible).c_str());
   } else {
     // One hypothesis (constant velocity, the raster CNN): r_o,1 once, and "hypothesis".
     std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s%s, %zu %s of %d steps, %.1f ms; off-road rate r_o,1 %.4f",

@@ -235,6 +235,17 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
   out.agents = predictor::agent_metrics(features, out.predictions, indexes);
+  out.plausible.positions = features.count;
+  for (std::size_t i = 0; i < features.count; ++i) {
+    const map::GridIndex* index = agent_map[i] < indexes.size() ? indexes[agent_map[i]] : nullptr;
+    if (!index) continue;
+    const map::Box& e = index->stats().map_extent;
+    const double x = features.pose[3 * i], y = features.pose[3 * i + 1];
+    if (!(x >= e.min_x && x <= e.max_x && y >= e.min_y && y <= e.max_y))
+      ++out.plausible.outside;
+    else
+      out.plausible.not_drivable += index->drivable(x, y) ? 0 : 1;
+  }
   return out;
 }
 
@@ -256,7 +267,7 @@ std::string metrics_json(const Evaluated& e) {
     out += std::string(b ? "," : "") + "{\"samples\":" + std::to_string(r.samples) + ",\"confidence\":" +
            json_number(r.confidence) + ",\"closest\":" + json_number(r.closest) + "}";
   }
-  return out + "]";
+  return out + "]" + feasibility::plausibility_json(e.plausible);
 }
 
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {

@@ -15,6 +15,7 @@
 #include "catf/feasibility/filter.h"
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/metrics.h"
+#include "catf/feasibility/plausibility.h"
 #include "catf/predictor/agent_metrics.h"
 #include "catf/map/drivable_map.h"
 #include "catf/map/grid_index.h"
@@ -95,6 +96,8 @@ struct Evaluated {
   double predict_s = 0.0;
   // Moving, parked and parked-off-map samples (predictor/agent_metrics.h), after the filter.
   predictor::AgentMetrics agents;
+  // The samples' positions at t against their maps (feasibility/plausibility.h).
+  feasibility::Plausibility plausible;
 };
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,

@@ -5,6 +5,7 @@
 
 #include "catf/dataset/readers.h"
 #include "catf/dataset/stats.h"
+#include "catf/feasibility/plausibility.h"
 
 namespace catf::cli {
 
@@ -13,20 +14,23 @@ dataset::TrackFormat tracks_format_flag(const Args& args) {
   return as_usage_error([&] { return dataset::parse_track_format(args.get("--tracks-format")); });
 }
 
-std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index) {
+std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index,
+                                                feasibility::Plausibility* check) {
   dataset::TrackReadOptions read;
   read.format = tracks_format_flag(args);
   read.l5kit_ego = args.has("--l5kit-ego");
   const std::string path = args.require("--tracks");
   std::vector<dataset::Recording> recordings = dataset::read_tracks(path, read);
   if (index) {
-    const map::Box& e = index->stats().map_extent;
-    const dataset::OutsideCount c = dataset::positions_outside(recordings, e);
-    if (c.fraction() > 0.10)
-      std::fprintf(stderr,
-                   "warning: %s: %.1f %% of the track positions (%zu of %zu) lie outside the map's extent "
-                   "(x %.1f..%.1f, y %.1f..%.1f): are the tracks from this map and in its frame?\n",
-                   path.c_str(), 100.0 * c.fraction(), c.outside, c.total, e.min_x, e.max_x, e.min_y, e.max_y);
+    std::vector<map::Point> positions;
+    for (const dataset::Recording& rec : recordings)
+      for (const dataset::Track& t : rec.tracks)
+        for (std::size_t k = 0; k < t.states.size(); ++k)
+          if (t.present[k]) positions.push_back({t.states[k].x, t.states[k].y});
+    const feasibility::Plausibility p = feasibility::plausibility(*index, positions);
+    const std::string warning = feasibility::plausibility_warning(p, path, args.get("--map"), "track positions");
+    if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
+    if (check) *check = p;
   }
   return recordings;
 }

@@ -8,6 +8,7 @@
 #include "args.h"
 #include "catf/dataset/readers.h"
 #include "catf/dataset/tracks.h"
+#include "catf/feasibility/plausibility.h"
 #include "catf/map/grid_index.h"
 
 namespace catf::cli {
@@ -15,10 +16,12 @@ namespace catf::cli {
 // --tracks-format (Auto when absent); an unknown name is a UsageError.
 dataset::TrackFormat tracks_format_flag(const Args& args);
 
-// Reads --tracks. With an index, warns on stderr (the command goes on) when more than 10 % of the
-// observed positions lie outside the map's extent: the tracks are probably from another map or
-// in another frame.
-std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index);
+// Reads --tracks. With an index, checks the observed positions against it (feasibility/
+// plausibility.h) and warns on stderr (the command goes on) when too many lie outside the map's
+// extent or off its road: the tracks are probably from another map or in another frame. The
+// counts go to `check` when given.
+std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index,
+                                                feasibility::Plausibility* check = nullptr);
 
 }  // namespace catf::cli
 

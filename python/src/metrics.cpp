@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "catf/feasibility/plausibility.h"
 #include "catf/feasibility/metrics.h"
 #include "predictions.h"
 
@@ -114,7 +115,15 @@ py::dict metrics(const py::object& trajectories, const py::object& confidences, 
     py::gil_scoped_release release;
     e = evaluate(index, p, t, ks, options);
   }
-  return metrics_dict(e, index != nullptr, t.given);
+  py::dict d = metrics_dict(e, index != nullptr, t.given);
+  if (index) {  // the ground truth against the map, as catf metrics checks it
+    const feasibility::Plausibility plausible = feasibility::plausibility(*index, feasibility::truth_positions(t.view()));
+    d["positions_outside_map"] = plausible.outside_rate();
+    d["positions_not_drivable"] = plausible.not_drivable_rate();
+    const std::string warning = feasibility::plausibility_warning(plausible, "the ground truth", "this index", "positions");
+    if (!warning.empty() && PyErr_WarnEx(PyExc_UserWarning, warning.c_str() + 9, 1) < 0) throw py::error_already_set();
+  }
+  return d;
 }
 
 }  // namespace
@@ -139,8 +148,9 @@ catf.GridIndex for the off-road rates (unmapped and threads as in offroad_rate).
 
 Returns a dict with the keys of `catf metrics --json` but the file names (map, pred, truth):
 agents, hypotheses, offroad_rate_K, min_ade_K, min_fde_K, offroad_waypoints_K, waypoints_K,
-neg_multi_log_likelihood, avail (whether avail was given). Without an index the off-road keys
-are absent.)");
+neg_multi_log_likelihood, avail (whether avail was given), positions_outside_map and
+positions_not_drivable (the ground truth's positions against the map: a UserWarning past 5 %,
+as catf metrics warns). Without an index the off-road and position keys are absent.)");
 }
 
 }  // namespace catf::python

@@ -1,9 +1,11 @@
 // catf.offroad_rate: r_o,K (Li & Yu eq. 12) of predictions held in numpy, the keys of
 // `catf offroad-rate --json` from the same library call.
+#include <algorithm>
 #include <chrono>
 
 #include "bindings.h"
 #include "catf/feasibility/metrics.h"
+#include "catf/feasibility/plausibility.h"
 #include "predictions.h"
 
 namespace catf::python {
@@ -71,12 +73,21 @@ py::dict offroad(const map::GridIndex& index, const py::object& trajectories, co
   d["agents"] = r.agents;
   d["hypotheses"] = r.hypotheses;
   d["k"] = k;
+  std::size_t most = 0;
+  for (const feasibility::AgentPrediction& a : p.view().agents) most = std::max(most, a.hypotheses());
+  d["k_used"] = std::min(k, most);
   d["obstacle_waypoints"] = r.obstacle_waypoints;
   d["outside_map_rate"] = r.outside_map_rate;
   d["outside_waypoints"] = r.outside_waypoints;
   d["unmapped"] = r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count";
   d["hypotheses_given"] = p.view().hypothesis_count();
   d["query_ms"] = query_ms;
+  // Where the agents are at t against the map, as the CLI checks it; a warning past the thresholds.
+  const feasibility::Plausibility plausible = feasibility::plausibility(index, feasibility::positions_at_t(p.view()));
+  d["positions_outside_map"] = plausible.outside_rate();
+  d["positions_not_drivable"] = plausible.not_drivable_rate();
+  const std::string warning = feasibility::plausibility_warning(plausible, "the predictions", "this index", "predicted positions at t");
+  if (!warning.empty() && PyErr_WarnEx(PyExc_UserWarning, warning.c_str() + 9, 1) < 0) throw py::error_already_set();
   if (agents) d["per_agent"] = per_agent(r);
   if (steps) d["per_step"] = per_step(r);
   return d;

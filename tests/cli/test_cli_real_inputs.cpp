@@ -121,6 +121,48 @@ TEST(CliRealInputs, TracksFromAnotherMapWarnAndLeaveTheMapCounted) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliRealInputs, PositionsThatDoNotFitTheMapWarnWithTheirNumbersInEveryCommand) {
+  const auto dir = catf::test::temp_dir("cli_plausible");
+  const std::string far = (dir / "far.csv").string(), near = (dir / "near.csv").string();
+  catf::test::write_text(far, catf::test::demo_road_tracks(80, 1, 5000.0));
+  catf::test::write_text(near, catf::test::demo_road_tracks(80));
+  const std::string pred = (dir / "pred.csv").string(), truth = (dir / "truth.csv").string();
+  // predict: the track positions; then offroad-rate and filter: the predicted positions at t;
+  // eval: the samples' positions; metrics: the ground truth's.
+  CliRun run = run_catf("predict --model cv --map " + kDemoMap + " --tracks " + far + " --frame 30 --json --out " + pred);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("warning: " + far + " on " + kDemoMap + ": 100.0 % of the 80 track positions lie outside"),
+            std::string::npos) << run.err;
+  EXPECT_EQ(parse_json(run)["positions_outside_map"], 1.0);
+  for (const std::string cmd : {"offroad-rate", "filter"}) {
+    run = run_catf(cmd + " --map " + kDemoMap + " --pred " + pred + " --json" + (cmd == "filter" ? " --out " + pred + ".f" : ""));
+    ASSERT_EQ(run.status, 0) << cmd << ": " << run.err;
+    EXPECT_NE(run.err.find("warning: " + pred + " on " + kDemoMap + ": 100.0 % of the 1 predicted positions at t"),
+              std::string::npos) << cmd << ": " << run.err;
+    EXPECT_EQ(parse_json(run)["positions_outside_map"], 1.0) << cmd;
+  }
+  run = run_catf("eval --model cv --split all --json --map " + kDemoMap + " --tracks " + far + " --truth-out " + truth);
+  EXPECT_NE(run.err.find("positions at t lie outside the map's extent"), std::string::npos) << run.err;
+  EXPECT_EQ(parse_json(run)["positions_outside_map"], 1.0);
+  run = run_catf("metrics --map " + kDemoMap + " --pred " + pred + " --truth " + truth + " --json");
+  EXPECT_NE(run.err.find("warning: " + truth + " on " + kDemoMap), std::string::npos) << run.err;
+  // Tracks on their own map: no warning, and the shares in --json.
+  run = run_catf("predict --model cv --map " + kDemoMap + " --tracks " + near + " --frame 30 --json --out " + pred);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+  EXPECT_EQ(parse_json(run)["positions_outside_map"], 0.0);
+  EXPECT_EQ(parse_json(run)["positions_not_drivable"], 0.0);
+  const std::string ep0 = catf::test::shared_data("interaction/DR_USA_Intersection_EP0.osm");
+  if (std::filesystem::exists(ep0)) {  // a real recording on its own map: no warning
+    run = run_catf("predict --model cv --map " + ep0 + " --tracks " + catf::test::shared_data("interaction/vehicle_tracks_000.csv") +
+                   " --json --out " + pred);
+    ASSERT_EQ(run.status, 0) << run.err;
+    EXPECT_EQ(run.err.find("warning"), std::string::npos) << run.err;
+    EXPECT_LT(parse_json(run)["positions_not_drivable"].get<double>(), 0.01);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliRealInputs, OffroadRateCountsWaypointsOutsideTheMapApart) {
   const auto dir = catf::test::temp_dir("cli_outside_rate");
   // Agent a: one hypothesis on the road, one off-road inside the map (50, 30), one far outside

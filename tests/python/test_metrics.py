@@ -37,7 +37,7 @@ def test_equals_the_cli_exactly(demo_index, demo_predictions, truth, tmp_path, w
     assert py["avail"] is with_avail
     # Without a map: the same displacement metrics and NLL, no off-road keys.
     bare = catf.metrics(trajectories, confidences, gt, avail if with_avail else None)
-    assert bare == {k: v for k, v in py.items() if "offroad" not in k and not k.startswith("waypoints_")}
+    assert bare == {k: v for k, v in py.items() if "offroad" not in k and not k.startswith(("waypoints_", "positions_"))}
 
 
 def test_unmapped_exclude_and_other_ks(demo_index, demo_predictions, truth, tmp_path):
