@@ -3,12 +3,8 @@
 # build-asan/ and runs the whole test suite there. Any sanitizer report fails the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# -O1 with line tables only: the cheapest build that still reports with file and line. No Python
-# package: an ASan extension module only loads into an interpreter started with the runtime preloaded.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Asan \
-  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DCATF_BUILD_BENCH=OFF -DCATF_BUILD_PYTHON=OFF > /dev/null
+source scripts/configure_sanitized.sh
+configure_sanitized build-asan Asan address,undefined -fno-sanitize-recover=all
 cmake --build build-asan -j"$(nproc)"
 # Leak checking stays on; halt_on_error makes a report fail the test that caused it.
 export ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=0

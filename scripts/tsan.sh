@@ -8,10 +8,8 @@
 # that run the catf command (not built here) are left to the plain and sanitizer runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=Tsan \
-  -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=thread -fno-omit-frame-pointer" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=thread" \
-  -DCATF_BUILD_BENCH=OFF -DCATF_BUILD_PYTHON=OFF > /dev/null
+source scripts/configure_sanitized.sh
+configure_sanitized build-tsan Tsan thread
 cmake --build build-tsan -j"$(nproc)" --target catf_common_tests catf_map_tests catf_feasibility_tests
 export TSAN_OPTIONS=halt_on_error=1:exitcode=66
 build-tsan/bin/catf_common_tests --gtest_brief=1
