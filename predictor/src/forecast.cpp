@@ -130,7 +130,8 @@ std::vector<double> top_confidences(const Features& f, const std::vector<float>&
   for (std::size_t i = 0; i < f.count; ++i) {
     const std::size_t best = closest_hypothesis(f, i, xy.data() + i * modes * steps * 2, modes, steps);
     if (best == modes) continue;
-    const double m = std::clamp(static_cast<double>(mass[i * modes]), 0.0, 1.0);
+    const double raw = static_cast<double>(mass[i * modes]);
+    const double m = raw >= 0.0 ? std::min(raw, 1.0) : 0.0;  // NaN counts as 0
     const std::size_t bin = std::min(bins - 1, static_cast<std::size_t>(m * static_cast<double>(bins))) +
                             bins * static_cast<std::size_t>(speed_class(history_speed(f.history_of(i), f.spec.tokens(), dt)));
     all[bin] += 1.0;
