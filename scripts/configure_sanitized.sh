@@ -6,7 +6,7 @@ configure_sanitized() {
   local dir=$1 type=$2 sanitizers=$3
   shift 3
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE="$type" \
-    -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=$sanitizers $* -fno-omit-frame-pointer" \
+    -DCMAKE_CXX_FLAGS="-O1 -g1 -fsanitize=$sanitizers ${*:+$* }-fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=$sanitizers" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=$sanitizers" \
     -DCATF_BUILD_BENCH=OFF -DCATF_BUILD_PYTHON=OFF > /dev/null
 }
