@@ -63,19 +63,17 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   const feasibility::Predictions predictions = read_predictions_flag(args);
   const Checks checks = check_options(args);
   const OpenedMap opened = open_map(args);
-  // r_o,K over more hypotheses than any agent has is r_o of all of them: say which K it is.
-  std::size_t most = 0;
-  for (const feasibility::AgentPrediction& a : predictions.agents) most = std::max(most, a.hypotheses());
-  const std::size_t k_used = std::min(k, most);
   const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
                                                               args.get("--pred"), "predicted positions at t");
-  if (k > most && args.has("--k"))  // the default 3 on fewer hypotheses is no mistake of the user's
-    std::fprintf(stderr, "warning: --k %zu, but the predictions of %s have at most %zu hypotheses an agent: r_o,%zu is reported\n",
-                 k, args.get("--pred").c_str(), most, k_used);
 
   const auto start = std::chrono::steady_clock::now();
   const feasibility::OffroadRate r = feasibility::offroad_rate(opened.index, predictions, k, checks.options);
   const double query_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  // r_o,K over more hypotheses than any agent has is r_o of all of them: say which K it is.
+  const std::size_t k_used = r.k_used;
+  if (k_used < k && args.has("--k"))  // the default 3 on fewer hypotheses is no mistake of the user's
+    std::fprintf(stderr, "warning: --k %zu, but the predictions of %s have at most %zu hypotheses an agent: r_o,%zu is reported\n",
+                 k, args.get("--pred").c_str(), k_used, k_used);
   if (args.has("--per-agent")) write_per_agent(args.get("--per-agent"), predictions, r);
   if (args.has("--per-step")) write_per_step(args.get("--per-step"), r);
 

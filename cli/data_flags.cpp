@@ -235,17 +235,11 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
   out.agents = predictor::agent_metrics(features, out.predictions, indexes);
-  out.plausible.positions = features.count;
-  for (std::size_t i = 0; i < features.count; ++i) {
-    const map::GridIndex* index = agent_map[i] < indexes.size() ? indexes[agent_map[i]] : nullptr;
-    if (!index) continue;
-    const map::Box& e = index->stats().map_extent;
-    const double x = features.pose[3 * i], y = features.pose[3 * i + 1];
-    if (!(x >= e.min_x && x <= e.max_x && y >= e.min_y && y <= e.max_y))
-      ++out.plausible.outside;
-    else
-      out.plausible.not_drivable += index->drivable(x, y) ? 0 : 1;
-  }
+  std::vector<std::vector<map::Point>> at_t(indexes.size());  // the samples' positions, by map
+  for (std::size_t i = 0; i < features.count; ++i)
+    if (agent_map[i] < indexes.size()) at_t[agent_map[i]].push_back({features.pose[3 * i], features.pose[3 * i + 1]});
+  for (std::size_t m = 0; m < indexes.size(); ++m)
+    if (indexes[m] && !at_t[m].empty()) out.plausible += feasibility::plausibility(*indexes[m], at_t[m]);
   return out;
 }
 

@@ -4,7 +4,6 @@
 #include <cstdio>
 
 #include "catf/dataset/readers.h"
-#include "catf/dataset/stats.h"
 #include "catf/feasibility/plausibility.h"
 
 namespace catf::cli {

@@ -27,6 +27,7 @@ OffroadRate empty_rate(const PredictionsView& predictions, std::size_t k, Unmapp
   r.k = k;
   r.unmapped = unmapped;
   r.agents = predictions.agents.size();
+  for (const AgentPrediction& a : predictions.agents) r.k_used = std::max(r.k_used, std::min(k, a.hypotheses()));
   r.per_agent.resize(r.agents);
   r.step_waypoints.assign(predictions.max_steps(), 0);
   r.step_offroad.assign(predictions.max_steps(), 0);

@@ -111,20 +111,17 @@ std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
 CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
   CoverageOptions o;
   o.caps = coverage_caps(b, c);
-  if (!c.stay_probabilities.empty()) {
-    const Tensor history = b.history.contiguous();
-    o.stay = stay_weights(history.data_ptr<float>(), b.off_road.empty() ? nullptr : b.off_road.data(),
-                          static_cast<std::size_t>(b.size()), c);
-  }
   o.rank_confidences = c.rank_confidences;
   o.confidences = c.confidences;
   o.top_confidences = c.top_confidences;
-  if (c.confidences == "calibrated") {
-    const Tensor history = b.history.contiguous();
-    const std::int64_t T = history.size(1);
-    for (std::int64_t i = 0; i < b.size(); ++i)
-      o.speed_class.push_back(speed_class(history_speed(history.data_ptr<float>() + i * T * kStateSize, static_cast<int>(T), c.dt)));
-  }
+  if (c.stay_probabilities.empty() && c.confidences != "calibrated") return o;
+  // The history speeds, once, for the stay weights and the confidences' speed classes.
+  const Tensor history = b.history.contiguous();
+  const std::vector<double> speeds = history_speeds(history.data_ptr<float>(), static_cast<std::size_t>(b.size()),
+                                                    static_cast<int>(history.size(1)), c.dt);
+  if (!c.stay_probabilities.empty()) o.stay = stay_weights(speeds, b.off_road.empty() ? nullptr : b.off_road.data(), c);
+  if (c.confidences == "calibrated")
+    for (double s : speeds) o.speed_class.push_back(speed_class(s));
   return o;
 }
 

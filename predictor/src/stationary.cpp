@@ -34,13 +34,17 @@ int speed_class(double speed) {
   return c;
 }
 
-std::vector<double> stay_weights(const float* history, const std::uint8_t* off_road, std::size_t agents,
-                                 const ModelConfig& c) {
-  std::vector<double> w(agents, 0.0);
+std::vector<double> history_speeds(const float* history, std::size_t agents, int tokens, double dt) {
+  std::vector<double> s(agents);
+  for (std::size_t i = 0; i < agents; ++i) s[i] = history_speed(history + i * tokens * kStateSize, tokens, dt);
+  return s;
+}
+
+std::vector<double> stay_weights(const std::vector<double>& speeds, const std::uint8_t* off_road, const ModelConfig& c) {
+  std::vector<double> w(speeds.size(), 0.0);
   if (c.stay_probabilities.empty()) return w;
-  const int T = c.tokens();
-  for (std::size_t i = 0; i < agents; ++i) {
-    const int entry = stay_entry(history_speed(history + i * T * kStateSize, T, c.dt), off_road && off_road[i]);
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    const int entry = stay_entry(speeds[i], off_road && off_road[i]);
     if (entry >= 0) w[i] = c.stay_probabilities[static_cast<std::size_t>(entry)];
   }
   return w;

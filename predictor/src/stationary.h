@@ -26,10 +26,12 @@ int stay_entry(double speed, bool off_road);
 // The speed class of ModelConfig::top_confidences (kConfidenceSpeedEnds).
 int speed_class(double speed);
 
-// Each agent's stay weight: its entry of stay_probabilities, 0 when it moves or the model has
-// none. `history`: agents x tokens x kStateSize; `off_road`: one per agent, or null (on the road).
-std::vector<double> stay_weights(const float* history, const std::uint8_t* off_road, std::size_t agents,
-                                 const ModelConfig& c);
+// history_speed of each of `agents` agents (history: agents x tokens x kStateSize).
+std::vector<double> history_speeds(const float* history, std::size_t agents, int tokens, double dt);
+
+// Each agent's stay weight from its history speed: its entry of stay_probabilities, 0 when it
+// moves or the model has none. `off_road`: one per agent, or null (on the road).
+std::vector<double> stay_weights(const std::vector<double>& speeds, const std::uint8_t* off_road, const ModelConfig& c);
 
 // Did the agent stay put: every available future step within `radius` metres of where it was at t?
 bool stayed(const Features& f, std::size_t i, double radius = 1.0);

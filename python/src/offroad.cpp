@@ -73,9 +73,7 @@ py::dict offroad(const map::GridIndex& index, const py::object& trajectories, co
   d["agents"] = r.agents;
   d["hypotheses"] = r.hypotheses;
   d["k"] = k;
-  std::size_t most = 0;
-  for (const feasibility::AgentPrediction& a : p.view().agents) most = std::max(most, a.hypotheses());
-  d["k_used"] = std::min(k, most);
+  d["k_used"] = r.k_used;
   d["obstacle_waypoints"] = r.obstacle_waypoints;
   d["outside_map_rate"] = r.outside_map_rate;
   d["outside_waypoints"] = r.outside_waypoints;

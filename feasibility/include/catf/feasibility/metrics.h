@@ -28,6 +28,7 @@ struct AgentOffroad {
 
 struct OffroadRate {
   std::size_t k = 0;
+  std::size_t k_used = 0;  // k, or fewer when no agent has k hypotheses: r_o of the K counted
   std::size_t agents = 0;
   std::size_t hypotheses = 0;          // counted over all agents: sum of min(K, given)
   std::size_t waypoints = 0;           // counted: sum of min(K, given) x H

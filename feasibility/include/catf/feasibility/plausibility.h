@@ -29,6 +29,11 @@ struct Plausibility {
     return inside ? static_cast<double>(not_drivable) / static_cast<double>(inside) : 0.0;
   }
   bool suspicious() const { return outside_rate() > kPlausibleOutside || not_drivable_rate() > kPlausibleNotDrivable; }
+  // Counts of positions on another map added (samples spread over several maps).
+  Plausibility& operator+=(const Plausibility& o) {
+    positions += o.positions, outside += o.outside, not_drivable += o.not_drivable;
+    return *this;
+  }
 };
 
 Plausibility plausibility(const map::GridIndex& index, const map::Point* positions, std::size_t n);
