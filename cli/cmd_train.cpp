@@ -227,7 +227,7 @@ TrainingInputs load_training_inputs(const Args& args, const predictor::ModelConf
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
   TrainingInputs in{load_data(args, predictor::FeatureSpec::of(config, true)), {}, {}, 0.0};
   in.data.description = in.loaded.description;
-  in.data.train = in.loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples));
+  in.data.train = in.loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples), &in.data.train_visits);
   in.data.val = in.loaded.features(dataset::Split::Val);
   if (config.offroad_loss) in.sdfs = in.loaded.sdfs(config.unknown_outside_map);
   const std::vector<const map::GridIndex*> indexes = in.loaded.indexes();
@@ -303,8 +303,10 @@ void print_data_line(const predictor::ModelConfig& config, const TrainingInputs&
   const std::string world = d.world_size > 1 ? ", rank 0 of " + std::to_string(d.world_size) + " (master " + d.master_addr +
                                                    ":" + std::to_string(d.master_port) + ")"
                                              : "";
-  std::fprintf(stderr, "train: %s %s, %zu training and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s%s\n",
-               predictor::kind_name(config.kind), config.preset.c_str(), in.data.train.count, in.data.val.count,
+  const std::size_t visits = in.data.train_visits.empty() ? in.data.train.count : in.data.train_visits.size();
+  const std::string weighted = visits == in.data.train.count ? "" : " (" + std::to_string(visits) + " visits by weight)";
+  std::fprintf(stderr, "train: %s %s, %zu training%s and %zu validation samples (%.1f MB of features, %.1f s), %d libtorch threads%s%s\n",
+               predictor::kind_name(config.kind), config.preset.c_str(), in.data.train.count, weighted.c_str(), in.data.val.count,
                (in.data.train.bytes() + in.data.val.bytes()) / 1e6, in.prepare_s, threads, world.c_str(),
                predictor::passive_wait_policy() ? "" : " (OMP_WAIT_POLICY=PASSIVE allows more; docs/cli.md, \"Threads\")");
 }
@@ -321,7 +323,8 @@ void print_summary(const Args& args, bool quiet, const predictor::TrainOptions& 
     std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":\"%s\",\"train_samples\":%zu,\"val_samples\":%zu,"
                 "\"threads\":%d,\"prepare_s\":%.3f,\"rank\":%d,\"report\":%s}\n",
                 json_string(options.out).c_str(), predictor::kind_name(config.kind), config.preset.c_str(),
-                in.data.train.count, in.data.val.count, threads, in.prepare_s, options.distributed.rank,
+                in.data.train_visits.empty() ? in.data.train.count : in.data.train_visits.size(), in.data.val.count, threads,
+                in.prepare_s, options.distributed.rank,
                 report.json().c_str());
 }
 

@@ -132,8 +132,10 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
   return data;
 }
 
-predictor::Features LoadedData::features(dataset::Split split, std::size_t max_samples) {
-  if (corpus) return corpus->features(split, max_samples);
+predictor::Features LoadedData::features(dataset::Split split, std::size_t max_samples,
+                                         std::vector<std::size_t>* visits) {
+  if (corpus) return corpus->features(split, max_samples, visits);
+  if (visits) visits->clear();
   std::vector<predictor::DataSource> refs;
   for (const TownSource& t : towns) refs.push_back({t.name, &t.map, t.index.get(), &t.recordings});
   predictor::DataOptions o = town_options;

@@ -52,8 +52,10 @@ class LoadedData {
   std::unique_ptr<predictor::Corpus> corpus;  // recordings on maps, or
   std::vector<TownSource> towns;              // synthetic towns
 
-  // The features of a split (Split::None: every sample); map ids index indexes().
-  predictor::Features features(dataset::Split split, std::size_t max_samples = 0);
+  // The features of a split (Split::None: every sample); map ids index indexes(). `visits`:
+  // Corpus::features's (weights); synthetic towns leave it empty.
+  predictor::Features features(dataset::Split split, std::size_t max_samples = 0,
+                               std::vector<std::size_t>* visits = nullptr);
   std::vector<const map::GridIndex*> indexes() const;
   // The off-road loss's fields, one per map; free_outside_map: none beyond each map's extent.
   std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs(bool free_outside_map) const;

@@ -258,7 +258,7 @@ Corpus::Part Corpus::load(std::size_t i) {
   return part;
 }
 
-Features Corpus::features(dataset::Split split, std::size_t max_samples) {
+Features Corpus::features(dataset::Split split, std::size_t max_samples, std::vector<std::size_t>* visits) {
   std::vector<std::size_t> chosen;
   for (std::size_t i = 0; i < files_.size(); ++i)
     if (file_split_[i] == dataset::Split::None || split == dataset::Split::None || file_split_[i] == split) chosen.push_back(i);
@@ -270,6 +270,7 @@ Features Corpus::features(dataset::Split split, std::size_t max_samples) {
       for (std::size_t s = 0; s < p.split.size(); ++s) total += split == dataset::Split::None || p.split[s] == split;
     }
   Features out{spec_};
+  if (visits) visits->clear();
   std::size_t seen = 0, kept = 0;
   for (std::size_t i : chosen) {
     const Part p = load(i);
@@ -285,10 +286,13 @@ Features Corpus::features(dataset::Split split, std::size_t max_samples) {
       }
       rows.push_back(s);
     }
-    const Features chosen_rows = rows.size() == f.count ? Features{} : f.subset(rows);
-    const Features& part = rows.size() == f.count ? f : chosen_rows;
+    const std::size_t first = out.count;
+    if (rows.size() == f.count) out.append(f);
+    else out.append(f.subset(rows));
     const int copies = split == dataset::Split::Train ? files_[i].weight : 1;
-    for (int c = 0; c < copies; ++c) out.append(part);
+    if (visits)
+      for (int c = 0; c < copies; ++c)
+        for (std::size_t r = first; r < out.count; ++r) visits->push_back(r);
   }
   return out;
 }

@@ -40,6 +40,9 @@ std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoc
   return order;
 }
 
+// Samples per epoch: a weighted file's samples count as often as its weight.
+std::size_t epoch_visits(const TrainData& d) { return d.train_visits.empty() ? d.train.count : d.train_visits.size(); }
+
 std::string num(double v) { return csv::number_text(v); }
 
 std::string list(const std::vector<double>& v) {
@@ -189,7 +192,7 @@ std::string info_json(const TrainData& data, const RunState& s, const ModelConfi
                       const Metrics& best) {
   // The description names files: nlohmann escapes it (quotes, backslashes, control characters).
   return "{\"data\":" + nlohmann::json(data.description).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
-         ",\"train_samples\":" + std::to_string(data.train.count) +
+         ",\"train_samples\":" + std::to_string(epoch_visits(data)) +
          ",\"val_samples\":" + std::to_string(data.val.count) + ",\"best_epoch\":" + std::to_string(s.best_epoch) +
          ",\"epochs\":" + std::to_string(s.epochs_done) + ",\"parameters\":" + std::to_string(parameters) +
          ",\"seconds\":" + num(s.elapsed) + ",\"config\":" + to_json(c) + ",\"val\":" + best.json() + "}";
@@ -295,7 +298,7 @@ class Run {
     if (group_) take_rank0_weights();
     for (const EpochRecord& r : state_.history)
       if (r.epoch == state_.best_epoch) report_.best = r.val;
-    const std::size_t n = data_.train.count;
+    const std::size_t n = epoch_visits(data_);
     steps_per_epoch_ = n / static_cast<std::size_t>(batch_) + ((n % batch_) >= 2 ? 1 : 0);  // a last batch of 1 is dropped
     warmup_steps_ = static_cast<std::int64_t>(warmup) * static_cast<std::int64_t>(steps_per_epoch_);
     choose_validation();
@@ -381,6 +384,10 @@ class Run {
                              (want.unknown_outside_map ? ", unmapped colour" : "") + ")");
     }
     if (data_.train.count < 2) throw PredictorError("training data: fewer than 2 training samples");
+    for (std::size_t v : data_.train_visits)
+      if (v >= data_.train.count)
+        throw PredictorError("training data: a visit names sample " + std::to_string(v) + " of " +
+                             std::to_string(data_.train.count));
     for (const TrainMap& m : data_.maps) {
       sdfs_.push_back(m.sdf);
       indexes_.push_back(m.index);
@@ -451,8 +458,10 @@ class Run {
   // when options.interrupted() asks to stop (the epoch is then not counted).
   EpochRecord train_epoch(int epoch) {
     torch::manual_seed(step_seed(static_cast<std::uint64_t>(epoch)));
-    const std::size_t n = data_.train.count;
-    const std::vector<std::size_t> order = epoch_order(n, seed_, epoch);
+    const std::size_t n = epoch_visits(data_);
+    std::vector<std::size_t> order = epoch_order(n, seed_, epoch);
+    if (!data_.train_visits.empty())
+      for (std::size_t& o : order) o = data_.train_visits[o];
     replicas_->train(true);
     set_training_threads(true);
     const double epoch_start = seconds();
@@ -532,12 +541,12 @@ class Run {
     p.epoch = epoch + 1;
     p.epochs = options_.epochs;
     p.done = sums.done;
-    p.total = data_.train.count;
+    p.total = epoch_visits(data_);
     p.loss = sums.mean(sums.loss);
     p.nll = sums.mean(sums.nll);
     p.offroad = sums.mean(sums.offroad);
     p.samples_per_s = static_cast<double>(run_samples_) / std::max(1e-9, seconds());
-    const double n = static_cast<double>(data_.train.count);
+    const double n = static_cast<double>(epoch_visits(data_));
     const double left = static_cast<double>(options_.epochs - epoch - 1) * n + (n - static_cast<double>(sums.done));
     p.eta_s = left / std::max(1e-9, p.samples_per_s);
     return p;
@@ -586,7 +595,7 @@ class Run {
       TrainProgress p;
       p.epoch = rec.epoch;
       p.epochs = options_.epochs;
-      p.done = p.total = data_.train.count;
+      p.done = p.total = epoch_visits(data_);
       p.loss = rec.train_loss;
       p.nll = rec.train_nll;
       p.offroad = rec.train_offroad;

@@ -31,11 +31,11 @@ cp::FeatureSpec spec() {
 struct Files {
   fs::path dir;
   std::string manifest;
-  explicit Files(int n) : dir(catf::test::temp_dir("corpus")) {
+  explicit Files(int n, int frames = 80) : dir(catf::test::temp_dir("corpus")) {
     std::string text = "# a test corpus\n\n";
     for (int k = 0; k < n; ++k) {
       const std::string name = "rec_" + std::to_string(k) + ".csv";
-      catf::test::write_text(dir / name, catf::test::demo_road_tracks(80, 2 + k % 3, k));
+      catf::test::write_text(dir / name, catf::test::demo_road_tracks(frames, 2 + k % 3, k));
       text += "  " + fs::relative(kDemoMap, dir).string() + "   " + name + "   # recording " + std::to_string(k) + "\n";
     }
     manifest = (dir / "corpus.txt").string();
@@ -210,17 +210,30 @@ TEST(Corpus, ACacheEntryThatIsNotARegularFileIsNeitherReadNorWrittenThrough) {
 }
 
 TEST(Corpus, FewFilesAreSplitInTimeAndWeightsRepeatTrainingSamples) {
-  const Files files(2);
+  const Files files(2, 500);  // each time block longer than a window (history + future)
   cp::CorpusOptions o;
   cp::Corpus corpus(cp::read_manifest(files.manifest), spec(), o);
   EXPECT_FALSE(corpus.split_by_file());
   std::vector<cp::RecordingFile> r = cp::read_manifest(files.manifest);
   const std::size_t train = corpus.features(catf::dataset::Split::Train).count;
   const std::size_t val = corpus.features(catf::dataset::Split::Val).count;
+  ASSERT_GT(train, 1u);
+  ASSERT_GT(val, 0u);
   r[0].weight = 3;
   r[1].weight = 3;
   cp::Corpus weighted(r, spec(), o);
-  EXPECT_EQ(weighted.features(catf::dataset::Split::Train).count, 3 * train);
+  // By reference: each sample once, visited 3 times an epoch, file by file as copies were laid out.
+  std::vector<std::size_t> visits;
+  const cp::Features w = weighted.features(catf::dataset::Split::Train, 0, &visits);
+  EXPECT_EQ(w.count, train);
+  ASSERT_EQ(visits.size(), 3 * train);
+  std::vector<int> seen(train, 0);
+  for (std::size_t v : visits) ++seen.at(v);
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 3), static_cast<long>(train));
+  EXPECT_EQ(visits[0], 0u);
+  EXPECT_EQ(visits[1], 1u);
+  EXPECT_EQ(corpus.features(catf::dataset::Split::Train, 0, &visits).count, train);
+  EXPECT_EQ(visits.size(), train) << "weight 1: one visit each";
   EXPECT_EQ(weighted.features(catf::dataset::Split::Val).count, val);  // evaluation takes each once
   // stride=5 samples twice as often as the default 10.
   r[0].weight = r[1].weight = 1;

@@ -458,3 +458,23 @@ TEST(PredictorTraining, OffroadLossPullsHypothesesOntoTheRoad) {
   EXPECT_LT(rate[1], rate[0]) << "off-road rate with the loss " << rate[1] << ", without " << rate[0];
   fs::remove_all(dir);
 }
+
+TEST(PredictorTraining, AWeightByReferenceTrainsAsCopiesDid) {
+  const World w;
+  const fs::path dir = catf::test::temp_dir("pred_visits");
+  cp::TrainOptions o = tiny_run(dir, "copies.catf", 1);
+  cp::TrainData copies = make_data(o.model, w, 24);
+  cp::TrainData visits = copies;
+  copies.train.append(visits.train);  // weight=2 as copies
+  for (int c = 0; c < 2; ++c)
+    for (std::size_t r = 0; r < visits.train.count; ++r) visits.train_visits.push_back(r);
+  const cp::TrainReport a = cp::train(copies, o);
+  o.out = (dir / "visits.catf").string();
+  const cp::TrainReport b = cp::train(visits, o);
+  EXPECT_EQ(a.train_samples, 48u);
+  EXPECT_EQ(b.train_samples, a.train_samples);
+  EXPECT_TRUE(same_weights(dir / "copies.catf.resume", dir / "visits.catf.resume"));
+  visits.train_visits.push_back(visits.train.count);
+  catf::test::expect_error<cp::PredictorError>([&] { cp::train(visits, o); }, {"visit names sample 24 of 24"});
+  fs::remove_all(dir);
+}

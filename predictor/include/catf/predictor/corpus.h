@@ -76,8 +76,10 @@ class Corpus {
   Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, CorpusOptions options);
 
   // The features of a split (Split::None: every sample), map ids indexing maps(). At most
-  // max_samples (0: all), evenly strided through the split, the same on every run.
-  Features features(dataset::Split split, std::size_t max_samples = 0);
+  // max_samples (0: all), evenly strided through the split, the same on every run. Every sample
+  // once: a file's weight=W is represented by reference, in `visits` when given (Split::Train):
+  // row indexes of the result, each file's rows W times over, in file order.
+  Features features(dataset::Split split, std::size_t max_samples = 0, std::vector<std::size_t>* visits = nullptr);
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }

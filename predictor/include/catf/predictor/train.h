@@ -29,6 +29,9 @@ struct TrainMap {
 
 struct TrainData {
   Features train, val;         // with futures; map ids index `maps`
+  // The training samples an epoch visits, before its shuffle: row indexes of `train`, a sample
+  // as often as its weight (Corpus::features). Empty: every sample once.
+  std::vector<std::size_t> train_visits;
   std::vector<TrainMap> maps;
   std::string description;     // what the data is, stored in the model file
 };
