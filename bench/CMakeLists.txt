@@ -48,3 +48,12 @@ target_compile_options(allreduce_bench PRIVATE -Wall -Wextra)
 # the smallest size (in L1) in the same run: what the large maps' rates in map_bench meet.
 add_executable(memory_bench memory_bench.cpp)
 target_compile_options(memory_bench PRIVATE -Wall -Wextra)
+
+# latency_bench: one predict call's latency percentiles (features and network, 200 calls) for real
+# scenes of about 20 and 100 agents, on 1 and 2 threads; bench/python_latency.py runs it as its
+# reference.
+add_executable(latency_bench latency_bench.cpp)
+target_link_libraries(latency_bench PRIVATE catf::predictor catf::dataset catf::map)
+target_include_directories(latency_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(latency_bench PRIVATE CATF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+target_compile_options(latency_bench PRIVATE -Wall -Wextra)

@@ -29,7 +29,7 @@ target_compile_options(catf_predictor PRIVATE -Wall -Wextra)
 
 # <torch/torch.h> costs about 20 s per translation unit: the torch sources share one
 # precompiled header; the others (features, evaluation, the model file, plots) skip it.
-set(CATF_PREDICTOR_TORCH_SOURCES src/nn.cpp src/coverage.cpp src/losses.cpp src/train.cpp src/predictor.cpp src/replicas.cpp
+set(CATF_PREDICTOR_TORCH_SOURCES src/nn.cpp src/coverage.cpp src/runtime.cpp src/losses.cpp src/train.cpp src/predictor.cpp src/replicas.cpp
   src/distributed.cpp src/ensemble.cpp src/trajectron.cpp)
 target_precompile_headers(catf_predictor PRIVATE <torch/torch.h>)
 foreach(source ${CATF_PREDICTOR_SOURCES})

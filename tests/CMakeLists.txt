@@ -97,6 +97,8 @@ if(TARGET map_bench)
   set_tests_properties(train_bench_quick PROPERTIES TIMEOUT 300)
   add_test(NAME allreduce_bench_quick COMMAND allreduce_bench --reps 5)
   set_tests_properties(allreduce_bench_quick PROPERTIES TIMEOUT 120)
+  add_test(NAME latency_bench_quick COMMAND latency_bench --calls 5 --warmup 1 --threads 1)
+  set_tests_properties(latency_bench_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # The Python package (tests/python, pytest): one ctest per file, run with the Python the modules
@@ -115,4 +117,10 @@ if(TARGET catf_python)
   endforeach()
   add_test(NAME python_bench_quick COMMAND ${CATF_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR}/bench/python_bench.py --quick)
   set_tests_properties(python_bench_quick PROPERTIES TIMEOUT 300 ENVIRONMENT "${CATF_PYTHON_TEST_ENV}")
+  if(TARGET latency_bench)
+    add_test(NAME python_latency_quick COMMAND ${CATF_PYTHON_EXECUTABLE} ${CMAKE_SOURCE_DIR}/bench/python_latency.py
+             --calls 5 --warmup 1 --threads 1 --latency-bench $<TARGET_FILE:latency_bench>)
+    set_tests_properties(python_latency_quick PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "${CATF_PYTHON_TEST_ENV}")
+  endif()
 endif()

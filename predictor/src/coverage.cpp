@@ -56,6 +56,7 @@ void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::i
       for (std::int64_t j = 0; j < M; ++j) cost += p[static_cast<std::size_t>(j)] * std::min(nearest[static_cast<std::size_t>(j)], capped(m, j));
       if (best < 0 || cost < best_cost) best = m, best_cost = cost;
     }
+    if (best < 0) break;  // not reached: the caller checks k <= M
     taken[static_cast<std::size_t>(best)] = 1;
     for (std::int64_t j = 0; j < M; ++j)
       nearest[static_cast<std::size_t>(j)] = std::min(nearest[static_cast<std::size_t>(j)], capped(best, j));

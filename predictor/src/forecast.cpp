@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <malloc.h>
 
 namespace catf::predictor::internal {
 
@@ -157,13 +156,6 @@ std::vector<double> top_confidences(const Features& f, const std::vector<float>&
 
 namespace catf::predictor {
 
-void tune_allocator() {
-  // libtorch frees and re-allocates the same sizes at every layer of every batch: keep them in
-  // one heap (the header says why each).
-  mallopt(M_ARENA_MAX, 1);
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-}
 
 feasibility::Predictions to_predictions(const std::vector<AgentForecast>& forecasts) {
   feasibility::Predictions p;

@@ -34,7 +34,7 @@ for _type in (DataError, Error, FeasibilityError, Filtered, GridIndex, Map, MapE
 del _type
 
 # The predictor links libtorch (about a second to load): imported on first use only (PEP 562).
-_PREDICTOR_NAMES = ("Predictor", "Forecast", "set_threads")
+_PREDICTOR_NAMES = ("Predictor", "Forecast", "set_threads", "allocator_tuned")
 
 
 def __getattr__(name):
@@ -54,5 +54,5 @@ def __dir__():
 __all__ = [
     "DataError", "Error", "FeasibilityError", "Filtered", "Forecast", "GridIndex", "Map", "MapError",
     "Polygon", "Predictor", "PredictorError", "Tracks", "filter", "load_map", "metrics",
-    "offroad_rate", "read_tracks", "set_threads",
+    "offroad_rate", "read_tracks", "set_threads", "allocator_tuned",
 ]

@@ -1,6 +1,7 @@
 """catf.Predictor: the bundled model predicts what `catf predict` writes, and its output feeds
 offroad_rate and filter as the CLI's does."""
 
+import os
 import subprocess
 import sys
 
@@ -106,3 +107,54 @@ def test_shared_interaction_recording(model):
     tracks = catf.read_tracks(str(shared("interaction/vehicle_tracks_000.csv")))
     forecast = model.predict(catf.load_map(str(osm)), tracks, 100)
     assert len(forecast.agent_ids) > 0 and np.isfinite(forecast.trajectories).all()
+
+
+def test_a_session_predicts_what_predict_does_call_after_call(model, town):
+    map_path, tracks_path = town
+    m = catf.load_map(str(map_path))
+    tracks = catf.read_tracks(str(tracks_path))
+    expected = model.predict(m, tracks, FRAME)
+    session = model.session(m)  # its own index, built once
+    del m  # the session keeps the map alive
+    for frame in (FRAME, FRAME + 5, FRAME):  # reused buffers: another frame in between changes nothing
+        got = session.predict(tracks, frame)
+        if frame != FRAME:
+            assert (got.frame_ids == frame).all()
+            continue
+        assert got.agent_ids == expected.agent_ids
+        assert np.array_equal(got.trajectories, expected.trajectories)
+        assert np.array_equal(got.confidences, expected.confidences)
+    index = catf.GridIndex.build(catf.load_map(str(map_path)))
+    on_index = model.session(index).predict(tracks, FRAME, scene=tracks.scenes[0]["scene_id"])
+    assert np.array_equal(on_index.trajectories, model.predict(index, tracks, FRAME, scene=tracks.scenes[0]["scene_id"]).trajectories)
+    with pytest.raises(TypeError, match="Predictor.session"):
+        type(session)()
+    with pytest.raises(ValueError, match="index= only with a catf.Map"):
+        model.session(index, index=index)
+    with pytest.raises(catf.PredictorError, match="no scene 'nope'"):
+        session.predict(tracks, FRAME, scene="nope")
+
+
+def test_the_allocator_is_tuned_as_the_commands_tune_it():
+    code = "import catf; catf.Predictor; print(catf.allocator_tuned())"
+    tuned = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    assert tuned.strip() == "True"
+    env = dict(os.environ, CATF_TUNE_ALLOCATOR="0")
+    untuned = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True, env=env).stdout
+    assert untuned.strip() == "False"
+
+
+def test_predict_remembers_only_the_map_it_was_last_given(model, town, demo_map):
+    map_path, tracks_path = town
+    tracks = catf.read_tracks(str(tracks_path))
+    m = catf.load_map(str(map_path))
+    first = model.predict(m, tracks, FRAME)
+    # Another map: its own raster, not the remembered one (the demo town is another road network).
+    other = model.predict(demo_map, tracks, FRAME)
+    assert np.array_equal(other.trajectories, model.session(demo_map).predict(tracks, FRAME).trajectories)
+    assert not np.array_equal(other.trajectories, first.trajectories)
+    # A map that died and another at what may be its address: never mistaken for it.
+    del m
+    again = model.predict(catf.load_map(str(map_path)), tracks, FRAME)
+    assert np.array_equal(again.trajectories, first.trajectories)
+    assert not np.array_equal(model.predict(demo_map, tracks, FRAME).trajectories, first.trajectories)
