@@ -9,7 +9,7 @@ target_link_libraries(catf_cli_support PUBLIC catf::map catf::feasibility catf::
 target_compile_definitions(catf_cli_support PRIVATE CATF_VERSION="${PROJECT_VERSION}")
 target_compile_options(catf_cli_support PRIVATE -Wall -Wextra)
 
-add_executable(catf main.cpp cmd_query.cpp cmd_map_info.cpp cmd_offroad.cpp cmd_metrics.cpp cmd_filter.cpp
+add_executable(catf main.cpp cmd_query.cpp cmd_map_info.cpp cmd_offroad.cpp cmd_feasibility.cpp cmd_metrics.cpp cmd_filter.cpp
                cmd_dataset.cpp cmd_generate.cpp cmd_render.cpp)
 target_link_libraries(catf PRIVATE catf_cli_support)
 target_compile_options(catf PRIVATE -Wall -Wextra)

@@ -15,6 +15,7 @@ int cmd_query(const std::vector<std::string>& args);
 int cmd_map_info(const std::vector<std::string>& args);
 int cmd_index(const std::vector<std::string>& args);
 int cmd_offroad_rate(const std::vector<std::string>& args);
+int cmd_feasibility(const std::vector<std::string>& args);
 int cmd_metrics(const std::vector<std::string>& args);
 int cmd_filter(const std::vector<std::string>& args);
 int cmd_dataset(const std::vector<std::string>& args);

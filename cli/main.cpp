@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   return run_main(argc, argv,
                   {{"query", cmd_query}, {"map-info", cmd_map_info}, {"index", cmd_index},
                    {"offroad-rate", cmd_offroad_rate}, {"metrics", cmd_metrics}, {"filter", cmd_filter},
+                   {"feasibility", cmd_feasibility},
                    {"dataset", cmd_dataset}, {"generate", cmd_generate}, {"render", cmd_render}, {"demo", demo}},
                   run_predictor);
 }

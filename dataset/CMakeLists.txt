@@ -18,7 +18,7 @@ target_include_directories(catf_dataset
 # Eigen is header-only and appears in the public headers (rigid transforms). The installed package
 # names its include directory directly, so find_package(catf) needs no find_dependency(Eigen3).
 target_link_libraries(catf_dataset
-  PUBLIC catf::map $<BUILD_INTERFACE:Eigen3::Eigen>
+  PUBLIC catf::map catf::feasibility $<BUILD_INTERFACE:Eigen3::Eigen>
   PRIVATE opencv_core opencv_imgproc ZLIB::ZLIB pugixml::pugixml nlohmann_json::nlohmann_json
           PkgConfig::BLOSC Threads::Threads)
 target_include_directories(catf_dataset SYSTEM INTERFACE $<INSTALL_INTERFACE:${EIGEN3_INCLUDE_DIR}>)

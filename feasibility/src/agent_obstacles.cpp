@@ -95,12 +95,21 @@ long StationaryAgents::find(const std::string& id) const {
   return it == ids_.end() ? -1 : static_cast<long>(it - ids_.begin());
 }
 
-bool StationaryAgents::collides(const OrientedBox& box, long skip) const {
+bool StationaryAgents::collides(const OrientedBox& box, const std::vector<std::uint32_t>& skip) const {
   const Rect r = rect_of(box);
   return collides(r.x, r.y, r.c, r.s, r.hl, r.hw, skip);
 }
 
-bool StationaryAgents::collides(double x, double y, double c, double s, double hl, double hw, long skip) const {
+std::vector<std::uint32_t> StationaryAgents::overlapping(const OrientedBox& box) const {
+  std::vector<std::uint32_t> out;
+  const Rect r = rect_of(box);
+  for (std::uint32_t k = 0; k < rects_.size(); ++k)
+    if (rects_overlap(r, rects_[k])) out.push_back(k);
+  return out;
+}
+
+bool StationaryAgents::collides(double x, double y, double c, double s, double hl, double hw,
+                                const std::vector<std::uint32_t>& skip) const {
   if (rects_.empty() || !std::isfinite(x) || !std::isfinite(y)) return false;
   // The cells under the footprint's bounding circle: no trigonometry until a cell holds a box.
   const double radius = std::hypot(hl, hw);
@@ -114,15 +123,20 @@ bool StationaryAgents::collides(double x, double y, double c, double s, double h
     for (std::size_t i = i0; i <= i1; ++i) {
       const std::size_t cell = j * nx_ + i;
       for (std::uint32_t k = start_[cell]; k < start_[cell + 1]; ++k)
-        if (static_cast<long>(items_[k]) != skip && rects_overlap(me, rects_[items_[k]])) return true;
+        if (rects_overlap(me, rects_[items_[k]]) &&
+            std::find(skip.begin(), skip.end(), items_[k]) == skip.end())
+          return true;
     }
   return false;
 }
 
 bool hypothesis_collides(const StationaryAgents& agents, const map::Point* waypoints, std::size_t steps,
-                         const map::Point& start, double heading, double length, double width, long skip) {
-  if (agents.size() == 0 || (agents.size() == 1 && skip == 0)) return false;
-  constexpr double kStill = 1e-3;  // metres
+                         const map::Point& start, double heading, double length, double width,
+                         const std::vector<std::uint32_t>& skip) {
+  if (agents.size() <= skip.size()) return false;  // every box skipped
+  // The heading follows the motion once the footprint has moved this far from where it last
+  // turned: a parked car's centimetres of jitter would otherwise spin its box into its neighbours.
+  constexpr double kStill = 0.5;  // metres
   double c = std::cos(heading), s = std::sin(heading);
   map::Point prev = start;
   for (std::size_t t = 0; t < steps; ++t) {

@@ -40,10 +40,13 @@ class StationaryAgents {
   const std::vector<std::string>& ids() const { return ids_; }
   // The index of the agent `id` among the boxes, or -1.
   long find(const std::string& id) const;
-  // Does `box` overlap a stationary agent other than box `skip` (-1: none skipped)?
-  bool collides(const OrientedBox& box, long skip = -1) const;
+  // Does `box` overlap a stationary agent other than those in `skip` (box indexes)?
+  bool collides(const OrientedBox& box, const std::vector<std::uint32_t>& skip = {}) const;
   // The same for a footprint centred at (x, y) along the unit direction (c, s), half extents hl, hw.
-  bool collides(double x, double y, double c, double s, double hl, double hw, long skip) const;
+  bool collides(double x, double y, double c, double s, double hl, double hw,
+                const std::vector<std::uint32_t>& skip) const;
+  // The boxes `box` overlaps.
+  std::vector<std::uint32_t> overlapping(const OrientedBox& box) const;
 
  private:
   std::vector<OrientedBox> boxes_;
@@ -56,11 +59,14 @@ class StationaryAgents {
   void cells_of(const OrientedBox& b, std::size_t& i0, std::size_t& j0, std::size_t& i1, std::size_t& j1) const;
 };
 
-// Does the footprint (length x width) moving along `waypoints` overlap a stationary agent other
-// than `skip` at any waypoint? Its heading at each waypoint is the direction of travel from the
-// previous one (from `start` for the first), held where it moves less than a millimetre;
-// `heading` is the agent's heading at t, used until it first moves.
+// Does the footprint (length x width) moving along `waypoints` overlap, at any waypoint, a
+// stationary agent not in `skip`? Its heading at each waypoint is the direction of travel from
+// the point where it last turned (from `start` for the first), once it is 0.5 m away;
+// `heading` is the agent's heading at t, used until it first moves that far. `skip` should hold the
+// agent's own box and those its footprint at t already overlaps (an overlap that is there at t is
+// the tracks', not the hypothesis's).
 bool hypothesis_collides(const StationaryAgents& agents, const map::Point* waypoints, std::size_t steps,
-                         const map::Point& start, double heading, double length, double width, long skip);
+                         const map::Point& start, double heading, double length, double width,
+                         const std::vector<std::uint32_t>& skip);
 
 }  // namespace catf::feasibility

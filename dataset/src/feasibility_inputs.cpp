@@ -1,0 +1,138 @@
+// feasibility_inputs (catf/dataset/feasibility_inputs.h).
+#include "catf/dataset/feasibility_inputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+
+#include "catf/dataset/error.h"
+
+namespace catf::dataset {
+
+namespace {
+
+bool ends_with_path(const std::string& path, const std::string& tail) {
+  if (path == tail) return true;
+  return path.size() > tail.size() && path.compare(path.size() - tail.size(), tail.size(), tail) == 0 &&
+         path[path.size() - tail.size() - 1] == '/';
+}
+
+// The path without ".gz" and then its file's extension ("a/b.csv.gz" -> "a/b").
+std::string without_extensions(std::string path) {
+  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) path.resize(path.size() - 3);
+  const std::size_t dot = path.rfind('.'), slash = path.rfind('/');
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) path.resize(dot);
+  return path;
+}
+
+// Does `name` name the recording: its scene_id, or the tail of its file's path, with or without
+// the extensions (catf eval --pred-out writes LOCATION/vehicle_tracks_000)?
+bool names(const Recording& r, const std::string& name) {
+  return r.scene_id == name || ends_with_path(r.source, name) || ends_with_path(without_extensions(r.source), name);
+}
+
+// The recording a prediction's scene names, and the file frame number: -1 when none matches.
+std::pair<long, std::int64_t> scene_of(const std::string& scene, const std::vector<Recording>& recordings,
+                                       const std::optional<std::int64_t>& frame_id) {
+  for (std::size_t r = 0; r < recordings.size(); ++r)
+    if (names(recordings[r], scene)) {
+      if (!frame_id)
+        throw DataError("predictions of scene '" + scene +
+                        "' do not say their frame (RECORDING@FRAME, as catf eval --pred-out writes): give it (--frame)");
+      return {static_cast<long>(r), *frame_id};
+    }
+  const std::size_t at = scene.rfind('@');
+  if (at != std::string::npos && at + 1 < scene.size()) {
+    char* end = nullptr;
+    const long long f = std::strtoll(scene.c_str() + at + 1, &end, 10);
+    if (*end == '\0') {
+      const std::string name = scene.substr(0, at);
+      for (std::size_t r = 0; r < recordings.size(); ++r)
+        if (names(recordings[r], name)) return {static_cast<long>(r), f};
+    }
+  }
+  return {-1, 0};
+}
+
+feasibility::OrientedBox box_of(const AgentState& s) {
+  return {{s.x, s.y}, s.heading, s.length > 0.0 ? s.length : kDefaultLength, s.width > 0.0 ? s.width : kDefaultWidth};
+}
+
+// Was the track slower than `speed` at every frame of the `frames` before `frame` and at it
+// (observed at each)?
+bool stayed(const Track& t, std::int64_t frame, std::int64_t frames, double speed) {
+  for (std::int64_t f = frame - frames; f <= frame; ++f) {
+    const AgentState* s = t.at(f);
+    if (!s || std::hypot(s->vx, s->vy) >= speed) return false;
+  }
+  return true;
+}
+
+// The obstacles of recording `rec` at local frame `frame`: the agents slower than the options'
+// speed at t that have stayed so for `stationary_for` seconds, or that stand off the map's road
+// (parked where the map has none). An agent stopped for a few seconds is often a queue's: the
+// cars behind it will move into its place once it goes.
+feasibility::StationaryAgents stationary_at(const Recording& rec, std::int64_t frame, const map::GridIndex* index,
+                                            const ObstacleOptions& o) {
+  std::vector<feasibility::OrientedBox> boxes;
+  std::vector<std::string> ids;
+  const std::int64_t frames = static_cast<std::int64_t>(std::lround(o.stationary_for / rec.dt));
+  if (frame >= 0 && frame < rec.frame_count)
+    for (const Recording::Presence* p = rec.frame_begin(frame); p != rec.frame_end(frame); ++p) {
+      const Track& t = rec.tracks[p->track];
+      const AgentState& s = t.states[p->offset];
+      if (std::hypot(s.vx, s.vy) >= o.stationary_speed) continue;
+      if (!stayed(t, frame, frames, o.stationary_speed) && !(index && !index->drivable(s.x, s.y))) continue;
+      boxes.push_back(box_of(s));
+      ids.push_back(t.id);
+    }
+  return feasibility::StationaryAgents(std::move(boxes), std::move(ids));
+}
+
+}  // namespace
+
+FeasibilityInputs feasibility_inputs(const feasibility::PredictionsView& predictions,
+                                     const std::vector<Recording>& recordings, std::optional<std::int64_t> frame_id,
+                                     const map::GridIndex* index, const ObstacleOptions& obstacles) {
+  FeasibilityInputs in;
+  in.agents.resize(predictions.agents.size());
+  std::map<std::string, std::pair<long, std::int64_t>> scene_cache;  // scene_id -> (recording, file frame)
+  std::map<std::pair<long, std::int64_t>, std::size_t> scene_index;  // -> index into in.scenes
+  for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
+    const feasibility::AgentPrediction& p = predictions.agents[a];
+    auto cached = scene_cache.find(p.scene_id);
+    if (cached == scene_cache.end()) cached = scene_cache.emplace(p.scene_id, scene_of(p.scene_id, recordings, frame_id)).first;
+    const auto [r, file_frame] = cached->second;
+    if (r < 0) continue;
+    const Recording& rec = recordings[static_cast<std::size_t>(r)];
+    const std::int64_t frame = file_frame - rec.first_frame_id;
+    const long track = rec.find_track(p.agent_id);
+    if (track < 0) continue;
+    const AgentState* s = rec.tracks[static_cast<std::size_t>(track)].at(frame);
+    if (!s) continue;
+    auto scene = scene_index.find({r, frame});
+    if (scene == scene_index.end()) {
+      scene = scene_index.emplace(std::make_pair(r, frame), in.scenes.size()).first;
+      in.scenes.push_back(stationary_at(rec, frame, index, obstacles));
+      in.stationary_agents += in.scenes.back().size();
+    }
+    feasibility::AgentAtT& at = in.agents[a];
+    at.known = true;
+    at.start = {{s->x, s->y}, s->vx, s->vy, true};
+    const feasibility::OrientedBox box = box_of(*s);
+    at.heading = s->heading;
+    at.length = box.length, at.width = box.width;
+    at.vehicle = feasibility::vehicle_class_of_type(rec.type_names.at(s->type));
+    at.scene = scene->second;
+    at.skip = in.scenes[at.scene].overlapping(box);
+    const long self = in.scenes[at.scene].find(p.agent_id);
+    if (self >= 0 && std::find(at.skip.begin(), at.skip.end(), static_cast<std::uint32_t>(self)) == at.skip.end())
+      at.skip.push_back(static_cast<std::uint32_t>(self));
+    ++in.agents_with_track;
+  }
+  return in;
+}
+
+}  // namespace catf::dataset
