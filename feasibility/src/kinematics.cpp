@@ -45,13 +45,14 @@ VehicleClass vehicle_class_of_type(const std::string& agent_type) {
 }
 
 KinematicLimits default_limits(VehicleClass c) {
+  // {max_speed, max_acceleration, max_deceleration, max_lateral, max_curvature, max_jerk}:
   // docs/feasibility.md, "Kinematic limits", gives the sources and the recorded futures' rates.
   switch (c) {
-    case VehicleClass::Truck: return {40.0, 4.0, 9.0, 6.0, 0.15, 40.0};
-    case VehicleClass::Motorcycle: return {80.0, 10.0, 11.0, 11.0, 0.35, 60.0};
+    case VehicleClass::Truck: return {40.0, 3.0, 7.0, 4.0, 0.12, 10.0};
+    case VehicleClass::Motorcycle: return {80.0, 8.0, 10.0, 9.0, 0.35, 20.0};
     case VehicleClass::Car: break;
   }
-  return {70.0, 8.0, 11.0, 11.0, 0.3, 50.0};
+  return {70.0, 6.0, 9.0, 8.0, 0.25, 15.0};
 }
 
 void set_limit(KinematicLimits& limits, const std::string& key_value) {
