@@ -48,7 +48,7 @@ function(catf_python_module target name)
 endfunction()
 
 catf_python_module(catf_python _catf src/module.cpp src/errors.cpp src/arrays.cpp src/map.cpp src/predictions.cpp
-                   src/offroad.cpp src/filter.cpp src/metrics.cpp src/tracks.cpp src/bench.cpp)
+                   src/offroad.cpp src/feasibility.cpp src/filter.cpp src/metrics.cpp src/tracks.cpp src/bench.cpp)
 target_link_libraries(catf_python PRIVATE catf::map catf::feasibility catf::dataset)
 target_compile_definitions(catf_python PRIVATE CATF_VERSION="${PROJECT_VERSION}")
 

@@ -22,6 +22,7 @@ from ._catf import (  # noqa: F401
     Tracks,
     __version__,
     _time_drivable,
+    feasibility,
     filter,
     load_map,
     metrics,
@@ -53,6 +54,6 @@ def __dir__():
 
 __all__ = [
     "DataError", "Error", "FeasibilityError", "Filtered", "Forecast", "GridIndex", "Map", "MapError",
-    "Polygon", "Predictor", "PredictorError", "Tracks", "filter", "load_map", "metrics",
+    "Polygon", "Predictor", "PredictorError", "Tracks", "feasibility", "filter", "load_map", "metrics",
     "offroad_rate", "read_tracks", "set_threads", "allocator_tuned",
 ]

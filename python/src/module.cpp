@@ -11,6 +11,7 @@ PYBIND11_MODULE(_catf, m) {
   catf::python::register_errors(m);
   catf::python::bind_map(m);
   catf::python::bind_offroad(m);
+  catf::python::bind_feasibility(m);
   catf::python::bind_filter(m);
   catf::python::bind_metrics(m);
   catf::python::bind_tracks(m);

@@ -210,3 +210,61 @@ TEST(OctomapExample, ObstaclesRaiseTheRateAndFootprintsMore) {
 }
 
 }  // namespace
+
+TEST_F(Cli, FeasibilityReportsTheRoadKinematicsAndCollisions) {
+  // Agent a drives east at 10 m/s along y = 1; p has stood at (30, 1) since frame 1.
+  std::string tracks = "track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  for (int f = 1; f <= 150; ++f) {
+    tracks += "a," + std::to_string(f) + "," + std::to_string(100 * f) + ",car," + std::to_string(-100.0 + (f - 1)) +
+              ",1,10,0,0,4.5,1.8\n";
+    tracks += "p," + std::to_string(f) + "," + std::to_string(100 * f) + ",car,30,1,0,0,0,4.5,1.8\n";
+  }
+  const std::string tracks_path = (dir / "rec.csv").string();
+  catf::test::write_text(tracks_path, tracks);
+  // At frame 120 a is at x = 19: h0 (0.6) drives on through p, h1 (0.4) turns off at 20 m/s sideways.
+  std::string p = "scene_id,agent_id,mode,confidence,step,x,y\n";
+  for (int t = 1; t <= 30; ++t) {
+    p += "rec@120,a,0,0.6," + std::to_string(t) + "," + std::to_string(19.0 + t) + ",1\n";
+    p += "rec@120,a,1,0.4," + std::to_string(t) + "," + std::to_string(19.0 + t) + "," + std::to_string(1.0 + 2.0 * t) + "\n";
+  }
+  const std::string pred_path = (dir / "hyp.csv").string();
+  catf::test::write_text(pred_path, p);
+  const std::string base = "feasibility --map " + kDemoMap + " --pred " + pred_path;
+  CommandRun r = catf(base + " --tracks " + tracks_path + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_value(r.out, "agents"), 1);
+  EXPECT_EQ(json_value(r.out, "hypotheses"), 2);
+  EXPECT_EQ(json_value(r.out, "agents_with_track"), 1);
+  EXPECT_EQ(json_value(r.out, "stationary_agents"), 1);
+  EXPECT_EQ(json_value(r.out, "collision_rate_1"), 1.0);
+  EXPECT_EQ(json_value(r.out, "kinematic_rate_1"), 0.0);
+  EXPECT_EQ(json_value(r.out, "offroad_rate_1"), 0.0);
+  EXPECT_EQ(json_value(r.out, "collision_rate_3"), 0.5);
+  EXPECT_EQ(json_value(r.out, "kinematic_rate_3"), 0.5);
+  EXPECT_GT(json_value(r.out, "offroad_rate_3"), 0.0);
+  EXPECT_EQ(json_value(r.out, "k_used_3"), 2);
+  for (const char* key : {"offroad_rate_6", "offroad_hypothesis_rate_6", "kinematic_rate_6", "collision_rate_6", "waypoints",
+                          "offroad_waypoints", "positions_outside_map"})
+    EXPECT_FALSE(std::isnan(json_value(r.out, key))) << key << " missing in " << r.out;
+  // p stood for only 12 s: at --stationary-for 20 it is no obstacle.
+  r = catf(base + " --tracks " + tracks_path + " --stationary-for 20 --json");
+  EXPECT_EQ(json_value(r.out, "collision_rate_1"), 0.0);
+  // Without tracks only the road is checked.
+  r = catf(base + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_value(r.out, "kinematic_rate_3"), 0.0);
+  EXPECT_EQ(json_value(r.out, "agents_with_track"), 0);
+  // The scene by the recording's id needs the frame; bad limits are usage errors.
+  catf::test::write_text(pred_path, "scene_id,agent_id,mode,confidence,step,x,y\nrec,a,0,1,1,20,1\n");
+  r = catf(base + " --tracks " + tracks_path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--frame"), std::string::npos) << r.err;
+  r = catf(base + " --tracks " + tracks_path + " --frame 120 --json");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(json_value(r.out, "agents_with_track"), 1);
+  r = catf(base + " --limit car:max_lateral=-2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("positive"), std::string::npos) << r.err;
+  r = catf(base + " --limit tram:max_lateral=2");
+  EXPECT_EQ(r.status, 2);
+}

@@ -158,3 +158,30 @@ def test_predict_remembers_only_the_map_it_was_last_given(model, town, demo_map)
     again = model.predict(catf.load_map(str(map_path)), tracks, FRAME)
     assert np.array_equal(again.trajectories, first.trajectories)
     assert not np.array_equal(model.predict(demo_map, tracks, FRAME).trajectories, first.trajectories)
+
+
+def test_feasibility_of_a_forecast_is_the_clis(model, town, tmp_path):
+    map_path, tracks_path = town
+    m = catf.load_map(str(map_path))
+    index = catf.GridIndex.build(m)
+    tracks = catf.read_tracks(str(tracks_path))
+    f = model.predict(m, tracks, FRAME, index=index)
+    r = catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks, agent_ids=f.agent_ids,
+                         scene_ids=f.scene_ids, frame=FRAME)
+    out = tmp_path / "pred.csv"
+    catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out)
+    cli = catf_json("feasibility", "--map", map_path, "--pred", out, "--tracks", tracks_path, "--frame", FRAME, "--json")
+    assert r["agents"] == cli["agents"] == len(f.agent_ids) and r["agents_with_track"] == r["agents"]
+    for key in ("offroad_rate_1", "kinematic_rate_3", "collision_rate_6", "stationary_agents", "offroad_waypoints"):
+        assert r[key] == pytest.approx(cli[key], abs=1e-12), key
+    # Limits by class, and the errors.
+    strict = catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks, agent_ids=f.agent_ids,
+                              scene_ids=f.scene_ids, frame=FRAME,
+                              limits={c: {"max_speed": 0.01} for c in ("car", "truck", "motorcycle")})
+    first = f.trajectories[:, 0]  # each agent's most confident hypothesis
+    moving = np.hypot(*(first[:, -1] - first[:, 0]).T) > 1.0  # so faster than 0.01 m/s somewhere
+    assert strict["kinematic_rate_1"] >= moving.mean() > 0
+    with pytest.raises(ValueError, match="positive"):
+        catf.feasibility(index, f.trajectories, f.confidences, limits={"car": {"max_speed": -1}})
+    with pytest.raises(ValueError, match="agent_ids"):
+        catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks)
