@@ -57,3 +57,10 @@ target_link_libraries(latency_bench PRIVATE catf::predictor catf::dataset catf::
 target_include_directories(latency_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(latency_bench PRIVATE CATF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 target_compile_options(latency_bench PRIVATE -Wall -Wextra)
+
+# feasibility_bench: hypotheses per second of the full check (road, kinematics, stationary agents)
+# on a real map, one core, against the road test alone in the same run.
+add_executable(feasibility_bench feasibility_bench.cpp)
+target_link_libraries(feasibility_bench PRIVATE catf::feasibility catf::dataset catf::map)
+target_compile_definitions(feasibility_bench PRIVATE CATF_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+target_compile_options(feasibility_bench PRIVATE -Wall -Wextra)

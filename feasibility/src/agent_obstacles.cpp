@@ -112,7 +112,7 @@ bool StationaryAgents::collides(double x, double y, double c, double s, double h
                                 const std::vector<std::uint32_t>& skip) const {
   if (rects_.empty() || !std::isfinite(x) || !std::isfinite(y)) return false;
   // The cells under the footprint's bounding circle: no trigonometry until a cell holds a box.
-  const double radius = std::hypot(hl, hw);
+  const double radius = std::sqrt(hl * hl + hw * hw);
   const double gx0 = std::floor((x - radius - x0_) / cell_), gx1 = std::floor((x + radius - x0_) / cell_);
   const double gy0 = std::floor((y - radius - y0_) / cell_), gy1 = std::floor((y + radius - y0_) / cell_);
   if (gx1 < 0.0 || gy1 < 0.0 || gx0 >= static_cast<double>(nx_) || gy0 >= static_cast<double>(ny_)) return false;

@@ -80,52 +80,47 @@ void set_limit(KinematicLimits& limits, const std::string& key_value) {
 std::uint8_t check_kinematics(const map::Point* waypoints, std::size_t steps, const StartState& start,
                               const KinematicLimits& limits, const KinematicOptions& options) {
   const double dt = options.dt;
-  const std::size_t w = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(options.window / dt)));
-  const double span = static_cast<double>(w) * dt;
+  const std::size_t w = std::clamp<std::size_t>(static_cast<std::size_t>(std::lround(options.window / dt)), 1, 64);
+  const double span = static_cast<double>(w) * dt, inv = 1.0 / span;
   steps = std::min(steps, kMaxKinematicSteps);
-  // The track p[-3w..steps]: waypoints after the position at t, and before it the state at t
-  // continued backwards, so that the first windows see the speed at t. Without a start the
-  // first waypoint is the first point.
-  const std::size_t lead = start.known ? 3 * w : 0;
-  auto point = [&](std::size_t j, double& x, double& y) {  // j indexes that track from 0
-    if (j >= lead) {
-      const map::Point& p = start.known && j == lead ? start.position : waypoints[j - lead - (start.known ? 1 : 0)];
-      x = p.x, y = p.y;
-      return;
-    }
-    const double back = static_cast<double>(lead - j) * dt;
-    x = start.position.x - start.vx * back, y = start.position.y - start.vy * back;
-  };
-  const std::size_t n = lead + steps + (start.known ? 1 : 0);
-  std::uint8_t flags = 0;
-  // Rolling windows: velocity at j, and the velocity and longitudinal acceleration w earlier.
-  double vx[kMaxKinematicSteps + 1], vy[kMaxKinematicSteps + 1], along[kMaxKinematicSteps + 1];
-  const std::size_t cap = kMaxKinematicSteps + 1;
+  // The track: before the position at t, the state at t continued backwards for 3 windows, so
+  // that the first windows see the speed at t; then the position at t and the waypoints. Without
+  // a start the first waypoint is the first point.
+  const std::size_t lead = start.known ? 3 * w + 1 : 0;
+  const std::size_t n = lead + steps;
+  constexpr std::size_t kCap = kMaxKinematicSteps + 3 * 64 + 1;
+  double x[kCap], y[kCap];
+  for (std::size_t j = 0; j < lead; ++j) {
+    const double back = static_cast<double>(lead - 1 - j) * dt;
+    x[j] = start.position.x - start.vx * back, y[j] = start.position.y - start.vy * back;
+  }
+  for (std::size_t i = 0; i < steps; ++i) x[lead + i] = waypoints[i].x, y[lead + i] = waypoints[i].y;
+  // Velocity at j over the window ending there; acceleration and jerk from those w earlier.
+  double vx[kCap], vy[kCap], speed[kCap], along[kCap];
   const double min_turn = options.turn_speed * options.turn_speed;
+  const double max_speed2 = limits.max_speed * limits.max_speed;
+  std::uint8_t flags = 0;
   for (std::size_t j = w; j < n; ++j) {
-    double x0, y0, x1, y1;
-    point(j - w, x0, y0);
-    point(j, x1, y1);
-    const std::size_t slot = j % cap;
-    vx[slot] = (x1 - x0) / span, vy[slot] = (y1 - y0) / span;
-    const double speed = std::hypot(vx[slot], vy[slot]);
-    if (speed > limits.max_speed) flags |= kTooFast;
+    vx[j] = (x[j] - x[j - w]) * inv, vy[j] = (y[j] - y[j - w]) * inv;
+    const double s2 = vx[j] * vx[j] + vy[j] * vy[j];
+    speed[j] = std::sqrt(s2);
+    if (s2 > max_speed2) flags |= kTooFast;
     if (j < 2 * w) continue;
-    const std::size_t prev = (j - w) % cap;
-    const double speed0 = std::hypot(vx[prev], vy[prev]);
-    const double a_long = (speed - speed0) / span;
-    along[slot] = a_long;
+    const std::size_t i = j - w;
+    const double a_long = (speed[j] - speed[i]) * inv;
+    along[j] = a_long;
     if (a_long > limits.max_acceleration) flags |= kAccelerates;
     if (-a_long > limits.max_deceleration) flags |= kBrakes;
-    const double mx = 0.5 * (vx[slot] + vx[prev]), my = 0.5 * (vy[slot] + vy[prev]);
+    const double mx = 0.5 * (vx[j] + vx[i]), my = 0.5 * (vy[j] + vy[i]);
     const double mean2 = mx * mx + my * my;
     if (mean2 >= min_turn) {
-      const double ax = (vx[slot] - vx[prev]) / span, ay = (vy[slot] - vy[prev]) / span;
-      const double a_lat = std::abs(ax * my - ay * mx) / std::sqrt(mean2);
+      // |a x m| / |m|: the acceleration across the mean direction of travel.
+      const double cross = std::abs((vx[j] - vx[i]) * my - (vy[j] - vy[i]) * mx) * inv;
+      const double a_lat = cross / std::sqrt(mean2);
       if (a_lat > limits.max_lateral) flags |= kLateral;
       if (a_lat > limits.max_curvature * mean2) flags |= kCurvature;
     }
-    if (j >= 3 * w && std::abs(a_long - along[prev]) / span > limits.max_jerk) flags |= kJerk;
+    if (j >= 3 * w && std::abs(a_long - along[i]) * inv > limits.max_jerk) flags |= kJerk;
   }
   return flags;
 }

@@ -46,7 +46,7 @@ void set_limit(KinematicLimits& limits, const std::string& key_value);
 
 struct KinematicOptions {
   double dt = 0.1;          // seconds per step
-  double window = 0.8;      // seconds over which each derivative is taken (at least one step)
+  double window = 0.8;      // seconds over which each derivative is taken (1 to 64 steps)
   double turn_speed = 3.0;  // m/s: lateral acceleration and curvature only at or above it
 };
 
