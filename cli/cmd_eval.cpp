@@ -14,9 +14,10 @@ namespace catf::cli {
 int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
-  for (const char* f : {"--model", "--split", "--lambda", "--keep", "--max-samples", "--threads", "--unmapped",
-                        "--pred-out", "--truth-out", "--history", "--future"})
+  for (const char* f : {"--model", "--split", "--max-samples", "--threads", "--unmapped", "--pred-out", "--truth-out",
+                        "--history", "--future"})
     valued.insert(f);
+  valued.insert(kFilterFlags.begin(), kFilterFlags.end());
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
@@ -24,13 +25,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   const dataset::Split split = split_flag(args, "test");
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
-  feasibility::FilterOptions filter;
-  filter.lambda = args.number("--lambda", filter.lambda);
-  if (!(filter.lambda >= 0.0)) throw UsageError("--lambda must be >= 0");
-  filter.hard = args.has("--hard");
-  filter.keep = count_flag(args, "--keep", 0);  // when given, at least 1 (as catf filter)
-  if (!args.has("--filter") && (args.has("--lambda") || args.has("--hard") || args.has("--keep")))
-    throw UsageError("--lambda, --hard and --keep need --filter");
+  const feasibility::FilterOptions filter = filter_options_flag(args, "--filter");
 
   predictor::tune_allocator();
   set_threads_flag(args);

@@ -65,21 +65,7 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
   const OpenedMap opened = open_map(args);
   const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
                                                               args.get("--pred"), "predicted positions at t");
-  dataset::FeasibilityInputs in;
-  in.agents.resize(predictions.agents.size());
-  if (args.has("--tracks")) {
-    const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &opened.index);
-    std::optional<std::int64_t> frame;
-    if (args.has("--frame")) frame = args.integer("--frame", 0);
-    try {
-      in = dataset::feasibility_inputs(predictions, recordings, frame, &opened.index, stationary);
-    } catch (const dataset::DataError& e) {
-      throw UsageError(args.get("--pred") + ": " + e.what());
-    }
-    if (in.agents_with_track == 0)
-      std::fprintf(stderr, "warning: no predicted agent of %s has a track at t in %s: only the road was checked\n",
-                   args.get("--pred").c_str(), args.get("--tracks").c_str());
-  }
+  const dataset::FeasibilityInputs in = tracks_inputs(args, predictions, opened.index, stationary);
   const std::vector<std::uint8_t> waypoints = feasibility::check_waypoints(opened.index, predictions, checks.options);
   const std::vector<std::uint8_t> hypotheses =
       feasibility::check_hypotheses(predictions, waypoints, in.agents, in.scenes, options);

@@ -10,6 +10,7 @@
 #include "args.h"
 #include "json_text.h"
 #include "catf/feasibility/feasibility.h"
+#include "catf/feasibility/filter.h"
 #include "catf/feasibility/obstacles.h"
 #include "catf/feasibility/plausibility.h"
 #include "catf/feasibility/predictions.h"
@@ -43,6 +44,12 @@ struct Checks {
   feasibility::CheckOptions options;
 };
 Checks check_options(const Args& args);
+
+// The filter's flags: --lambda, --keep, --kinematic-weight, --collision-weight (valued) and --hard.
+inline const std::set<std::string> kFilterFlags = {"--lambda", "--keep", "--kinematic-weight", "--collision-weight"};
+// Reads them (usage errors for bad values). `needs` (e.g. "--filter"): when not empty and not
+// given, any of them is a usage error naming it.
+feasibility::FilterOptions filter_options_flag(const Args& args, const std::string& needs = "");
 
 // Positive integer flag, or the fallback.
 std::size_t count_flag(const Args& args, const std::string& flag, std::size_t fallback, bool allow_zero = false);

@@ -7,6 +7,7 @@
 #include "cmd_feasibility_common.h"
 #include "commands.h"
 #include "map_source.h"
+#include "tracks_flag.h"
 
 namespace catf::cli {
 
@@ -14,18 +15,15 @@ int cmd_filter(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kPredFlags.begin(), kPredFlags.end());
   valued.insert(kCheckFlags.begin(), kCheckFlags.end());
-  valued.insert({"--out", "--lambda", "--keep"});
+  valued.insert({"--out", "--tracks", "--tracks-format", "--frame"});
+  valued.insert(kFilterFlags.begin(), kFilterFlags.end());
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kPredSwitches.begin(), kPredSwitches.end());
   switches.insert({"--hard", "--json"});
   const Args args(argv, valued, switches);
   args.require("--map");
   const std::string out = args.require("--out");
-  feasibility::FilterOptions options;
-  options.lambda = args.number("--lambda", options.lambda);
-  if (options.lambda < 0) throw UsageError("--lambda must be >= 0");
-  options.hard = args.has("--hard");
-  options.keep = count_flag(args, "--keep", 0);
+  const feasibility::FilterOptions options = filter_options_flag(args);
   const feasibility::Predictions predictions = read_predictions_flag(args);
   const Checks checks = check_options(args);
   const OpenedMap opened = open_map(args);
@@ -34,7 +32,12 @@ int cmd_filter(const std::vector<std::string>& argv) {
   feasibility::FilterReport report;
   const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
                                                               args.get("--pred"), "predicted positions at t");
-  const feasibility::Predictions filtered = feasibility::filter_predictions(predictions, flags, options, &report);
+  // With --tracks: each agent's own place, kinematics and the stationary agents (catf feasibility's inputs).
+  const dataset::FeasibilityInputs in = tracks_inputs(args, predictions, opened.index);
+  feasibility::FeasibilityOptions feasible;
+  feasible.road = checks.options;
+  const feasibility::Predictions filtered =
+      feasibility::filter_with_checks(predictions, flags, in.agents, in.scenes, options, feasible, &report);
   feasibility::write_predictions(filtered, out);
   // r_o,1 and r_o,3: the filter's work shows in the first hypothesis first (reordering leaves
   // r_o,3 as it was when the infeasible hypothesis stays among the three).

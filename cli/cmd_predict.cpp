@@ -20,9 +20,10 @@ namespace catf::cli {
 
 int cmd_predict(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
-  for (const char* f : {"--model", "--tracks", "--tracks-format", "--frame", "--out", "--scene", "--lambda", "--keep",
-                        "--threads", "--batch", "--history", "--future"})
+  for (const char* f : {"--model", "--tracks", "--tracks-format", "--frame", "--out", "--scene", "--threads", "--batch",
+                        "--history", "--future"})
     valued.insert(f);
+  valued.insert(kFilterFlags.begin(), kFilterFlags.end());
   std::set<std::string> switches = kMapSwitches;
   for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
   const Args args(argv, valued, switches);
@@ -30,13 +31,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   args.require("--map");
   const std::string tracks_path = args.require("--tracks");
   const std::string out_path = args.require("--out");
-  for (const char* f : {"--lambda", "--keep", "--hard"})
-    if (args.has(f) && !args.has("--filter")) throw UsageError(std::string(f) + " needs --filter");
-  feasibility::FilterOptions filter;
-  filter.lambda = args.number("--lambda", filter.lambda);
-  if (filter.lambda < 0.0) throw UsageError("--lambda must be >= 0");
-  filter.hard = args.has("--hard");
-  filter.keep = count_flag(args, "--keep", 0);  // when given, at least 1 (as catf filter)
+  const feasibility::FilterOptions filter = filter_options_flag(args, "--filter");
   const long batch = args.integer("--batch", 256);
   if (batch < 1) throw UsageError("--batch must be positive");
 
@@ -102,7 +97,8 @@ int cmd_predict(const std::vector<std::string>& argv) {
   feasibility::FilterReport report;
   if (args.has("--filter")) {
     const std::vector<std::uint8_t> flags = feasibility::check_waypoints(opened.index, predictions);
-    predictions = feasibility::filter_predictions(predictions, flags, filter, &report);
+    predictions = feasibility::filter_with_checks(predictions, flags, predictor::agents_at_t(features), {}, filter, {},
+                                                  &report);
     after1 = feasibility::offroad_rate(opened.index, predictions, 1).rate;
     after3 = feasibility::offroad_rate(opened.index, predictions, k3).rate;
   }

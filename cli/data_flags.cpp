@@ -232,7 +232,10 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   out.before = feasibility::evaluate(flags, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   out.after = out.before;
   if (filter) {
-    out.predictions = feasibility::filter_predictions(out.predictions, flags, *filter);
+    // The agents' own places and kinematics from their features; no stationary agents (the
+    // features hold 1 s of history, not the 10 s that makes a stopped car an obstacle).
+    out.predictions = feasibility::filter_with_checks(out.predictions, flags, predictor::agents_at_t(features), {},
+                                                      *filter);
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }

@@ -34,5 +34,23 @@ std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::Gr
   return recordings;
 }
 
-}  // namespace catf::cli
+dataset::FeasibilityInputs tracks_inputs(const Args& args, const feasibility::Predictions& predictions,
+                                         const map::GridIndex& index, const dataset::ObstacleOptions& obstacles) {
+  dataset::FeasibilityInputs in;
+  in.agents.resize(predictions.agents.size());
+  if (!args.has("--tracks")) return in;
+  const std::vector<dataset::Recording> recordings = read_tracks_flag(args, &index);
+  std::optional<std::int64_t> frame;
+  if (args.has("--frame")) frame = args.integer("--frame", 0);
+  try {
+    in = dataset::feasibility_inputs(predictions, recordings, frame, &index, obstacles);
+  } catch (const dataset::DataError& e) {
+    throw UsageError(args.get("--pred") + ": " + e.what());
+  }
+  if (in.agents_with_track == 0)
+    std::fprintf(stderr, "warning: no predicted agent of %s has a track at t in %s: only the road is checked\n",
+                 args.get("--pred").c_str(), args.get("--tracks").c_str());
+  return in;
+}
 
+}  // namespace catf::cli

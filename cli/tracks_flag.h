@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "args.h"
+#include "catf/dataset/feasibility_inputs.h"
 #include "catf/dataset/readers.h"
 #include "catf/dataset/tracks.h"
 #include "catf/feasibility/plausibility.h"
@@ -22,6 +23,12 @@ dataset::TrackFormat tracks_format_flag(const Args& args);
 // counts go to `check` when given.
 std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::GridIndex* index,
                                                 feasibility::Plausibility* check = nullptr);
+
+// With --tracks (and --frame, for predictions whose scene_id has no @FRAME): each predicted
+// agent's state at t, own place and the stationary agents (catf/dataset/feasibility_inputs.h);
+// a warning when no agent has a track at t. Without --tracks: every agent unknown.
+dataset::FeasibilityInputs tracks_inputs(const Args& args, const feasibility::Predictions& predictions,
+                                         const map::GridIndex& index, const dataset::ObstacleOptions& obstacles = {});
 
 }  // namespace catf::cli
 

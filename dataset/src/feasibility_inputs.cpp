@@ -123,8 +123,13 @@ FeasibilityInputs feasibility_inputs(const feasibility::PredictionsView& predict
     at.start = {{s->x, s->y}, s->vx, s->vy, true};
     const feasibility::OrientedBox box = box_of(*s);
     at.heading = s->heading;
+    at.off_road = index && !index->drivable(s->x, s->y);
     at.length = box.length, at.width = box.width;
     at.vehicle = feasibility::vehicle_class_of_type(rec.type_names.at(s->type));
+    const Track& tr = rec.tracks[static_cast<std::size_t>(track)];
+    const std::int64_t recent = static_cast<std::int64_t>(std::lround(kOwnPlaceSeconds / rec.dt));
+    for (std::int64_t f = frame - recent; f <= frame; ++f)
+      if (const AgentState* h = tr.at(f)) at.own_place.push_back(box_of(*h));
     at.scene = scene->second;
     at.skip = in.scenes[at.scene].overlapping(box);
     const long self = in.scenes[at.scene].find(p.agent_id);

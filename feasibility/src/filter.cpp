@@ -20,6 +20,15 @@ void renormalise(std::vector<double>& c) {
 void check_lambda(const FilterOptions& options) {
   if (!std::isfinite(options.lambda) || options.lambda < 0.0)
     throw FeasibilityError("filter: lambda must be a finite number >= 0");
+  if (!std::isfinite(options.kinematic) || options.kinematic < 0.0 || !std::isfinite(options.collision) ||
+      options.collision < 0.0)
+    throw FeasibilityError("filter: the kinematic and collision weights must be finite numbers >= 0");
+}
+
+// The log-space penalty of the other checks for a hypothesis with these HypothesisFlag bits
+// (report.h: 2 kinematic, 4 collision).
+double check_penalty(std::uint8_t bits, const FilterOptions& o) {
+  return ((bits & 2) ? o.kinematic : 0.0) + ((bits & 4) ? o.collision : 0.0);
 }
 
 // f_k of each hypothesis into `fraction`; returns how many have an infeasible waypoint.
@@ -40,12 +49,20 @@ std::size_t infeasible_fractions(const AgentPrediction& agent, const std::uint8_
 }  // namespace
 
 void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const FilterOptions& options,
-                  AgentFilter& out, FilterReport& rep) {
+                  AgentFilter& out, FilterReport& rep, const std::uint8_t* hypothesis_flags) {
   check_lambda(options);
   const std::size_t n = agent.hypotheses();
   rep.hypotheses_in += n;
   std::vector<double>& fraction = out.fraction_;
-  const std::size_t infeasible = infeasible_fractions(agent, flags, fraction);
+  std::size_t infeasible = infeasible_fractions(agent, flags, fraction);
+  // penalty_[k]: the other checks' share of log c'_k; a penalised hypothesis is infeasible too.
+  std::vector<double>& penalty = out.penalty_;
+  penalty.assign(n, 0.0);
+  if (hypothesis_flags)
+    for (std::size_t k = 0; k < n; ++k) {
+      penalty[k] = check_penalty(hypothesis_flags[k], options);
+      infeasible += penalty[k] > 0.0 && fraction[k] == 0.0;
+    }
   rep.infeasible_hypotheses += infeasible;
   const bool all_infeasible = n > 0 && infeasible == n;
   rep.agents_all_infeasible += all_infeasible;
@@ -53,14 +70,15 @@ void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const
   std::vector<std::size_t>& kept = out.kept_;
   kept.clear();
   for (std::size_t k = 0; k < n; ++k)
-    if (!options.hard || all_infeasible || fraction[k] == 0.0) kept.push_back(k);
+    if (!options.hard || all_infeasible || (fraction[k] == 0.0 && penalty[k] == 0.0)) kept.push_back(k);
   // Reweight in log space: log c_k - lambda f_k, minus the largest, then exp and normalise.
   std::vector<double>& logw = out.logw_;
   logw.assign(kept.size(), 0.0);
   double top = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < kept.size(); ++i) {
     const double c = agent.confidences[kept[i]];
-    logw[i] = c > 0.0 ? std::log(c) - options.lambda * fraction[kept[i]] : -std::numeric_limits<double>::infinity();
+    logw[i] = c > 0.0 ? std::log(c) - options.lambda * fraction[kept[i]] - penalty[kept[i]]
+                      : -std::numeric_limits<double>::infinity();
     top = std::max(top, logw[i]);
   }
   std::vector<double>& weight = out.weight_;
@@ -91,10 +109,15 @@ void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const
 }
 
 Predictions filter_predictions(const Predictions& in, const std::vector<std::uint8_t>& flags,
-                               const FilterOptions& options, FilterReport* report) {
+                               const FilterOptions& options, FilterReport* report,
+                               const std::vector<std::uint8_t>* hypothesis_flags) {
   if (flags.size() != in.waypoints.size())
     throw FeasibilityError("filter: " + std::to_string(flags.size()) + " flags for " +
                            std::to_string(in.waypoints.size()) + " waypoints");
+  if (hypothesis_flags && hypothesis_flags->size() != in.hypothesis_count())
+    throw FeasibilityError("filter: " + std::to_string(hypothesis_flags->size()) + " hypothesis flags for " +
+                           std::to_string(in.hypothesis_count()) + " hypotheses");
+  std::size_t first_hypothesis = 0;
   check_lambda(options);
   FilterReport rep;
   Predictions out;
@@ -107,7 +130,9 @@ Predictions filter_predictions(const Predictions& in, const std::vector<std::uin
   AgentFilter kept;
   for (std::size_t a = 0; a < in.agents.size(); ++a) {
     const AgentPrediction& agent = in.agents[a];
-    filter_agent(agent, flags.data() + agent.offset, options, kept, rep);
+    filter_agent(agent, flags.data() + agent.offset, options, kept, rep,
+                 hypothesis_flags ? hypothesis_flags->data() + first_hypothesis : nullptr);
+    first_hypothesis += agent.hypotheses();
     AgentPrediction o;
     o.scene_id = agent.scene_id;
     o.agent_id = agent.agent_id;
@@ -127,6 +152,16 @@ Predictions filter_predictions(const Predictions& in, const std::vector<std::uin
   rep.agents = in.agents.size();
   if (report) *report = rep;
   return out;
+}
+
+Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
+                               const std::vector<AgentAtT>& agents, const std::vector<StationaryAgents>& scenes,
+                               const FilterOptions& options, const FeasibilityOptions& checks, FilterReport* report) {
+  clear_own_place(predictions, agents, flags);
+  if (options.kinematic == 0.0 && options.collision == 0.0)
+    return filter_predictions(predictions, flags, options, report);
+  const std::vector<std::uint8_t> hypotheses = check_hypotheses(predictions, flags, agents, scenes, checks);
+  return filter_predictions(predictions, flags, options, report, &hypotheses);
 }
 
 }  // namespace catf::feasibility

@@ -42,6 +42,37 @@ std::vector<std::uint8_t> check_hypotheses(const PredictionsView& predictions,
   return out;
 }
 
+bool box_contains(const OrientedBox& b, const map::Point& p) {
+  const double c = std::cos(b.heading), s = std::sin(b.heading);
+  const double dx = p.x - b.centre.x, dy = p.y - b.centre.y;
+  return std::abs(dx * c + dy * s) <= 0.5 * b.length && std::abs(-dx * s + dy * c) <= 0.5 * b.width;
+}
+
+std::size_t clear_own_place(const PredictionsView& predictions, const std::vector<AgentAtT>& agents,
+                            std::vector<std::uint8_t>& flags) {
+  if (agents.size() != predictions.agents.size() || flags.size() != predictions.waypoints.size())
+    throw FeasibilityError("clear_own_place: " + std::to_string(agents.size()) + " agent states and " +
+                           std::to_string(flags.size()) + " flags for " + std::to_string(predictions.agents.size()) +
+                           " agents and " + std::to_string(predictions.waypoints.size()) + " waypoints");
+  std::size_t cleared = 0;
+  constexpr std::uint8_t kRoad = kOffRoad | kOutsideMap;
+  for (std::size_t a = 0; a < agents.size(); ++a) {
+    const std::vector<OrientedBox>& own = agents[a].own_place;
+    if (own.empty() && !agents[a].off_road) continue;
+    const AgentPrediction& p = predictions.agents[a];
+    for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
+      if (!(flags[i] & kOffRoad)) continue;
+      const map::Point& w = predictions.waypoints[i];
+      if (agents[a].off_road ||
+          std::any_of(own.begin(), own.end(), [&](const OrientedBox& b) { return box_contains(b, w); })) {
+        flags[i] &= static_cast<std::uint8_t>(~kRoad);
+        ++cleared;
+      }
+    }
+  }
+  return cleared;
+}
+
 FeasibilityReport feasibility_report(const PredictionsView& predictions, const std::vector<std::uint8_t>& waypoint_flags,
                                      const std::vector<std::uint8_t>& hypothesis_flags, const std::vector<std::size_t>& ks,
                                      Unmapped unmapped) {

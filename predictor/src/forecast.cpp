@@ -180,6 +180,31 @@ feasibility::Predictions to_predictions(const std::vector<AgentForecast>& foreca
   return p;
 }
 
+std::vector<feasibility::AgentAtT> agents_at_t(const Features& f) {
+  constexpr double kLength = 4.5, kWidth = 1.8;  // as catf/dataset/feasibility_inputs.h's default
+  std::vector<feasibility::AgentAtT> out(f.count);
+  const int T = f.spec.tokens();
+  for (std::size_t i = 0; i < f.count; ++i) {
+    feasibility::AgentAtT& a = out[i];
+    const double px = f.pose[i * 3], py = f.pose[i * 3 + 1], th = f.pose[i * 3 + 2];
+    const double c = std::cos(th), s = std::sin(th);
+    const float* h = f.history_of(i);
+    const float* now = h + (T - 1) * kStateSize;  // x, y, vx, vy, sin, cos, observed
+    a.known = true;
+    a.start = {{px, py}, c * now[2] - s * now[3], s * now[2] + c * now[3], true};
+    a.heading = th;
+    a.length = kLength, a.width = kWidth;
+    a.off_road = i < f.off_road.size() && f.off_road[i] != 0;
+    for (int k = 0; k < T; ++k) {
+      const float* st = h + k * kStateSize;
+      if (st[6] == 0.0f) continue;
+      const map::Point p{px + c * st[0] - s * st[1], py + s * st[0] + c * st[1]};
+      a.own_place.push_back({p, th + std::atan2(st[4], st[5]), kLength, kWidth});
+    }
+  }
+  return out;
+}
+
 feasibility::GroundTruth to_ground_truth(const Features& f) {
   feasibility::GroundTruth g;
   g.source = "features";

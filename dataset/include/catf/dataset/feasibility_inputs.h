@@ -22,6 +22,8 @@ struct FeasibilityInputs {
 
 // A footprint for tracks without extents (length or width 0): a mid-size car, metres.
 inline constexpr double kDefaultLength = 4.5, kDefaultWidth = 1.8;
+// An agent's own place (AgentAtT::own_place): its footprints over this many seconds up to t.
+inline constexpr double kOwnPlaceSeconds = 1.0;
 
 // Which agents at t are obstacles for the others: slower than `stationary_speed` (m/s) and either
 // so for the last `stationary_for` seconds (observed at every frame) or off the map's road.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "catf/feasibility/predictions.h"
+#include "catf/feasibility/report.h"
 
 namespace catf::feasibility {
 
@@ -13,6 +14,10 @@ struct FilterOptions {
   // c'_k proportional to c_k * exp(-lambda * f_k), f_k the fraction of hypothesis k's waypoints
   // that are infeasible (computed in log space, so no underflow to an all-zero agent).
   double lambda = 10.0;
+  // With the other checks' flags (report.h's check_hypotheses): log c'_k also loses `kinematic`
+  // when hypothesis k breaks a kinematic limit and `collision` when it hits a stationary agent
+  // (0: the check is ignored). With `hard`, such a hypothesis counts as infeasible.
+  double kinematic = 0.0, collision = 0.0;
   // Drop the hypotheses with an infeasible waypoint, unless all of the agent's have one (then all
   // are kept and only reweighted). If the kept ones all have confidence 0, they share it equally.
   bool hard = false;
@@ -34,20 +39,33 @@ struct AgentFilter {
   std::vector<std::size_t> order;
   std::vector<double> confidences;
   // Scratch, reused when one AgentFilter serves many agents (no allocation per agent).
-  std::vector<double> fraction_, logw_, weight_;
+  std::vector<double> fraction_, logw_, weight_, penalty_;
   std::vector<std::size_t> kept_, rank_;
 };
 
 // Filters one agent (see filter_predictions) from its hypotheses' waypoint flags (agent.hypotheses()
 // x agent.steps, hypothesis-major), adding to `report` (its agents count is the caller's).
+// `hypothesis_flags` (may be null): the agent's hypotheses' HypothesisFlag bits.
 void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const FilterOptions& options,
-                  AgentFilter& out, FilterReport& report);
+                  AgentFilter& out, FilterReport& report, const std::uint8_t* hypothesis_flags = nullptr);
 
 // Per agent: reweight, drop (hard), renormalise, order by the new confidence (stable), keep the
 // top `keep`, renormalise again so the confidences sum to 1, and renumber the modes 0..K'-1 in
 // that order. `flags` are check_waypoints' for `predictions`. The result keeps the format,
 // origins and source of the input, so write_predictions writes the format it read.
+// `hypothesis_flags` (may be null): check_hypotheses' flags of the same predictions.
 Predictions filter_predictions(const Predictions& predictions, const std::vector<std::uint8_t>& flags,
-                               const FilterOptions& options = {}, FilterReport* report = nullptr);
+                               const FilterOptions& options = {}, FilterReport* report = nullptr,
+                               const std::vector<std::uint8_t>* hypothesis_flags = nullptr);
+
+// The filter with every check: `flags` (check_waypoints') with each agent's own place cleared
+// (clear_own_place), and, where the options weigh them, each hypothesis's kinematics and
+// collisions (check_hypotheses on `agents` and `scenes`). The agents' own places and states come
+// from their tracks (catf/dataset/feasibility_inputs.h) or their features
+// (predictor::agents_at_t); agents unknown there are filtered on the road alone.
+Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
+                               const std::vector<AgentAtT>& agents, const std::vector<StationaryAgents>& scenes,
+                               const FilterOptions& options, const FeasibilityOptions& checks = {},
+                               FilterReport* report = nullptr);
 
 }  // namespace catf::feasibility

@@ -28,6 +28,13 @@ struct AgentAtT {
   std::size_t scene = 0;  // index into the scenes' stationary agents
   // The boxes its collision test skips: its own, and those its footprint at t already overlaps.
   std::vector<std::uint32_t> skip;
+  // Its own place: its footprint at t and along its recent history. Where it stands or just
+  // stood is drivable for it, even where the map has no road (a parking lot, a driveway).
+  std::vector<OrientedBox> own_place;
+  // Its position at t is not drivable: the map does not hold the road it is on (a parking lot,
+  // a driveway, a map drawn from lane centre lines), so the filter does not judge its hypotheses
+  // by that map's road.
+  bool off_road = false;
 };
 
 struct FeasibilityOptions {
@@ -53,6 +60,16 @@ std::vector<std::uint8_t> check_hypotheses(const PredictionsView& predictions,
                                            const std::vector<AgentAtT>& agents,
                                            const std::vector<StationaryAgents>& scenes,
                                            const FeasibilityOptions& options);
+
+// Clears kOffRoad and kOutsideMap from the waypoints inside their agent's own place, and from
+// every waypoint of an agent that is off the road at t, for the filter: flags are
+// check_waypoints' for `predictions` (r_o,K itself stays eq. 12 on the flags as they were).
+// Returns how many waypoints it cleared.
+std::size_t clear_own_place(const PredictionsView& predictions, const std::vector<AgentAtT>& agents,
+                            std::vector<std::uint8_t>& flags);
+
+// Is p inside the box (closed)?
+bool box_contains(const OrientedBox& box, const map::Point& p);
 
 struct FeasibilityRate {
   std::size_t k = 0, k_used = 0;

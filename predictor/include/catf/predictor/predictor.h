@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "catf/feasibility/predictions.h"
+#include "catf/feasibility/report.h"
 #include "catf/map/geometry.h"
 #include "catf/predictor/config.h"
 #include "catf/predictor/error.h"
@@ -132,6 +133,12 @@ ModelConfig ensemble_member(const std::string& path, int member, const std::stri
 feasibility::Predictions to_predictions(const std::vector<AgentForecast>& forecasts);
 // The features' futures as ground truth (map frame), in the same agent order.
 feasibility::GroundTruth to_ground_truth(const Features& features);
+// The features' agents at t as the feasibility checks see them (catf/feasibility/report.h): the
+// position, heading and velocity at t from the pose and the last history state, and the own
+// place from the observed history states, off_road from Features::off_road. The features hold
+// no extents or types: a mid-size
+// car's footprint (4.5 x 1.8 m) and limits. No stationary agents (collisions are not checked).
+std::vector<feasibility::AgentAtT> agents_at_t(const Features& features);
 
 
 }  // namespace catf::predictor
