@@ -82,14 +82,17 @@ feasibility::Plausibility check_plausible(const Args& args, const map::GridIndex
 feasibility::FilterOptions filter_options_flag(const Args& args, const std::string& needs) {
   if (!needs.empty() && !args.has(needs))
     for (const std::string& f : {std::string("--hard"), std::string("--lambda"), std::string("--keep"),
-                                 std::string("--kinematic-weight"), std::string("--collision-weight")})
+                                 std::string("--kinematic-weight"), std::string("--collision-weight"),
+                                 std::string("--tolerance")})
       if (args.has(f)) throw UsageError(f + " needs " + needs);
   feasibility::FilterOptions o;
   o.lambda = args.number("--lambda", o.lambda);
   o.kinematic = args.number("--kinematic-weight", o.kinematic);
   o.collision = args.number("--collision-weight", o.collision);
-  if (!(o.lambda >= 0.0) || !(o.kinematic >= 0.0) || !(o.collision >= 0.0))
-    throw UsageError("--lambda, --kinematic-weight and --collision-weight must be >= 0");
+  o.tolerance = args.number("--tolerance", o.tolerance);
+  if (!(o.lambda >= 0.0) || !(o.kinematic >= 0.0) || !(o.collision >= 0.0) || !(o.tolerance >= 0.0) ||
+      o.tolerance > 100.0)
+    throw UsageError("--lambda, --kinematic-weight and --collision-weight must be >= 0, --tolerance 0..100");
   o.hard = args.has("--hard");
   o.keep = count_flag(args, "--keep", 0);  // when given, at least 1
   return o;

@@ -33,11 +33,12 @@ int cmd_filter(const std::vector<std::string>& argv) {
   const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
                                                               args.get("--pred"), "predicted positions at t");
   // With --tracks: each agent's own place, kinematics and the stationary agents (catf feasibility's inputs).
-  const dataset::FeasibilityInputs in = tracks_inputs(args, predictions, opened.index);
-  feasibility::FeasibilityOptions feasible;
-  feasible.road = checks.options;
-  const feasibility::Predictions filtered =
-      feasibility::filter_with_checks(predictions, flags, in.agents, in.scenes, options, feasible, &report);
+  dataset::FeasibilityInputs in = tracks_inputs(args, predictions, opened.index);
+  feasibility::FilterContext context;
+  context.maps = {&opened.index};
+  if (args.has("--tracks")) context.agents = std::move(in.agents), context.scenes = std::move(in.scenes);
+  context.checks.road = checks.options;
+  const feasibility::Predictions filtered = feasibility::filter_with_checks(predictions, flags, context, options, &report);
   feasibility::write_predictions(filtered, out);
   // r_o,1 and r_o,3: the filter's work shows in the first hypothesis first (reordering leaves
   // r_o,3 as it was when the infeasible hypothesis stays among the three).

@@ -97,8 +97,10 @@ int cmd_predict(const std::vector<std::string>& argv) {
   feasibility::FilterReport report;
   if (args.has("--filter")) {
     const std::vector<std::uint8_t> flags = feasibility::check_waypoints(opened.index, predictions);
-    predictions = feasibility::filter_with_checks(predictions, flags, predictor::agents_at_t(features), {}, filter, {},
-                                                  &report);
+    feasibility::FilterContext context;
+    context.maps = {&opened.index};
+    context.agents = predictor::agents_at_t(features);
+    predictions = feasibility::filter_with_checks(predictions, flags, context, filter, &report);
     after1 = feasibility::offroad_rate(opened.index, predictions, 1).rate;
     after3 = feasibility::offroad_rate(opened.index, predictions, k3).rate;
   }

@@ -234,12 +234,21 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   if (filter) {
     // The agents' own places and kinematics from their features; no stationary agents (the
     // features hold 1 s of history, not the 10 s that makes a stopped car an obstacle).
-    out.predictions = feasibility::filter_with_checks(out.predictions, flags, predictor::agents_at_t(features), {},
-                                                      *filter);
+    feasibility::FilterContext context;
+    context.maps = indexes;
+    context.agent_map = agent_map;
+    context.agents = predictor::agents_at_t(features);
+    out.predictions = feasibility::filter_with_checks(out.predictions, flags, context, *filter);
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   }
   out.agents = predictor::agent_metrics(features, out.predictions, indexes);
+  {
+    const std::vector<std::uint8_t> none(out.predictions.waypoints.size(), 0);  // the road is evaluate's
+    const std::vector<std::uint8_t> h =
+        feasibility::check_hypotheses(out.predictions, none, predictor::agents_at_t(features), {}, {});
+    out.kinematics = feasibility::feasibility_report(out.predictions, none, h, {1, 3, 6});
+  }
   std::vector<std::vector<map::Point>> at_t(indexes.size());  // the samples' positions, by map
   for (std::size_t i = 0; i < features.count; ++i)
     if (agent_map[i] < indexes.size()) at_t[agent_map[i]].push_back({features.pose[3 * i], features.pose[3 * i + 1]});
@@ -266,7 +275,10 @@ std::string metrics_json(const Evaluated& e) {
     out += std::string(b ? "," : "") + "{\"samples\":" + std::to_string(r.samples) + ",\"confidence\":" +
            json_number(r.confidence) + ",\"closest\":" + json_number(r.closest) + "}";
   }
-  return out + "]" + feasibility::plausibility_json(e.plausible);
+  out += "]";
+  for (const feasibility::FeasibilityRate& r : e.kinematics.rates)
+    out += ",\"kinematic_rate_" + std::to_string(r.k) + "\":" + json_number(r.kinematic_rate);
+  return out + feasibility::plausibility_json(e.plausible);
 }
 
 std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {

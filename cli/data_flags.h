@@ -100,6 +100,9 @@ struct Evaluated {
   predictor::AgentMetrics agents;
   // The samples' positions at t against their maps (feasibility/plausibility.h).
   feasibility::Plausibility plausible;
+  // The fraction of the K = 1, 3, 6 most confident hypotheses (after the filter) that break a
+  // kinematic limit, from each sample's state at t (predictor::agents_at_t).
+  feasibility::FeasibilityReport kinematics;
 };
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,

@@ -57,6 +57,9 @@ const Flags kData = {
 
 const Flags kFilter = {
     {"--lambda L", "the filter's weight exp(-L x off-road fraction) (default 10)"},
+    {"--tolerance M", "off-road waypoints within M metres of the road count as on it (default 1.5)"},
+    {"--kinematic-weight W", "a hypothesis breaking a kinematic limit loses exp(-W) (default 3; needs the agents' states)"},
+    {"--collision-weight W", "one hitting a stationary agent loses exp(-W) (default 0; catf filter --tracks)"},
     {"--hard", "drop infeasible hypotheses instead of reweighting them"},
     {"--keep K", "keep at most the K most confident hypotheses (default: all)"},
 };
@@ -109,7 +112,10 @@ std::vector<CommandHelp> make_table() {
   t.push_back({"filter", "reweight hypotheses by how much of each leaves the road",
                "catf filter --map FILE --pred FILE --out FILE [--lambda 10] [--hard] [--keep K] [check flags] [--json]",
                join({kMap, kPred, kCheck, kFilter,
-                     {{"--out FILE", "the filtered predictions, in the format read"}, {"--json", "one line: counts and r_o before and after"}}}),
+                     {{"--out FILE", "the filtered predictions, in the format read"},
+                      {"--tracks FILE", "the recording: each agent's own place, kinematics and the stationary agents"},
+                      {"--frame F", "with --tracks: the file's frame number of t, for scene_ids without @FRAME"},
+                      {"--json", "one line: counts and r_o before and after"}}}),
                "catf filter --map map.osm --pred pred.csv --out filtered.csv", false});
   t.push_back({"dataset stats", "what a track file holds",
                "catf dataset stats [--tracks PATH] [--tracks-format F] [--l5kit-ego] [--json]",

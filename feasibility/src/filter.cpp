@@ -154,13 +154,42 @@ Predictions filter_predictions(const Predictions& in, const std::vector<std::uin
   return out;
 }
 
+std::size_t clear_near_road(const FilterContext& context, const PredictionsView& predictions, double tolerance,
+                            std::vector<std::uint8_t>& flags) {
+  if (!(tolerance > 0.0)) return 0;
+  if (context.maps.empty()) throw FeasibilityError("filter: no map to measure the tolerance on");
+  constexpr std::uint8_t kRoad = kOffRoad | kOutsideMap;
+  const double h = std::sqrt(0.5);
+  const double ring[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {h, h}, {h, -h}, {-h, h}, {-h, -h}};  // unit directions
+  std::size_t cleared = 0;
+  for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
+    const std::size_t m = context.agent_map.empty() ? 0 : context.agent_map.at(a);
+    const map::GridIndex* index = m < context.maps.size() ? context.maps[m] : nullptr;
+    if (!index) throw FeasibilityError("filter: no map " + std::to_string(m) + " for agent " + std::to_string(a));
+    const AgentPrediction& p = predictions.agents[a];
+    for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
+      if (!(flags[i] & kOffRoad) || (flags[i] & kObstacle)) continue;
+      const Point& w = predictions.waypoints[i];
+      bool near = false;
+      for (double r : {tolerance, 0.5 * tolerance})
+        for (const auto& u : ring) near = near || index->drivable(w.x + r * u[0], w.y + r * u[1]);
+      if (near) {
+        flags[i] &= static_cast<std::uint8_t>(~kRoad);
+        ++cleared;
+      }
+    }
+  }
+  return cleared;
+}
+
 Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
-                               const std::vector<AgentAtT>& agents, const std::vector<StationaryAgents>& scenes,
-                               const FilterOptions& options, const FeasibilityOptions& checks, FilterReport* report) {
-  clear_own_place(predictions, agents, flags);
-  if (options.kinematic == 0.0 && options.collision == 0.0)
+                               const FilterContext& context, const FilterOptions& options, FilterReport* report) {
+  clear_near_road(context, predictions, options.tolerance, flags);
+  if (!context.agents.empty()) clear_own_place(predictions, context.agents, flags);
+  if (context.agents.empty() || (options.kinematic == 0.0 && options.collision == 0.0))
     return filter_predictions(predictions, flags, options, report);
-  const std::vector<std::uint8_t> hypotheses = check_hypotheses(predictions, flags, agents, scenes, checks);
+  const std::vector<std::uint8_t> hypotheses =
+      check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
   return filter_predictions(predictions, flags, options, report, &hypotheses);
 }
 

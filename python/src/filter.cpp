@@ -26,10 +26,12 @@ py::dict report_dict(const feasibility::FilterReport& r) {
 }
 
 py::object filter(const map::GridIndex& index, const py::object& trajectories, const py::object& confidences,
-                  double lam, bool hard, std::optional<std::size_t> keep, unsigned threads) {
+                  double lam, bool hard, std::optional<std::size_t> keep, unsigned threads, double tolerance) {
   feasibility::FilterOptions options;
   if (!std::isfinite(lam) || lam < 0.0) throw py::value_error("lam must be a finite number >= 0");
+  if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
   options.lambda = lam;
+  options.tolerance = tolerance;
   options.hard = hard;
   if (keep && *keep < 1) throw py::value_error("keep must be a positive integer or None");
   options.keep = keep.value_or(0);
@@ -44,7 +46,11 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
     py::gil_scoped_release release;
     feasibility::CheckOptions check;
     check.threads = threads;
-    const std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, p.view(), check);
+    std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, p.view(), check);
+    // As catf filter without --tracks: waypoints near the road count as on it.
+    feasibility::FilterContext context;
+    context.maps = {&index};
+    feasibility::clear_near_road(context, p.view(), options.tolerance, flags);
     std::fill(c, c + n * K, 0.0);
     std::fill(o, o + n * K, -1);
     feasibility::AgentFilter kept;
@@ -69,11 +75,12 @@ void bind_filter(py::module_& m) {
                   "hypotheses' order (N, K) padded with -1, and the report of counts.");
   m.def("filter", &filter, py::arg("index"), py::arg("trajectories"), py::arg("confidences"), py::arg("lam") = 10.0,
         py::arg("hard") = false, py::arg("keep") = py::none(), py::kw_only(), py::arg("threads") = 1,
-        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1) -> Filtered
+        py::arg("tolerance") = 1.5,
+        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1, tolerance=1.5) -> Filtered
 
-Reweights each agent's hypotheses by how much of each leaves the road, as `catf filter` does:
-c'_k proportional to c_k * exp(-lam * f_k), f_k the fraction of hypothesis k's waypoints that
-are not drivable; hard=True drops the hypotheses with any such waypoint (unless all of the
+Reweights each agent's hypotheses by how much of each leaves the road, as `catf filter` does
+(without --tracks): c'_k proportional to c_k * exp(-lam * f_k), f_k the fraction of hypothesis
+k's waypoints that are not drivable and not within `tolerance` metres of the road; hard=True drops the hypotheses with any such waypoint (unless all of the
 agent's have one); keep=n keeps the n most confident after reweighting. The kept confidences sum
 to 1 per agent.
 

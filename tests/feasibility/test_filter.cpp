@@ -152,3 +152,69 @@ TEST_F(Filter, RejectsBadArguments) {
 }
 
 }  // namespace
+
+// filter_with_checks on the square [0,10]^2: a car parked in a lot beside it at (15, 5).
+TEST(FilterWithChecks, ACarInAParkingLotThatStaysPassesTheFilter) {
+  namespace cf = catf::feasibility;
+  const catf::map::GridIndex index = catf::map::GridIndex::build(catf::test::square_map());
+  // h0 (0.6) stays at (15, 5); h1 (0.4) drives onto the road at x = 5.
+  const Predictions p = parse_predictions(
+      "scene_id,agent_id,mode,confidence,step,x,y\n"
+      "s,p,0,0.6,1,15,5\ns,p,0,0.6,2,15.02,5\n"
+      "s,p,1,0.4,1,9,5\ns,p,1,0.4,2,5,5\n",
+      "lot.csv");
+  const std::vector<std::uint8_t> flags = cf::check_waypoints(index, p);
+  FilterOptions o;
+  o.tolerance = 0.0;
+  o.kinematic = 0.0;  // h1 leaps 6 m in 0.1 s from rest: the road alone here
+  // The road alone demotes the stay.
+  EXPECT_EQ(filter_predictions(p, flags, o).waypoints[0].x, 9.0);
+  cf::FilterContext context;
+  context.maps = {&index};
+  cf::AgentAtT a;
+  a.known = true;
+  a.start = {{15.0, 5.0}, 0.0, 0.0, true};
+  a.own_place = {{{15.0, 5.0}, 0.0, 4.5, 1.8}};
+  context.agents = {a};
+  const Predictions kept = cf::filter_with_checks(p, flags, context, o);
+  EXPECT_EQ(kept.waypoints[0].x, 15.0) << "its own place is drivable for it";
+  EXPECT_NEAR(kept.agents[0].confidences[0], 0.6, 1e-12);
+  // An agent off the road at t is not judged by the road: the same order.
+  context.agents[0].own_place.clear();
+  context.agents[0].off_road = true;
+  EXPECT_EQ(cf::filter_with_checks(p, flags, context, o).waypoints[0].x, 15.0);
+}
+
+TEST(FilterWithChecks, WaypointsNearTheRoadAndKinematicWeights) {
+  namespace cf = catf::feasibility;
+  const catf::map::GridIndex index = catf::map::GridIndex::build(catf::test::square_map());
+  // 1 m outside the square's edge, and 3 m outside.
+  const Predictions p = parse_predictions(
+      "scene_id,agent_id,mode,confidence,step,x,y\ns,a,0,1,1,11,5\ns,b,0,1,1,13,5\n", "edge.csv");
+  std::vector<std::uint8_t> flags = cf::check_waypoints(index, p);
+  ASSERT_TRUE(flags[0] & cf::kOffRoad);
+  cf::FilterContext context;
+  context.maps = {&index};
+  EXPECT_EQ(cf::clear_near_road(context, p, 1.5, flags), 1u);
+  EXPECT_EQ(flags[0], 0);
+  EXPECT_TRUE(flags[1] & cf::kOffRoad);
+  // A hypothesis that breaks a kinematic limit loses exp(-kinematic) of its weight.
+  std::string text = "scene_id,agent_id,mode,confidence,step,x,y\n";
+  for (int t = 1; t <= 20; ++t) {
+    text += "s,a,0,0.6," + std::to_string(t) + "," + std::to_string(t < 2 ? 5.0 : 9.0) + ",5\n";  // leaps 8 m, stops
+    text += "s,a,1,0.4," + std::to_string(t) + "," + std::to_string(1.0 + 0.2 * t) + ",5\n";      // goes on at 2 m/s
+  }
+  const Predictions q = parse_predictions(text, "leap.csv");
+  cf::AgentAtT a;
+  a.known = true;
+  a.start = {{1.0, 5.0}, 2.0, 0.0, true};  // at 2 m/s: the leap breaks the acceleration limit
+  context.agents = {a};
+  FilterOptions o;
+  o.kinematic = 0.0;
+  const std::vector<std::uint8_t> road = cf::check_waypoints(index, q);
+  EXPECT_NEAR(cf::filter_with_checks(q, road, context, o).agents[0].confidences[0], 0.6, 1e-12);
+  o.kinematic = 3.0;
+  const Predictions f = cf::filter_with_checks(q, road, context, o);
+  EXPECT_NEAR(f.waypoints[0].x, 1.2, 1e-12) << "the one that goes on is first";
+  EXPECT_NEAR(f.agents[0].confidences[0], 0.4 / (0.4 + 0.6 * std::exp(-3.0)), 1e-12);
+}

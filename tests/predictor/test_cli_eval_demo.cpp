@@ -30,6 +30,11 @@ TEST(CliEval, DefaultModelBeatsConstantVelocityAndTheFilterHelps) {
   EXPECT_LE(json_value(filtered.out, "offroad_rate_3"), json_value(model.out, "offroad_rate_3"));
   // CV has one hypothesis: its minADE does not depend on K.
   EXPECT_DOUBLE_EQ(json_value(cv.out, "minADE_1"), json_value(cv.out, "minADE_6"));
+  // Constant velocity continues each car's state at t: no kinematic limit is broken; the model's
+  // hypotheses almost never break one either.
+  EXPECT_EQ(json_value(cv.out, "kinematic_rate_1"), 0.0) << cv.out;
+  for (const char* key : {"kinematic_rate_1", "kinematic_rate_3", "kinematic_rate_6"})
+    EXPECT_LE(json_value(model.out, key), 0.05) << key << " in " << model.out;
 }
 
 TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {

@@ -7,6 +7,7 @@
 
 #include "catf/feasibility/predictions.h"
 #include "catf/feasibility/report.h"
+#include "catf/map/grid_index.h"
 
 namespace catf::feasibility {
 
@@ -17,7 +18,10 @@ struct FilterOptions {
   // With the other checks' flags (report.h's check_hypotheses): log c'_k also loses `kinematic`
   // when hypothesis k breaks a kinematic limit and `collision` when it hits a stationary agent
   // (0: the check is ignored). With `hard`, such a hypothesis counts as infeasible.
-  double kinematic = 0.0, collision = 0.0;
+  // (docs/feasibility.md, "The filter", says how they were chosen on validation.)
+  double kinematic = 3.0, collision = 0.0;
+  // filter_with_checks: off-road waypoints within this many metres of the road count as on it.
+  double tolerance = 1.5;
   // Drop the hypotheses with an infeasible waypoint, unless all of the agent's have one (then all
   // are kept and only reweighted). If the kept ones all have confidence 0, they share it equally.
   bool hard = false;
@@ -58,14 +62,32 @@ Predictions filter_predictions(const Predictions& predictions, const std::vector
                                const FilterOptions& options = {}, FilterReport* report = nullptr,
                                const std::vector<std::uint8_t>* hypothesis_flags = nullptr);
 
-// The filter with every check: `flags` (check_waypoints') with each agent's own place cleared
+// What the filter with every check knows besides the predictions.
+struct FilterContext {
+  // The map of agent a is maps[agent_map[a]] (agent_map empty: maps[0] for every agent).
+  std::vector<const map::GridIndex*> maps;
+  std::vector<std::uint16_t> agent_map;
+  // Each agent's state at t and own place (empty: none known), from its track
+  // (catf/dataset/feasibility_inputs.h) or its features (predictor::agents_at_t), and the
+  // stationary agents of each scene.
+  std::vector<AgentAtT> agents;
+  std::vector<StationaryAgents> scenes;
+  FeasibilityOptions checks;
+};
+
+// Clears kOffRoad and kOutsideMap from the waypoints within about `tolerance` metres of the road:
+// one of 16 points around each (8 directions at tolerance and at half of it) is drivable. A
+// map's edges are drawn to within a metre or so, and a vehicle whose centre is that close to the
+// road still has wheels on it. Returns how many it cleared.
+std::size_t clear_near_road(const FilterContext& context, const PredictionsView& predictions, double tolerance,
+                            std::vector<std::uint8_t>& flags);
+
+// The filter with every check: `flags` (check_waypoints') without the waypoints near the road
+// (options.tolerance), inside the agent's own place or of an agent off the road at t
 // (clear_own_place), and, where the options weigh them, each hypothesis's kinematics and
-// collisions (check_hypotheses on `agents` and `scenes`). The agents' own places and states come
-// from their tracks (catf/dataset/feasibility_inputs.h) or their features
-// (predictor::agents_at_t); agents unknown there are filtered on the road alone.
+// collisions (check_hypotheses). Agents unknown in the context are filtered on the road alone.
 Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
-                               const std::vector<AgentAtT>& agents, const std::vector<StationaryAgents>& scenes,
-                               const FilterOptions& options, const FeasibilityOptions& checks = {},
+                               const FilterContext& context, const FilterOptions& options,
                                FilterReport* report = nullptr);
 
 }  // namespace catf::feasibility
