@@ -10,9 +10,8 @@ catf=${CATF:-build/bin/catf}
 out=${1:-docs/experiments/filter_heldout.jsonl}
 export OMP_WAIT_POLICY=PASSIVE
 m=data/manifests
-train="--data $m/DR_USA_Intersection_GL.txt --data $m/DR_USA_Intersection_MA.txt --data $m/DR_USA_Roundabout_EP.txt
-  --data $m/DR_USA_Roundabout_FT.txt --data $m/DR_USA_Intersection_EP0.txt --data $m/NGSIM_US101_train.txt"
 source scripts/eval_line.sh
+train=$(training_data)
 : > "$out"
 run() {  # run NAME ARGS...; the data flags are split on whitespace on purpose
   local name=$1

@@ -12,9 +12,8 @@ shift || true
 settings=("${@:-10 0 0}")
 export OMP_WAIT_POLICY=PASSIVE
 m=data/manifests
-train="--data $m/DR_USA_Intersection_GL.txt --data $m/DR_USA_Intersection_MA.txt --data $m/DR_USA_Roundabout_EP.txt
-  --data $m/DR_USA_Roundabout_FT.txt --data $m/DR_USA_Intersection_EP0.txt --data $m/NGSIM_US101_train.txt"
 source scripts/eval_line.sh
+train=$(training_data)
 mkdir -p "$(dirname "$out")"
 for set in "val" "waymo"; do
   if [ "$set" = val ]; then data="$train --split val"; name="INTERACTION + NGSIM validation split"

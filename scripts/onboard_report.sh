@@ -16,10 +16,9 @@ shift || true
 models=("${@:-catf_cpu}")
 export OMP_WAIT_POLICY=PASSIVE
 m=data/manifests
-train="--data $m/DR_USA_Intersection_GL.txt --data $m/DR_USA_Intersection_MA.txt --data $m/DR_USA_Roundabout_EP.txt
-  --data $m/DR_USA_Roundabout_FT.txt --data $m/DR_USA_Intersection_EP0.txt --data $m/NGSIM_US101_train.txt"
 tmp=$(mktemp)
 source scripts/eval_line.sh
+train=$(training_data)
 run() {  # run NAME MODEL ARGS...; the data flags are split on whitespace on purpose
   local name=$1 model=$2
   shift 2
