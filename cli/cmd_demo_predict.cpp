@@ -85,7 +85,10 @@ int cmd_demo(const std::vector<std::string>& argv) {
   const feasibility::Predictions baseline = predictor::to_predictions(cv.predict(features));
   const std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, raw);
   feasibility::FilterReport report;
-  const feasibility::Predictions filtered = feasibility::filter_predictions(raw, flags, {}, &report);
+  feasibility::FilterContext filter_context;  // as catf predict --filter: own places from the features
+  filter_context.maps = {&index};
+  filter_context.agents = predictor::agents_at_t(features);
+  const feasibility::Predictions filtered = feasibility::filter_with_checks(raw, flags, filter_context, {}, &report);
   const feasibility::Evaluation e_cv = feasibility::evaluate(index, baseline, truth, {1, 3, 6});
   const feasibility::Evaluation e_raw = feasibility::evaluate(index, raw, truth, {1, 3, 6});
   const feasibility::Evaluation e_filtered = feasibility::evaluate(index, filtered, truth, {1, 3, 6});
