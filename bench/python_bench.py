@@ -6,7 +6,7 @@ arrays, and catf.offroad_rate's wall time against its library call, in one run.
 For each map (the bundled demo town; the shared INTERACTION EP0 map when ../shared/data is
 there) it draws N uniform points over the map's extent (padded by 5 %) as one (N, 2) float64
 array, then times, best of --repeats after a warm-up: GridIndex.drivable(xy) (the binding: array
-checks, the output array, the GIL released, the non-finite check) and catf._time_drivable, the
+checks, the output array, the GIL released, the non-finite check) and catf._bench.time_drivable, the
 C++ GridIndex::drivable batch on the same buffer with no Python in between; the same for two
 1-D arrays and for 2 threads. offroad_rate runs on 20,000 agents x 6 x 50 steps. One JSON line on
 stdout. Exits 1 if the answers of the forms and thread counts disagree (not on speed).
@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import catf
+from catf import _bench
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = [("demo_town", ROOT / "data" / "maps" / "demo_town.geojson"),
@@ -53,10 +54,10 @@ def bench_drivable(index, n, repeats):
     agree = (np.array_equal(index.drivable(x, y), answer) and np.array_equal(index.drivable(xy, threads=2), answer))
     rate = lambda seconds: round(n / seconds / 1e6, 1)  # noqa: E731 (M points/s)
     py1 = best_time(lambda: index.drivable(xy), repeats)
-    cpp1 = min(catf._time_drivable(index, xy, 1, repeats) for _ in range(2))
+    cpp1 = min(_bench.time_drivable(index, xy, 1, repeats) for _ in range(2))
     py_xy = best_time(lambda: index.drivable(x, y), repeats)
     py2 = best_time(lambda: index.drivable(xy, threads=2), repeats)
-    cpp2 = catf._time_drivable(index, xy, 2, repeats)
+    cpp2 = _bench.time_drivable(index, xy, 2, repeats)
     return agree, {
         "points": n, "drivable_fraction": round(float(answer.mean()), 4),
         "python_mpts_s": rate(py1), "cpp_batch_mpts_s": rate(cpp1), "python_over_cpp": round(py1 / cpp1, 3),

@@ -63,19 +63,13 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   const feasibility::Evaluation e = feasibility::evaluate(opened.index, predictions, truth, {1, 3, 6}, checks.options);
 
   if (args.has("--json")) {
-    std::string line = "{\"agents\":" + std::to_string(e.agents) + ",\"hypotheses\":" + std::to_string(e.hypotheses);
-    for (const char* key : {"offroad_rate", "min_ade", "min_fde"})
-      for (const feasibility::MetricsAtK& m : e.at_k) {
-        const std::string name = std::string(key) + "_" + std::to_string(m.offroad.k);
-        const double v = key[0] == 'o'   ? m.offroad.rate
-                         : key[4] == 'a' ? m.displacement.min_ade
-                                         : m.displacement.min_fde;
-        line += ",\"" + name + "\":" + json_number(v);
-      }
+    // The metrics under catf eval's names (feasibility::evaluation_json: minADE_K, minFDE_K,
+    // offroad_rate_K, nll, ...), then the counts of this command.
+    std::string line = "{\"agents\":" + std::to_string(e.agents) + ",\"hypotheses\":" + std::to_string(e.hypotheses) +
+                       "," + feasibility::evaluation_json(e, e.agents);
     for (const feasibility::MetricsAtK& m : e.at_k)
       line += ",\"offroad_waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.offroad_waypoints) +
               ",\"waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.waypoints);
-    line += ",\"neg_multi_log_likelihood\":" + json_number(e.neg_multi_log_likelihood);
     line += ",\"avail\":" + std::string(truth.has_avail ? "true" : "false");
     line += ",\"map\":" + json_string(args.get("--map")) + ",\"pred\":" + json_string(args.get("--pred")) +
             ",\"truth\":" + json_string(truth_path) + feasibility::plausibility_json(plausible) + "}\n";

@@ -47,17 +47,10 @@ map::GridOptions grid_options(const Args& args) {
   return options;
 }
 
-bool is_index_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char magic[8] = {};
-  in.read(magic, sizeof(magic));
-  return in.gcount() == 8 && std::memcmp(magic, "CATFGRID", 8) == 0;
-}
-
 OpenedMap open_map(const Args& args) {
   const std::string path = args.require("--map");
   const auto start = std::chrono::steady_clock::now();
-  if (is_index_file(path)) {
+  if (map::GridIndex::is_index_file(path)) {
     OpenedMap opened{std::nullopt, map::GridIndex::load(path), 0.0};
     opened.load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     return opened;

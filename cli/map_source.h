@@ -23,7 +23,6 @@ inline const std::set<std::string> kMapSwitches = {"--lenient"};
 
 map::LoadOptions load_options(const Args& args);
 map::GridOptions grid_options(const Args& args);
-bool is_index_file(const std::string& path);
 OpenedMap open_map(const Args& args);
 
 // Path of a file in the bundled data folder (data/ beside the source tree for a build,

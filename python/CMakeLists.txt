@@ -48,9 +48,14 @@ function(catf_python_module target name)
 endfunction()
 
 catf_python_module(catf_python _catf src/module.cpp src/errors.cpp src/arrays.cpp src/map.cpp src/predictions.cpp
-                   src/offroad.cpp src/feasibility.cpp src/filter.cpp src/metrics.cpp src/tracks.cpp src/bench.cpp)
+                   src/offroad.cpp src/feasibility.cpp src/filter.cpp src/metrics.cpp src/tracks.cpp)
 target_link_libraries(catf_python PRIVATE catf::map catf::feasibility catf::dataset)
 target_compile_definitions(catf_python PRIVATE CATF_VERSION="${PROJECT_VERSION}")
+
+# bench/python_bench.py's helper, a module of its own so that the package exports none.
+catf_python_module(catf_python_bench _bench src/bench.cpp src/arrays.cpp)
+target_link_libraries(catf_python_bench PRIVATE catf::map)
+add_dependencies(catf_python catf_python_bench)
 
 catf_python_module(catf_python_predictor _predictor src/predictor.cpp)
 target_link_libraries(catf_python_predictor PRIVATE catf::predictor)

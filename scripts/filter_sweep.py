@@ -24,8 +24,8 @@ import tempfile
 
 import catf_manifests
 
-# Table 1's names for catf metrics' keys (averaged over agents); r_o,K is pooled over waypoints.
-METRICS = {"minADE_1": "min_ade_1", "minADE_3": "min_ade_3", "minADE_6": "min_ade_6", "minFDE_1": "min_fde_1"}
+# catf metrics' keys (averaged over agents); r_o,K is pooled over waypoints.
+METRICS = {"minADE_1": "minADE_1", "minADE_3": "minADE_3", "minADE_6": "minADE_6", "minFDE_1": "minFDE_1"}
 
 
 def manifest_map(manifest):

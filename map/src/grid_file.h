@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "catf/common/checksum.h"
+
 namespace catf::map::detail {
 
 constexpr char kFileMagic[8] = {'C', 'A', 'T', 'F', 'G', 'R', 'I', 'D'};
@@ -46,8 +48,8 @@ inline std::uint64_t file_checksum(const void* data, std::size_t n) {
       b[k] += a[k];
     }
   }
-  constexpr std::uint64_t kPrime = 1099511628211ull;
-  std::uint64_t out = 1469598103934665603ull ^ n;
+  constexpr std::uint64_t kPrime = kFnv1aPrime;  // catf/common/checksum.h's FNV-1a constants
+  std::uint64_t out = kFnv1aSeed ^ n;
   for (int k = 0; k < 4; ++k) out = ((out ^ a[k]) * kPrime ^ b[k]) * kPrime;
   for (; i < n; ++i) out = (out ^ p[i]) * kPrime;
   return out;

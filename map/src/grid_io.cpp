@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <string>
 
 #include "catf/common/file_io.h"
@@ -94,6 +95,14 @@ void GridIndex::save(const std::string& path) const {
   } catch (const Error& e) {
     throw MapError(std::string("cannot write the index: ") + e.what());
   }
+}
+
+bool GridIndex::is_index_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof(detail::kFileMagic)] = {};
+  in.read(magic, sizeof(magic));
+  return in.gcount() == static_cast<std::streamsize>(sizeof(magic)) &&
+         std::memcmp(magic, detail::kFileMagic, sizeof(magic)) == 0;
 }
 
 GridIndex GridIndex::load(const std::string& path) {

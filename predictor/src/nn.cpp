@@ -75,7 +75,7 @@ Batch BatchBuilder::build(const Features& f, const std::size_t* rows, std::size_
 
 namespace {
 
-// Each thread's dropout stream: xoshiro-style state advanced by every mask drawn.
+// Each thread's dropout stream: a SplitMix64 state advanced by every mask drawn.
 thread_local std::uint64_t t_dropout_state = 0x853c49e6748fea9bull;
 
 // Inverted dropout whose mask comes from the calling thread's stream: deterministic per thread

@@ -1,4 +1,5 @@
-// Training (libtorch): losses, the off-road autograd function, the epoch loop, checkpoints.
+// Training (libtorch): the epoch loop, its resume state and records, the learning-rate schedule;
+// the losses are in losses.cpp, the model files in checkpoint.cpp.
 #include "catf/predictor/train.h"
 
 #include <algorithm>

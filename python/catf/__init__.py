@@ -21,7 +21,6 @@ from ._catf import (  # noqa: F401
     PredictorError,
     Tracks,
     __version__,
-    _time_drivable,
     feasibility,
     filter,
     load_map,

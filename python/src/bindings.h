@@ -11,6 +11,5 @@ void bind_feasibility(pybind11::module_& m);  // feasibility (feasibility.cpp)
 void bind_filter(pybind11::module_& m);   // filter (filter.cpp)
 void bind_metrics(pybind11::module_& m);  // metrics (metrics.cpp)
 void bind_tracks(pybind11::module_& m);   // read_tracks, Tracks (tracks.cpp)
-void bind_bench(pybind11::module_& m);    // _time_drivable (bench.cpp)
 
 }  // namespace catf::python

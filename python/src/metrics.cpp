@@ -78,23 +78,23 @@ feasibility::Evaluation evaluate(const map::GridIndex* index, const ArrayPredict
   return e;
 }
 
-// catf metrics --json's keys, in its order, but for the file names (map, pred, truth).
+// catf metrics --json's keys, but for the file names (map, pred, truth): catf eval's names for
+// the metrics (feasibility::evaluation_json), without the off-road ones when there is no map.
 py::dict metrics_dict(const feasibility::Evaluation& e, bool offroad, bool avail) {
   py::dict d;
   d["agents"] = e.agents;
   d["hypotheses"] = e.hypotheses;
-  for (const char* key : {"offroad_rate", "min_ade", "min_fde"})
-    for (const feasibility::MetricsAtK& m : e.at_k) {
-      if (key[0] == 'o' && !offroad) continue;
-      const double v = key[0] == 'o' ? m.offroad.rate : key[4] == 'a' ? m.displacement.min_ade : m.displacement.min_fde;
-      d[py::str(std::string(key) + "_" + std::to_string(m.displacement.k))] = v;
-    }
+  const py::dict metrics = py::module_::import("json").attr("loads")("{" + feasibility::evaluation_json(e, e.agents) + "}");
+  for (const auto& kv : metrics) {
+    const std::string key = py::str(kv.first);
+    if (!offroad && (key.rfind("offroad_", 0) == 0 || key.rfind("outside_map", 0) == 0)) continue;
+    d[kv.first] = kv.second;
+  }
   if (offroad)
     for (const feasibility::MetricsAtK& m : e.at_k) {
       d[py::str("offroad_waypoints_" + std::to_string(m.displacement.k))] = m.offroad.offroad_waypoints;
       d[py::str("waypoints_" + std::to_string(m.displacement.k))] = m.offroad.waypoints;
     }
-  d["neg_multi_log_likelihood"] = e.neg_multi_log_likelihood;
   d["avail"] = avail;
   return d;
 }
@@ -137,8 +137,8 @@ void bind_metrics(py::module_& m) {
 
 The metrics of `catf metrics`: for each K in ks, minADE_K and minFDE_K (Li & Yu eqs. 10-11: the
 smallest average / final displacement over the K most confident hypotheses, averaged over
-agents) and, given an index, r_o,K; and l5kit's neg_multi_log_likelihood over all hypotheses,
-averaged over agents.
+agents) and, given an index, r_o,K; and l5kit's negative multi-modal log-likelihood over all
+hypotheses, averaged over agents (nll).
 
 trajectories: (N, K, T, 2); confidences: (N, K), each agent's summing to 1 (within 1e-6);
 truth: (N, T, 2), finite; avail: (N, T) bool or 0/1, or None (every step available). With
@@ -146,11 +146,12 @@ avail, l5kit's conventions: an unavailable step's error is 0 and still counts in
 FDE is taken at the last available step, the NLL sums the available steps only. index: a
 catf.GridIndex for the off-road rates (unmapped and threads as in offroad_rate).
 
-Returns a dict with the keys of `catf metrics --json` but the file names (map, pred, truth):
-agents, hypotheses, offroad_rate_K, min_ade_K, min_fde_K, offroad_waypoints_K, waypoints_K,
-neg_multi_log_likelihood, avail (whether avail was given), positions_outside_map and
-positions_not_drivable (the ground truth's positions against the map: a UserWarning past 5 %,
-as catf metrics warns). Without an index the off-road and position keys are absent.)");
+Returns a dict with the keys of `catf metrics --json` (catf eval's names) but the file names
+(map, pred, truth): agents, hypotheses, samples (= agents), minADE_K, minFDE_K, offroad_rate_K,
+outside_map_rate_K, outside_map_rate, nll, offroad_waypoints_K, waypoints_K, avail (whether
+avail was given), positions_outside_map and positions_not_drivable (the ground truth's
+positions against the map: a UserWarning past 5 %, as catf metrics warns). Without an index
+the off-road, outside-map and position keys are absent.)");
 }
 
 }  // namespace catf::python

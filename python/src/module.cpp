@@ -15,5 +15,4 @@ PYBIND11_MODULE(_catf, m) {
   catf::python::bind_filter(m);
   catf::python::bind_metrics(m);
   catf::python::bind_tracks(m);
-  catf::python::bind_bench(m);
 }

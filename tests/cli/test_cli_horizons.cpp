@@ -56,12 +56,12 @@ TEST(CliHorizons, MetricsOnTheFirstStepsAndFdeWhereTheTruthEnds) {
   CliRun r = run_catf(base);
   ASSERT_EQ(r.status, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
-  EXPECT_DOUBLE_EQ(j["min_fde_1"].get<double>(), 1.0);  // at step 2, where the truth ends
+  EXPECT_DOUBLE_EQ(j["minFDE_1"].get<double>(), 1.0);  // at step 2, where the truth ends
   r = run_catf(base + " --steps 1");
   ASSERT_EQ(r.status, 0) << r.err;
   j = nlohmann::json::parse(r.out);
-  EXPECT_DOUBLE_EQ(j["min_fde_1"].get<double>(), 0.0);
-  EXPECT_DOUBLE_EQ(j["min_ade_1"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["minFDE_1"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["minADE_1"].get<double>(), 0.0);
   EXPECT_EQ(run_catf(base + " --steps 0").status, 2);
   r = run_catf(base + " --steps 4");  // longer than the files: refused, not measured on 3 steps
   EXPECT_EQ(r.status, 2);
@@ -71,7 +71,7 @@ TEST(CliHorizons, MetricsOnTheFirstStepsAndFdeWhereTheTruthEnds) {
       << r.err;
   r = run_catf(base + " --steps 3");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["min_fde_1"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["minFDE_1"].get<double>(), 1.0);
   // A ground truth shorter than the predictions and --steps: refused too, naming both lengths.
   const std::string short_truth = (dir / "short_truth.csv").string();
   catf::test::write_text(short_truth, "scene_id,agent_id,step,x,y\ns,a,1,20,1\ns,a,2,21,1\n");

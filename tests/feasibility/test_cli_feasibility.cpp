@@ -78,12 +78,12 @@ TEST_F(Cli, OffroadRateJsonAndText) {
 TEST_F(Cli, MetricsJsonHasEveryKeyForK136) {
   const CommandRun r = catf("metrics --map " + kDemoMap + " --pred " + pred + " --truth " + truth + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* key : {"offroad_rate_1", "offroad_rate_3", "offroad_rate_6", "min_ade_1", "min_ade_3", "min_ade_6",
-                          "min_fde_1", "min_fde_3", "min_fde_6", "neg_multi_log_likelihood", "agents", "hypotheses"})
+  for (const char* key : {"offroad_rate_1", "offroad_rate_3", "offroad_rate_6", "minADE_1", "minADE_3", "minADE_6",
+                          "minFDE_1", "minFDE_3", "minFDE_6", "nll", "agents", "hypotheses"})
     EXPECT_FALSE(std::isnan(json_value(r.out, key))) << key << " missing in " << r.out;
   // a's top hypothesis is 1 m behind at step 2: ADE 0.5, FDE 1; b is exact.
-  EXPECT_DOUBLE_EQ(json_value(r.out, "min_ade_1"), 0.25);
-  EXPECT_DOUBLE_EQ(json_value(r.out, "min_fde_1"), 0.5);
+  EXPECT_DOUBLE_EQ(json_value(r.out, "minADE_1"), 0.25);
+  EXPECT_DOUBLE_EQ(json_value(r.out, "minFDE_1"), 0.5);
   EXPECT_DOUBLE_EQ(json_value(r.out, "offroad_rate_1"), 0.0);
   const CommandRun text = catf("metrics --map " + kDemoMap + " --pred " + pred + " --truth " + truth);
   EXPECT_EQ(text.status, 0);

@@ -37,7 +37,8 @@ def test_equals_the_cli_exactly(demo_index, demo_predictions, truth, tmp_path, w
     assert py["avail"] is with_avail
     # Without a map: the same displacement metrics and NLL, no off-road keys.
     bare = catf.metrics(trajectories, confidences, gt, avail if with_avail else None)
-    assert bare == {k: v for k, v in py.items() if "offroad" not in k and not k.startswith(("waypoints_", "positions_"))}
+    assert bare == {k: v for k, v in py.items()
+                    if "offroad" not in k and not k.startswith(("waypoints_", "positions_", "outside_map"))}
 
 
 def test_unmapped_exclude_and_other_ks(demo_index, demo_predictions, truth, tmp_path):
@@ -48,7 +49,7 @@ def test_unmapped_exclude_and_other_ks(demo_index, demo_predictions, truth, tmp_
     cli = catf_json("metrics", "--map", DEMO_MAP, "--pred", path, "--truth", truth_path, "--unmapped", "exclude")
     compare_with_cli(catf.metrics(trajectories, confidences, gt, avail, index=demo_index, unmapped="exclude"), cli)
     two = catf.metrics(trajectories, confidences, gt, avail.astype(np.int8), ks=[2])
-    assert set(two) == {"agents", "hypotheses", "min_ade_2", "min_fde_2", "neg_multi_log_likelihood", "avail"}
+    assert set(two) == {"agents", "hypotheses", "samples", "minADE_2", "minFDE_2", "nll", "avail"}
 
 
 def test_errors(demo_predictions, truth):

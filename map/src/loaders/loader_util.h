@@ -21,9 +21,9 @@ constexpr int kMaxNesting = 256;
 // unless options.lenient, when the element is skipped with a warning. The message starts with
 // the element ("lanelet 30001: ...") but not the file. Non-finite coordinates are never
 // ElementErrors: they throw MapError directly, lenient or not.
-class ElementError : public std::runtime_error {
+class ElementError : public catf::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using catf::Error::Error;
 };
 
 DrivableMap start_map(const std::string& name, MapFormat format);

@@ -59,6 +59,8 @@ class GridIndex {
   static GridIndex load(const std::string& path);
   // The same on the bytes of such a file already in memory (`name` is used in messages).
   static GridIndex load_from_memory(const std::string& bytes, const std::string& name);
+  // Does the file begin as an index file does (its magic)? False for a missing or short file.
+  static bool is_index_file(const std::string& path);
   // Writes atomically (temporary file, then rename).
   void save(const std::string& path) const;
 
