@@ -231,13 +231,15 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   const std::vector<std::uint8_t> flags = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
   out.before = feasibility::evaluate(flags, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
   out.after = out.before;
+  // The samples' states at t and own places, for the filter and the kinematic rates; no
+  // stationary agents (the features hold 1 s of history, not the 10 s that makes a stopped car
+  // an obstacle).
+  const std::vector<feasibility::AgentAtT> agents_at_t = predictor::agents_at_t(features);
   if (filter) {
-    // The agents' own places and kinematics from their features; no stationary agents (the
-    // features hold 1 s of history, not the 10 s that makes a stopped car an obstacle).
     feasibility::FilterContext context;
     context.maps = indexes;
     context.agent_map = agent_map;
-    context.agents = predictor::agents_at_t(features);
+    context.agents = agents_at_t;
     out.predictions = feasibility::filter_with_checks(out.predictions, flags, context, *filter);
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
     out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
@@ -246,7 +248,7 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   {
     const std::vector<std::uint8_t> none(out.predictions.waypoints.size(), 0);  // the road is evaluate's
     const std::vector<std::uint8_t> h =
-        feasibility::check_hypotheses(out.predictions, none, predictor::agents_at_t(features), {}, {});
+        feasibility::check_hypotheses(out.predictions, none, agents_at_t, {}, {});
     out.kinematics = feasibility::feasibility_report(out.predictions, none, h, {1, 3, 6});
   }
   std::vector<std::vector<map::Point>> at_t(indexes.size());  // the samples' positions, by map

@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <utility>
 
+#include "catf/common/file_io.h"
 #include "catf/dataset/error.h"
 
 namespace catf::dataset {
@@ -19,18 +21,11 @@ bool ends_with_path(const std::string& path, const std::string& tail) {
          path[path.size() - tail.size() - 1] == '/';
 }
 
-// The path without ".gz" and then its file's extension ("a/b.csv.gz" -> "a/b").
-std::string without_extensions(std::string path) {
-  if (path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0) path.resize(path.size() - 3);
-  const std::size_t dot = path.rfind('.'), slash = path.rfind('/');
-  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) path.resize(dot);
-  return path;
-}
-
 // Does `name` name the recording: its scene_id, or the tail of its file's path, with or without
-// the extensions (catf eval --pred-out writes LOCATION/vehicle_tracks_000)?
+// the extensions (catf eval --pred-out writes LOCATION/vehicle_tracks_000, the corpus's name)?
 bool names(const Recording& r, const std::string& name) {
-  return r.scene_id == name || ends_with_path(r.source, name) || ends_with_path(without_extensions(r.source), name);
+  const std::string stem_path = (std::filesystem::path(r.source).parent_path() / catf::file_stem(r.source)).string();
+  return r.scene_id == name || ends_with_path(r.source, name) || ends_with_path(stem_path, name);
 }
 
 // The recording a prediction's scene names, and the file frame number: -1 when none matches.

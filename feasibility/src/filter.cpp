@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 
+#include "road_flags.h"
+
 namespace catf::feasibility {
 
 namespace {
@@ -25,10 +27,9 @@ void check_lambda(const FilterOptions& options) {
     throw FeasibilityError("filter: the kinematic and collision weights must be finite numbers >= 0");
 }
 
-// The log-space penalty of the other checks for a hypothesis with these HypothesisFlag bits
-// (report.h: 2 kinematic, 4 collision).
+// The log-space penalty of the other checks for a hypothesis with these HypothesisFlag bits.
 double check_penalty(std::uint8_t bits, const FilterOptions& o) {
-  return ((bits & 2) ? o.kinematic : 0.0) + ((bits & 4) ? o.collision : 0.0);
+  return ((bits & kHypothesisKinematic) ? o.kinematic : 0.0) + ((bits & kHypothesisCollides) ? o.collision : 0.0);
 }
 
 // f_k of each hypothesis into `fraction`; returns how many have an infeasible waypoint.
@@ -158,7 +159,6 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
                             std::vector<std::uint8_t>& flags) {
   if (!(tolerance > 0.0)) return 0;
   if (context.maps.empty()) throw FeasibilityError("filter: no map to measure the tolerance on");
-  constexpr std::uint8_t kRoad = kOffRoad | kOutsideMap;
   const double h = std::sqrt(0.5);
   const double ring[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {h, h}, {h, -h}, {-h, h}, {-h, -h}};  // unit directions
   std::size_t cleared = 0;
@@ -166,18 +166,13 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
     const std::size_t m = context.agent_map.empty() ? 0 : context.agent_map.at(a);
     const map::GridIndex* index = m < context.maps.size() ? context.maps[m] : nullptr;
     if (!index) throw FeasibilityError("filter: no map " + std::to_string(m) + " for agent " + std::to_string(a));
-    const AgentPrediction& p = predictions.agents[a];
-    for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
-      if (!(flags[i] & kOffRoad) || (flags[i] & kObstacle)) continue;
-      const Point& w = predictions.waypoints[i];
-      bool near = false;
+    cleared += internal::clear_road_where(predictions, a, flags, [&](const Point& w, std::uint8_t f) {
+      if (f & kObstacle) return false;  // infeasible anyway: spare the queries
       for (double r : {tolerance, 0.5 * tolerance})
-        for (const auto& u : ring) near = near || index->drivable(w.x + r * u[0], w.y + r * u[1]);
-      if (near) {
-        flags[i] &= static_cast<std::uint8_t>(~kRoad);
-        ++cleared;
-      }
-    }
+        for (const auto& u : ring)
+          if (index->drivable(w.x + r * u[0], w.y + r * u[1])) return true;
+      return false;
+    });
   }
   return cleared;
 }

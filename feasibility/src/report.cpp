@@ -8,6 +8,7 @@
 
 #include "catf/feasibility/error.h"
 #include "catf/feasibility/metrics.h"
+#include "road_flags.h"
 
 namespace catf::feasibility {
 
@@ -55,20 +56,13 @@ std::size_t clear_own_place(const PredictionsView& predictions, const std::vecto
                            std::to_string(flags.size()) + " flags for " + std::to_string(predictions.agents.size()) +
                            " agents and " + std::to_string(predictions.waypoints.size()) + " waypoints");
   std::size_t cleared = 0;
-  constexpr std::uint8_t kRoad = kOffRoad | kOutsideMap;
   for (std::size_t a = 0; a < agents.size(); ++a) {
     const std::vector<OrientedBox>& own = agents[a].own_place;
-    if (own.empty() && !agents[a].off_road) continue;
-    const AgentPrediction& p = predictions.agents[a];
-    for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
-      if (!(flags[i] & kOffRoad)) continue;
-      const map::Point& w = predictions.waypoints[i];
-      if (agents[a].off_road ||
-          std::any_of(own.begin(), own.end(), [&](const OrientedBox& b) { return box_contains(b, w); })) {
-        flags[i] &= static_cast<std::uint8_t>(~kRoad);
-        ++cleared;
-      }
-    }
+    const bool off_road = agents[a].off_road;
+    if (own.empty() && !off_road) continue;
+    cleared += internal::clear_road_where(predictions, a, flags, [&](const map::Point& w, std::uint8_t) {
+      return off_road || std::any_of(own.begin(), own.end(), [&](const OrientedBox& b) { return box_contains(b, w); });
+    });
   }
   return cleared;
 }

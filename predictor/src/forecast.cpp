@@ -1,5 +1,6 @@
 #include "forecast.h"
 
+#include "catf/dataset/feasibility_inputs.h"
 #include "catf/predictor/error.h"
 #include "stationary.h"
 
@@ -181,7 +182,7 @@ feasibility::Predictions to_predictions(const std::vector<AgentForecast>& foreca
 }
 
 std::vector<feasibility::AgentAtT> agents_at_t(const Features& f) {
-  constexpr double kLength = 4.5, kWidth = 1.8;  // as catf/dataset/feasibility_inputs.h's default
+  constexpr double kLength = dataset::kDefaultLength, kWidth = dataset::kDefaultWidth;  // no extents in features
   std::vector<feasibility::AgentAtT> out(f.count);
   const int T = f.spec.tokens();
   for (std::size_t i = 0; i < f.count; ++i) {
