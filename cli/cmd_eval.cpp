@@ -20,7 +20,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   valued.insert(kFilterFlags.begin(), kFilterFlags.end());
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kDataSwitches.begin(), kDataSwitches.end());
-  for (const char* f : {"--filter", "--hard", "--json"}) switches.insert(f);
+  for (const char* f : {"--filter", "--hard", "--json", "--gaps"}) switches.insert(f);
   const Args args(argv, valued, switches, kRecordingFlags);
   const dataset::Split split = split_flag(args, "test");
   const long max_samples = args.integer("--max-samples", 0);
@@ -39,6 +39,9 @@ int cmd_eval(const std::vector<std::string>& argv) {
   if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
     throw UsageError("--history " + args.get("--history") + ": the model reads " +
                      json_number(spec.history * model.config().dt) + " s of history");
+  // --gaps: samples whose history or future has missing frames count too (onboard perception's
+  // tracks): t present, at least half of the future; metrics over the steps there are.
+  if (args.has("--gaps")) spec.partial_history = spec.partial_future = true;
   LoadedData data = load_data(args, spec);
   const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
   if (features.count == 0) data.no_samples(args.get("--split", "test"));

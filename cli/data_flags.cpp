@@ -262,7 +262,8 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
 std::string metrics_json(const Evaluated& e) {
   std::string out = metrics_json(e.after, e.samples);
   const std::pair<const char*, const predictor::GroupMetrics*> groups[] = {
-      {"moving", &e.agents.moving}, {"parked", &e.agents.parked}, {"parked_off_map", &e.agents.parked_off_map}};
+      {"moving", &e.agents.moving}, {"parked", &e.agents.parked}, {"parked_off_map", &e.agents.parked_off_map},
+      {"moving_off_map", &e.agents.moving_off_map}};
   for (const auto& [name, g] : groups) {
     const std::string n = name;
     out += ",\"" + n + "_samples\":" + std::to_string(g->samples);

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Markdown tables from scripts/onboard_report.sh's JSON lines: per data set and model, every
-sample and the moving / parked / parked-off-map groups of `catf eval --json`, and the ratios to
+sample and the moving / parked / parked-off-map / moving-off-map groups of `catf eval --json`
+(the last only in lines that have it), and the ratios to
 constant velocity that the onboard-perception targets name."""
 import json
 import sys
@@ -15,9 +16,9 @@ def main():
     print("| data | model | group | samples | minADE_1 | minADE_6 | minFDE_1 | minFDE_6 | r_o,3 | parked stay | end drift (m) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        groups = [("all", "")] + [(g, g + "_") for g in ("moving", "parked", "parked_off_map")]
+        groups = [("all", "")] + [(g, g + "_") for g in ("moving", "parked", "parked_off_map", "moving_off_map")]
         for g, p in groups:
-            n = r["samples"] if g == "all" else r[p + "samples"]
+            n = r["samples"] if g == "all" else r.get(p + "samples", 0)
             if n == 0:
                 continue
             ade1 = r["minADE_1"] if g == "all" else r[p + "minADE_1"]

@@ -78,19 +78,23 @@ Sample measure(const Features& f, std::size_t i, const feasibility::Predictions&
   return out;
 }
 
+// Judged at the last future step there is (tracks with gaps may lack the horizon's own).
 bool parked(const Features& f, std::size_t i) {
   const std::size_t T = static_cast<std::size_t>(f.spec.tokens()), H = static_cast<std::size_t>(f.spec.future);
   const float* now = f.history_of(i) + (T - 1) * kStateSize;
-  const float* end = f.future_of(i) + (H - 1) * 2;
-  return H > 0 && std::hypot(now[2], now[3]) < kParkedSpeed && f.future_avail_of(i)[H - 1] &&
-         std::hypot(end[0], end[1]) < kParkedDisplacement;
+  const std::uint8_t* avail = f.future_avail_of(i);
+  std::size_t last = H;
+  while (last > 0 && !avail[last - 1]) --last;
+  if (last == 0 || std::hypot(now[2], now[3]) >= kParkedSpeed) return false;
+  const float* end = f.future_of(i) + (last - 1) * 2;
+  return std::hypot(end[0], end[1]) < kParkedDisplacement;
 }
 
 }  // namespace
 
 AgentMetrics agent_metrics(const Features& f, const feasibility::Predictions& p, const std::vector<const map::GridIndex*>& maps) {
   if (p.agents.size() != f.count) throw PredictorError("agent_metrics: one prediction per sample is needed");
-  Sums moving, still, off_map;
+  Sums moving, still, off_map, moving_off_map;
   std::vector<double> conf(kReliabilityBins, 0.0), closest(kReliabilityBins, 0.0), count(kReliabilityBins, 0.0);
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < f.count; ++i) {
@@ -98,17 +102,20 @@ AgentMetrics agent_metrics(const Features& f, const feasibility::Predictions& p,
     const map::GridIndex* index = m < maps.size() ? maps[m] : nullptr;
     const Sample s = measure(f, i, p, index, order);
     if (!s.valid) continue;
+    const bool off = index && !index->drivable(f.pose[3 * i], f.pose[3 * i + 1]);
     if (!parked(f, i)) {
       moving.add(s.sums);
+      if (off) moving_off_map.add(s.sums);
     } else {
       still.add(s.sums);
-      if (index && !index->drivable(f.pose[3 * i], f.pose[3 * i + 1])) off_map.add(s.sums);
+      if (off) off_map.add(s.sums);
     }
     const auto bin = std::min<std::size_t>(kReliabilityBins - 1, static_cast<std::size_t>(std::max(0.0, s.top_confidence) * kReliabilityBins));
     conf[bin] += s.top_confidence, closest[bin] += s.top_closest ? 1.0 : 0.0, count[bin] += 1.0;
   }
   AgentMetrics out;
   out.moving = moving.mean(), out.parked = still.mean(), out.parked_off_map = off_map.mean();
+  out.moving_off_map = moving_off_map.mean();
   const double all = moving.n + still.n;
   for (int b = 0; b < kReliabilityBins; ++b) {
     ReliabilityBin r;

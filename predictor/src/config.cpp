@@ -227,6 +227,7 @@ void validate(const ModelConfig& c) {
   require(!c.offroad_loss || is_transformer(c.kind), "offroad_loss is for the transformer kinds (catf, catf_l, tf)");
   require(c.offroad_margin >= -10.0 && c.offroad_margin <= 10.0, "offroad_margin must be within 10 m");
   require(c.offroad_weight >= 0.0 && c.offroad_weight <= 1e6, "offroad_weight must be 0 (learned, eq. 9) or up to 1e6");
+  require(c.offroad_own_radius >= 0.0 && c.offroad_own_radius <= 20.0, "offroad_own_radius must be 0..20 m");
   require(c.mtp_hidden >= 1, "mtp_hidden must be positive");
   require(c.information_weight >= 0.0 && c.information_weight <= 1e3, "information_weight must be 0..1000");
   require(c.batch >= 1, "batch must be positive");
@@ -345,6 +346,7 @@ const std::vector<Field>& fields() {
             Json::Number},
       CATF_DOUBLE_FIELD(offroad_margin),
       CATF_DOUBLE_FIELD(offroad_weight),
+      CATF_DOUBLE_FIELD(offroad_own_radius),
       Field{"unknown_outside_map", [](const ModelConfig& c) { return std::string(c.unknown_outside_map ? "1" : "0"); },
             [](ModelConfig& c, const std::string& v) {
               if (v != "0" && v != "1") throw PredictorError("model configuration: unknown_outside_map must be 0 or 1");

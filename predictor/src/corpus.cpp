@@ -154,7 +154,8 @@ Corpus::Part Corpus::load(std::size_t i) {
       << file_hash(file.tracks, "tracks file") << '\n'
       << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
-      << " partial " << spec_.partial_history << (spec_.unknown_outside_map ? " unmapped" : "")
+      << " partial " << spec_.partial_history << (spec_.partial_future ? " gaps" : "")
+      << (spec_.unknown_outside_map ? " unmapped" : "")
       << (spec_.neighbours ? " neighbours" : "");
   for (const std::string& t : options_.types) key << " type " << t;
   const std::string k = key.str();
@@ -191,12 +192,9 @@ Corpus::Part Corpus::load(std::size_t i) {
     part.data.positions = out.total;
     part.data.outside = out.outside;
     part.data.longest = dataset::longest_observed_run(recordings);
-    dataset::SampleOptions sampling;
-    sampling.history = spec_.history;
-    sampling.future = spec_.future;
+    dataset::SampleOptions sampling = sample_options(spec_);
     sampling.stride = stride_of(i);
     sampling.types = options_.types;
-    sampling.partial_history = spec_.partial_history;
     const std::vector<dataset::SampleRef> refs = dataset::enumerate_samples(recordings, sampling);
     part.data.features = Features(spec_);
     const MapContext context(&maps_[file_map_[i]].map, index, spec_);
@@ -236,9 +234,7 @@ Corpus::Part Corpus::load(std::size_t i) {
       named[r].scene_id = part.data.recordings[r].scene_id;
       named[r].frame_count = part.data.recordings[r].frame_count;
     }
-    dataset::SampleOptions sampling;
-    sampling.history = spec_.history;
-    sampling.future = spec_.future;
+    const dataset::SampleOptions sampling = sample_options(spec_);
     const dataset::SplitPlan plan = dataset::plan_splits(named, sampling, options_.split);
     for (std::size_t s = 0; s < n; ++s)
       part.split.push_back(dataset::split_of(plan, {part.data.recording[s], 0, part.data.frame[s]}));

@@ -9,12 +9,9 @@ namespace catf::predictor {
 Features split_features(const std::vector<DataSource>& sources, const FeatureSpec& spec, dataset::Split split,
                         const DataOptions& options) {
   Features out{spec};
-  dataset::SampleOptions sampling;
-  sampling.history = spec.history;
-  sampling.future = spec.future;
+  dataset::SampleOptions sampling = sample_options(spec);
   sampling.stride = options.stride;
   sampling.types = options.types;
-  sampling.partial_history = spec.partial_history;
   // Which samples, per source, before anything is rendered (so max_samples renders only those kept).
   std::vector<std::vector<dataset::SampleRef>> refs(sources.size());
   std::size_t total = 0;

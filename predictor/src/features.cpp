@@ -32,6 +32,16 @@ FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   return s;
 }
 
+dataset::SampleOptions sample_options(const FeatureSpec& spec) {
+  dataset::SampleOptions o;
+  o.history = spec.history;
+  o.future = spec.future;
+  o.partial_history = spec.partial_history;
+  o.partial_future = spec.partial_future && spec.future > 0;
+  o.min_future = std::max(1, (spec.future + 1) / 2);
+  return o;
+}
+
 std::size_t Features::raster_bytes() const {
   return static_cast<std::size_t>(spec.raster_size) * static_cast<std::size_t>(spec.raster_size) * 3;
 }
@@ -269,10 +279,9 @@ namespace {
 
 // Who counts as an agent at a frame: enough history for the spec, the future not needed.
 dataset::SampleOptions agent_rule(const FeatureSpec& spec) {
-  dataset::SampleOptions o;
-  o.history = spec.history;
+  dataset::SampleOptions o = sample_options(spec);
   o.future = 0;
-  o.partial_history = spec.partial_history;
+  o.partial_future = false;
   return o;
 }
 

@@ -54,10 +54,28 @@ Tensor to_map_frame(const Tensor& traj, const Tensor& pose) {
   return torch::cat({px + c * x - s * y, py + s * x + c * y}, 2);
 }
 
+namespace {
+
+// 1 for the waypoints of traj (B, K, H, 2) that count for L_o, 0 for those within `radius` of an
+// observed position of history (B, T, 7; x, y first, observed last), both in the agent frame.
+Tensor outside_own_place(const Tensor& traj, const Tensor& history, double radius) {
+  const std::int64_t B = traj.size(0), T = history.size(1);
+  const Tensor wp = traj.detach().reshape({B, -1, 1, 2});                       // (B, KH, 1, 2)
+  const Tensor own = history.narrow(2, 0, 2).view({B, 1, T, 2});                // (B, 1, T, 2)
+  const Tensor observed = history.select(2, kStateSize - 1).gt(0.5).view({B, 1, T});
+  const Tensor near = (wp - own).pow(2).sum(-1).lt(radius * radius).logical_and(observed).any(2);  // (B, KH)
+  return near.logical_not().to(traj.scalar_type());
+}
+
+}  // namespace
+
 Tensor offroad_surrogate(const Tensor& traj, const Tensor& pose, const std::vector<std::uint16_t>& map_id,
-                         const std::vector<const feasibility::SignedDistanceField*>& sdfs, double margin) {
+                         const std::vector<const feasibility::SignedDistanceField*>& sdfs, double margin,
+                         const Tensor& history, double own_radius) {
   const Tensor pts = to_map_frame(traj, pose);
-  return OffroadHinge::apply(pts, &sdfs, &map_id, margin).mean(1);  // (B)
+  Tensor hinge = OffroadHinge::apply(pts, &sdfs, &map_id, margin);  // (B, KH)
+  if (own_radius > 0.0 && history.defined()) hinge = hinge * outside_own_place(traj, history, own_radius);
+  return hinge.mean(1);  // (B)
 }
 
 Tensor mtp_loss(const Tensor& traj, const Tensor& logits, const Tensor& gt, const Tensor& avail) {
@@ -97,7 +115,8 @@ LossTerms compute_loss(NetImpl& net, const Batch& b, const std::vector<const fea
     t.total = t.nll;
   } else {
     t.nll = nll_loss(out.traj, out.logits, b.future, b.future_avail).mean();
-    if (c.offroad_loss) t.offroad = offroad_surrogate(out.traj, b.pose, b.map_id, sdfs, c.offroad_margin).mean();
+    if (c.offroad_loss)
+      t.offroad = offroad_surrogate(out.traj, b.pose, b.map_id, sdfs, c.offroad_margin, b.history, c.offroad_own_radius).mean();
     if (c.offroad_weight > 0.0) {  // fixed: L = L_c + w L_o
       t.total = c.offroad_loss ? t.nll + c.offroad_weight * t.offroad : t.nll;
       return t;

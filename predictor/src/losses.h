@@ -17,9 +17,12 @@ torch::Tensor nll_loss(const torch::Tensor& traj, const torch::Tensor& logits, c
 // Agent-frame (B, K, H, 2) -> map-frame (B, K*H, 2) with pose (B, 3) = x, y, heading.
 torch::Tensor to_map_frame(const torch::Tensor& traj, const torch::Tensor& pose);
 // L_o's surrogate per sample: the mean over its K x H map-frame waypoints of relu(d + margin).
+// With `history` (B, T, 7) and own_radius > 0, waypoints within own_radius of an observed
+// history position count 0 (ModelConfig::offroad_own_radius).
 torch::Tensor offroad_surrogate(const torch::Tensor& traj, const torch::Tensor& pose,
                                 const std::vector<std::uint16_t>& map_id,
-                                const std::vector<const feasibility::SignedDistanceField*>& sdfs, double margin);
+                                const std::vector<const feasibility::SignedDistanceField*>& sdfs, double margin,
+                                const torch::Tensor& history = {}, double own_radius = 0.0);
 torch::Tensor mtp_loss(const torch::Tensor& traj, const torch::Tensor& logits, const torch::Tensor& gt,
                        const torch::Tensor& avail);
 torch::Tensor mse_loss(const torch::Tensor& traj, const torch::Tensor& gt, const torch::Tensor& avail);

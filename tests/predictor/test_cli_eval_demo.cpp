@@ -35,6 +35,12 @@ TEST(CliEval, DefaultModelBeatsConstantVelocityAndTheFilterHelps) {
   EXPECT_EQ(json_value(cv.out, "kinematic_rate_1"), 0.0) << cv.out;
   for (const char* key : {"kinematic_rate_1", "kinematic_rate_3", "kinematic_rate_6"})
     EXPECT_LE(json_value(model.out, key), 0.05) << key << " in " << model.out;
+  // --gaps takes the samples with missing frames too (the town's tracks have none, but the agents
+  // that appear in the last second now count); the groups include the moving cars off the map.
+  const catf::test::CliRun gaps = catf::test::run_catf("eval --gaps --split test --max-samples 50 --json");
+  ASSERT_EQ(gaps.status, 0) << gaps.err;
+  EXPECT_EQ(json_value(gaps.out, "samples"), 50);
+  EXPECT_FALSE(std::isnan(json_value(gaps.out, "moving_off_map_samples"))) << gaps.out;
 }
 
 TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {

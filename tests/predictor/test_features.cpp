@@ -157,6 +157,27 @@ TEST(PredictorFeatures, AgentsAtFrameNeedTheirHistory) {
   EXPECT_TRUE(cp::agents_at_frame(rec, 0, 100000, spec).empty());
 }
 
+TEST(PredictorFeatures, GappyTracksAreSamplesOnlyWithPartialFutures) {
+  // Vehicle 0 drives frames 0..89; it misses frames 5 (history of t = 10) and 12..15 (its future).
+  catf::dataset::Recording rec = catf::test::road_recording(1, 90, 7);
+  for (int f : {5, 12, 13, 14, 15}) rec.tracks[0].present[static_cast<std::size_t>(f)] = 0;
+  cp::FeatureSpec spec;
+  spec.history = 10;
+  spec.future = 10;
+  const auto at = [&](const cp::FeatureSpec& s, std::int64_t t) {
+    return catf::dataset::is_sample(rec, 0, t, cp::sample_options(s));
+  };
+  EXPECT_FALSE(at(spec, 10));  // gaps in both
+  EXPECT_TRUE(at(spec, 30));  // 20..40 whole
+  spec.partial_history = spec.partial_future = true;
+  EXPECT_TRUE(at(spec, 10));   // 6 of 10 future frames there: at least half
+  rec.tracks[0].present[11] = rec.tracks[0].present[16] = 0;
+  EXPECT_FALSE(at(spec, 10));  // 4 of 10: too few
+  EXPECT_EQ(cp::sample_options(spec).min_future, 5);
+  // Agents at a frame need no future, whatever the spec says of it.
+  EXPECT_EQ(cp::agents_at_frame(rec, 0, 10, spec).size(), 1u);
+}
+
 TEST(PredictorFeatures, TheBusiestFrameIsTheEarliestWithTheMostAgents) {
   // Vehicle v drives frames 7v..7v+89: all six have 10 frames of history from frame 45 to 89.
   const catf::dataset::Recording rec = catf::test::road_recording(6, 90, 7);

@@ -104,6 +104,43 @@ TEST(PredictorLosses, OffroadSurrogateValuesAndGradient) {
   EXPECT_NEAR(catf::feasibility::offroad_loss_exact(index, w, 2), std::exp(1.0), 1e-12);
 }
 
+TEST(PredictorLosses, OffroadSurrogateLeavesTheAgentsOwnPlaceAlone) {
+  // The square [0, 10]^2 is drivable; an agent at (5, 5) heading +90 degrees, so agent-frame
+  // (0, -7) is map (12, 5), 2 m off the road, and (0, -9) is map (14, 5), 4 m off.
+  catf::map::DrivableMap map;
+  catf::map::Polygon sq;
+  sq.outer = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
+  catf::map::add_polygon(map, sq);
+  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+  catf::feasibility::SdfOptions so;
+  so.resolution = 0.05;
+  const auto sdf = catf::feasibility::SignedDistanceField::build(index, so);
+  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs{&sdf};
+  Tensor traj = torch::tensor({0.0f, -7.0f, 0.0f, -9.0f}).view({1, 1, 2, 2}).set_requires_grad(true);
+  const Tensor pose = torch::tensor({5.0f, 5.0f, float(M_PI / 2)}).view({1, 3});
+  const std::vector<std::uint16_t> ids{0};
+  // Two history states: an observed one at agent (0, -6.5), half a metre from the first waypoint,
+  // and an unobserved one at (0, -9), on the second.
+  Tensor history = torch::zeros({1, 2, cp::kStateSize});
+  history[0][0][1] = -6.5f;
+  history[0][0][cp::kStateSize - 1] = 1.0f;
+  history[0][1][1] = -9.0f;
+  const double paper = ci::offroad_surrogate(traj, pose, ids, sdfs, 0.5).item<double>();
+  EXPECT_NEAR(paper, (2.5 + 4.5) / 2, 0.06);
+  EXPECT_NEAR(ci::offroad_surrogate(traj, pose, ids, sdfs, 0.5, history, 0.0).item<double>(), paper, 1e-9);
+  // Radius 1 m: the first waypoint is the agent's own place; the second still counts, since the
+  // state on it was not observed.
+  const Tensor own = ci::offroad_surrogate(traj, pose, ids, sdfs, 0.5, history, 1.0);
+  EXPECT_NEAR(own.item<double>(), 4.5 / 2, 0.06);
+  own.sum().backward();
+  const Tensor g = traj.grad();
+  EXPECT_NEAR(g[0][0][0][1].item<double>(), 0.0, 1e-9);   // no pull from the own place
+  EXPECT_NEAR(g[0][0][1][1].item<double>(), -0.5, 0.05);  // the other still pulled towards the road
+  // Observed, the second state clears its waypoint too.
+  history[0][1][cp::kStateSize - 1] = 1.0f;
+  EXPECT_NEAR(ci::offroad_surrogate(traj, pose, ids, sdfs, 0.5, history, 1.0).item<double>(), 0.0, 1e-9);
+}
+
 TEST(PredictorLosses, MtpPicksTheClosestModeAndEq9Weights) {
   const Tensor gt = torch::tensor({1.0f, 0.0f, 2.0f, 0.0f}).view({1, 2, 2});
   // Mode 1 is the closest (0.1 m off), mode 0 is 3 m off.

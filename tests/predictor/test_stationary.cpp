@@ -229,4 +229,20 @@ TEST(Stationary, AgentMetricsSplitMovingParkedAndOffMapAndMeasureCalibration) {
   EXPECT_EQ(m.reliability[7].samples, 1u);
   EXPECT_NEAR(m.reliability[9].closest, 1.0, 1e-12);
   EXPECT_NEAR(m.confidence_ece, 0.4, 1e-9);
+  EXPECT_EQ(m.moving_off_map.samples, 0u);  // the moving car is on the square
+
+  // The moving car 20 m further left, off the square (its hypotheses with it): moving off the map.
+  f.pose[0] = -20;
+  for (std::size_t w = 0; w < 4; ++w) p.waypoints[w].x -= 20;
+  const cp::AgentMetrics off = cp::agent_metrics(f, p, {&index});
+  EXPECT_EQ(off.moving.samples, 1u);
+  EXPECT_EQ(off.moving_off_map.samples, 1u);
+  EXPECT_NEAR(off.moving_off_map.min_ade_1, 0.5, 1e-9);
+
+  // A track with a gap: the parked car's last future step missing. It is judged at the last step
+  // there is, so it stays parked, and its FDE is that step's.
+  f.future_avail[3] = 0;
+  const cp::AgentMetrics gap = cp::agent_metrics(f, p, {&index});
+  EXPECT_EQ(gap.parked.samples, 1u);
+  EXPECT_NEAR(gap.parked.min_fde_1, 0.0, 1e-12);
 }

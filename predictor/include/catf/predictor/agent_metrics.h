@@ -35,7 +35,9 @@ struct ReliabilityBin {
 };
 
 struct AgentMetrics {
-  GroupMetrics moving, parked, parked_off_map;  // off-map parked cars are among the parked too
+  // Off-map parked cars are among the parked too, off-map moving ones among the moving: a car
+  // driving through a lot or a driveway that the map lacks.
+  GroupMetrics moving, parked, parked_off_map, moving_off_map;
   // The most confident hypothesis's confidence against how often it is the closest, in
   // kReliabilityBins equal bins of [0, 1]; ECE = sum over bins of samples / all x |confidence - closest|.
   std::vector<ReliabilityBin> reliability;

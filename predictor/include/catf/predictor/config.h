@@ -143,6 +143,10 @@ struct ModelConfig {
   // 0: eq. 9's learned weighting of L_c and L_o. Above 0: a fixed one, L = L_c + offroad_weight x L_o
   // (to test whether the learned weights keep the off-road term too weak; docs/results.md).
   double offroad_weight = 0.0;
+  // The agent's own place is drivable for it: waypoints within this many metres of one of its
+  // observed history positions (t included) add nothing to L_o, so a car parked in a lot or a
+  // driveway that the map lacks is not pulled onto the mapped road. 0: the paper's L_o.
+  double offroad_own_radius = 0.0;
 
   // Outside the map's extent the map says nothing: recordings' maps often end a little past the
   // recorded area, and a raster that shows "not drivable" there reads as the end of the road

@@ -43,6 +43,9 @@ struct FeatureSpec {
   int raster_size = 0;       // 0: no raster
   double raster_resolution = 1.0;
   bool partial_history = false;  // agents with missing history frames (t itself always present)
+  // Samples with missing future frames (at least half of them present; future_avail says which):
+  // tracks from onboard perception have gaps (catf eval --gaps).
+  bool partial_future = false;
   bool unknown_outside_map = false;  // the raster paints beyond the map's extent kUnmappedColour
   bool neighbours = false;           // the neighbours' summed states per history state
 
@@ -55,6 +58,10 @@ struct FeatureSpec {
   }
   static FeatureSpec of(const ModelConfig& config, bool with_future);
 };
+
+// Which (track, frame) pairs are samples of features of this spec: its history, future and partial
+// rules (the stride and types are the caller's).
+dataset::SampleOptions sample_options(const FeatureSpec& spec);
 
 struct Features {
   Features() = default;
