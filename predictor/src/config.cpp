@@ -353,6 +353,12 @@ const std::vector<Field>& fields() {
               c.unknown_outside_map = v == "1";
             },
             Json::Number},
+      Field{"history_fill", [](const ModelConfig& c) { return std::string(c.history_fill ? "1" : "0"); },
+            [](ModelConfig& c, const std::string& v) {
+              if (v != "0" && v != "1") throw PredictorError("model configuration: history_fill must be 0 or 1");
+              c.history_fill = v == "1";
+            },
+            Json::Number},
       CATF_INT_FIELD(batch),
       CATF_DOUBLE_FIELD(learning_rate),
       CATF_INT_FIELD(warmup_epochs),

@@ -155,6 +155,7 @@ Corpus::Part Corpus::load(std::size_t i) {
       << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
       << " partial " << spec_.partial_history << (spec_.partial_future ? " gaps" : "")
+      << (spec_.fill_history ? " filled " + std::to_string(spec_.dt) : std::string())
       << (spec_.unknown_outside_map ? " unmapped" : "")
       << (spec_.neighbours ? " neighbours" : "");
   for (const std::string& t : options_.types) key << " type " << t;

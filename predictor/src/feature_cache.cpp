@@ -17,9 +17,9 @@ const ContainerFormat kFormatNeighbours = {{'C', 'A', 'T', 'F', 'F', 'E', 'A', '
 
 std::string spec_text(const FeatureSpec& s, std::size_t count) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "count=%zu history=%d future=%d raster=%d resolution=%.17g partial=%d%s%s", count,
+  std::snprintf(buf, sizeof buf, "count=%zu history=%d future=%d raster=%d resolution=%.17g partial=%d%s%s%s", count,
                 s.history, s.future, s.raster_size, s.raster_resolution, s.partial_history ? 1 : 0,
-                s.partial_future ? " gaps=1" : "", s.unknown_outside_map ? " unmapped=1" : "");
+                s.partial_future ? " gaps=1" : "", s.fill_history ? " filled=1" : "", s.unknown_outside_map ? " unmapped=1" : "");
   if (s.neighbours) std::strncat(buf, " neighbours=1", sizeof buf - std::strlen(buf) - 1);
   return buf;
 }

@@ -28,6 +28,8 @@ FeatureSpec FeatureSpec::of(const ModelConfig& config, bool with_future) {
   // evaluation, whose samples have the whole history and future).
   s.partial_history = !with_future && config.partial_history > 0.0;
   s.unknown_outside_map = s.raster_size > 0 && config.unknown_outside_map;
+  s.fill_history = config.history_fill;
+  s.dt = config.dt;
   s.neighbours = uses_neighbours(config.kind);
   return s;
 }
@@ -174,6 +176,35 @@ void history_features(const dataset::Track& track, std::int64_t frame, int histo
   pose[2] = now->heading;
 }
 
+void fill_history(float* h, int tokens, double dt) {
+  int first = 0;
+  while (first < tokens && h[first * kStateSize + kStateSize - 1] < 0.5f) ++first;
+  if (first == tokens) return;
+  const float* f = h + first * kStateSize;
+  for (int k = 0; k < first; ++k) {  // before the first observation: back at its velocity
+    float* o = h + k * kStateSize;
+    const float back = static_cast<float>((first - k) * dt);
+    o[0] = f[0] - f[2] * back, o[1] = f[1] - f[3] * back;
+    std::copy(f + 2, f + kStateSize, o + 2);
+  }
+  int prev = first;
+  for (int k = first + 1; k < tokens; ++k) {
+    if (h[k * kStateSize + kStateSize - 1] < 0.5f) continue;
+    const float* a = h + prev * kStateSize;
+    const float* b = h + k * kStateSize;
+    for (int j = prev + 1; j < k; ++j) {  // a hole: linear between its neighbours
+      float* o = h + j * kStateSize;
+      const float w = static_cast<float>(j - prev) / static_cast<float>(k - prev);
+      for (int c = 0; c < 6; ++c) o[c] = a[c] + w * (b[c] - a[c]);
+      const float norm = std::hypot(o[4], o[5]);
+      if (norm > 1e-6f) o[4] /= norm, o[5] /= norm;
+      else o[4] = b[4], o[5] = b[5];
+      o[6] = 1.0f;
+    }
+    prev = k;
+  }
+}
+
 void neighbour_features(const dataset::Recording& recording, std::size_t track, std::int64_t frame, int history,
                         float* out) {
   const dataset::Track& self = recording.tracks.at(track);
@@ -234,6 +265,7 @@ void append_features(Features& out, const std::vector<dataset::Recording>& recor
     const std::size_t row = first + i;
     history_features(track, ref.frame, spec.history, out.history.data() + row * tokens * kStateSize,
                      out.pose.data() + row * 3);
+    if (spec.fill_history) fill_history(out.history.data() + row * tokens * kStateSize, static_cast<int>(tokens), spec.dt);
     if (spec.neighbours)
       neighbour_features(rec, ref.track, ref.frame, spec.history, out.neighbours.data() + row * tokens * kStateSize);
     const double* pose = out.pose.data() + row * 3;

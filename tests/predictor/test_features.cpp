@@ -178,6 +178,36 @@ TEST(PredictorFeatures, GappyTracksAreSamplesOnlyWithPartialFutures) {
   EXPECT_EQ(cp::agents_at_frame(rec, 0, 10, spec).size(), 1u);
 }
 
+TEST(PredictorFeatures, FillHistoryContinuesBackAndInterpolatesHoles) {
+  // Five states (t last): 0 and 1 unobserved, 2 observed at x = -2 moving 10 m/s along x, 3 a
+  // hole, 4 (t) at the origin with its heading turned 90 degrees (sin 1, cos 0).
+  std::vector<float> h(5 * cp::kStateSize, 0.0f);
+  const auto set = [&](int k, std::vector<float> v) { std::copy(v.begin(), v.end(), h.begin() + k * cp::kStateSize); };
+  set(2, {-2.0f, 0.0f, 10.0f, 0.0f, 0.0f, 1.0f, 1.0f});
+  set(4, {0.0f, 0.0f, 10.0f, 2.0f, 1.0f, 0.0f, 1.0f});
+  cp::fill_history(h.data(), 5, 0.1);
+  const auto at = [&](int k, int c) { return h[static_cast<std::size_t>(k * cp::kStateSize + c)]; };
+  EXPECT_NEAR(at(0, 0), -4.0f, 1e-5);  // 0.2 s before state 2 at 10 m/s
+  EXPECT_NEAR(at(1, 0), -3.0f, 1e-5);
+  EXPECT_NEAR(at(1, 2), 10.0f, 1e-6);
+  EXPECT_EQ(at(0, 6), 1.0f);
+  EXPECT_NEAR(at(3, 0), -1.0f, 1e-5);   // halfway between -2 and 0
+  EXPECT_NEAR(at(3, 3), 1.0f, 1e-5);
+  EXPECT_NEAR(at(3, 4), std::sqrt(0.5f), 1e-5);  // the heading halfway, renormalised
+  EXPECT_NEAR(at(3, 5), std::sqrt(0.5f), 1e-5);
+  EXPECT_EQ(at(3, 6), 1.0f);
+  EXPECT_EQ(at(4, 0), 0.0f);  // observed states untouched
+  // No observed state at all: nothing to fill from.
+  std::vector<float> blank(3 * cp::kStateSize, 0.0f);
+  cp::fill_history(blank.data(), 3, 0.1);
+  EXPECT_EQ(blank, std::vector<float>(3 * cp::kStateSize, 0.0f));
+  // Through the features of a model configured with it: a short history comes out whole.
+  cp::ModelConfig c = cp::make_config(cp::ModelKind::Catf);
+  c.history_fill = true;
+  EXPECT_TRUE(cp::FeatureSpec::of(c, false).fill_history);
+  EXPECT_TRUE(cp::config_from_text(cp::to_text(c), "test").history_fill);
+}
+
 TEST(PredictorFeatures, TheBusiestFrameIsTheEarliestWithTheMostAgents) {
   // Vehicle v drives frames 7v..7v+89: all six have 10 frames of history from frame 45 to 89.
   const catf::dataset::Recording rec = catf::test::road_recording(6, 90, 7);

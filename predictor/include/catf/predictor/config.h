@@ -155,6 +155,12 @@ struct ModelConfig {
   // the presets: on a map as small as MT's, mostly that colour, it did far worse
   // (docs/experiments/unknown_outside_map.md).
   bool unknown_outside_map = false;
+  // Short and holed histories (onboard perception: an agent that just came into view, a missed
+  // detection) filled before the model reads them: the states before the first observed one
+  // continued back from it at its own velocity, holes interpolated (fill_history in features.h).
+  // A model trained on whole histories is on familiar ground with them; the states are marked
+  // observed. Off: they stay blank (zeros, unobserved), as cut_histories trains them.
+  bool history_fill = false;
   // Training: the share of samples whose raster is cropped to a random rectangle around the
   // agent, the rest painted as beyond the map (needs unknown_outside_map; see
   // BatchBuilder::crop_maps), so that large unknown areas are not new at inference.

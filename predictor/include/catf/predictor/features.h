@@ -46,6 +46,8 @@ struct FeatureSpec {
   // Samples with missing future frames (at least half of them present; future_avail says which):
   // tracks from onboard perception have gaps (catf eval --gaps).
   bool partial_future = false;
+  bool fill_history = false;  // missing history states filled (ModelConfig::history_fill)
+  double dt = 0.1;            // seconds between states (for fill_history)
   bool unknown_outside_map = false;  // the raster paints beyond the map's extent kUnmappedColour
   bool neighbours = false;           // the neighbours' summed states per history state
 
@@ -116,6 +118,12 @@ class MapContext {
 // The history of track `track` at local frame `frame`: tokens x kStateSize into out, and the
 // agent's pose at t. The agent must be present at t.
 void history_features(const dataset::Track& track, std::int64_t frame, int history, float* out, double pose[3]);
+
+// Fills the unobserved states of one history (tokens x kStateSize, the last observed): those
+// before the first observed state continue back from it at its velocity (dt seconds a state),
+// those between two observed states are interpolated (headings renormalised). Each is then
+// marked observed. A history with no observed state is left alone.
+void fill_history(float* history, int tokens, double dt);
 
 // The neighbours of track `track` of `recording` over the same states as history_features:
 // tokens x kStateSize into out (see the top of this file).
