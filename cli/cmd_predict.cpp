@@ -32,6 +32,9 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const std::string tracks_path = args.require("--tracks");
   const std::string out_path = args.require("--out");
   const feasibility::FilterOptions filter = filter_options_flag(args, "--filter");
+  // --format long|interpret: the output's (catf's long CSV or an INTERACTION benchmark submission);
+  // any other value is the map's format, as in every command.
+  const std::string format = args.has("--format") && is_output_format(args.get("--format")) ? args.get("--format") : "long";
   const long batch = args.integer("--batch", 256);
   if (batch < 1) throw UsageError("--batch must be positive");
 
@@ -104,6 +107,8 @@ int cmd_predict(const std::vector<std::string>& argv) {
     after1 = feasibility::offroad_rate(opened.index, predictions, 1).rate;
     after3 = feasibility::offroad_rate(opened.index, predictions, k3).rate;
   }
+  // interpret: the benchmark's submission CSV; its agents must be of case files.
+  if (format == "interpret") predictions.format = feasibility::PredictionFormat::Interpret;
   feasibility::write_predictions(predictions, out_path);
 
   std::string frame_list;

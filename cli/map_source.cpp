@@ -15,7 +15,12 @@ namespace catf::cli {
 
 map::LoadOptions load_options(const Args& args) {
   map::LoadOptions options;
-  if (args.has("--format")) options.format = as_usage_error([&] { return map::parse_format(args.get("--format")); });
+  // --format names the map's format, unless it names an output format (catf predict --format
+  // interpret); --map-format names it either way.
+  const std::string format = args.has("--map-format") ? args.get("--map-format")
+                             : args.has("--format") && !is_output_format(args.get("--format")) ? args.get("--format")
+                                                                                                 : std::string();
+  if (!format.empty()) options.format = as_usage_error([&] { return map::parse_format(format); });
   if (args.has("--origin")) {
     const std::string text = args.get("--origin");
     const std::size_t comma = text.find(',');

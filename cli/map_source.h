@@ -17,8 +17,10 @@ struct OpenedMap {
   double load_ms = 0.0;
 };
 
-// Flags understood: --map, --format, --origin LAT,LON, --lenient, --cell-size.
-inline const std::set<std::string> kMapFlags = {"--map", "--format", "--origin", "--cell-size"};
+// Flags understood: --map, --format (or --map-format), --origin LAT,LON, --lenient, --cell-size.
+inline const std::set<std::string> kMapFlags = {"--map", "--format", "--map-format", "--origin", "--cell-size"};
+// The predictions formats that catf predict's --format takes; any other --format value is the map's.
+inline bool is_output_format(const std::string& value) { return value == "long" || value == "interpret"; }
 inline const std::set<std::string> kMapSwitches = {"--lenient"};
 
 map::LoadOptions load_options(const Args& args);

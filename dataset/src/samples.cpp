@@ -17,7 +17,11 @@ bool is_sample(const Recording& rec, std::size_t track, std::int64_t t, const Sa
   const Track& tr = rec.tracks[track];
   if (!tr.has(t)) return false;
   if (!o.types.empty() && !o.types.count(rec.type_names[tr.type])) return false;
-  if (!o.partial_history) {
+  // A benchmark case: its agents to predict at its present, with the history it has (padded as
+  // a short history is).
+  const bool is_case = rec.present_frame >= 0;
+  if (is_case && (t != rec.present_frame || !tr.to_predict)) return false;
+  if (!o.partial_history && !is_case) {
     if (t - o.history < tr.first_frame) return false;
     for (std::int64_t f = t - o.history; f < t; ++f)
       if (!tr.has(f)) return false;
@@ -39,6 +43,10 @@ std::vector<SampleRef> enumerate_samples(const Recording& rec, std::uint32_t ind
   std::vector<SampleRef> out;
   for (std::size_t i = 0; i < rec.tracks.size(); ++i) {
     const Track& tr = rec.tracks[i];
+    if (rec.present_frame >= 0) {  // a benchmark case: its present only, whatever the stride
+      if (is_sample(rec, i, rec.present_frame, o)) out.push_back(SampleRef{index, static_cast<std::uint32_t>(i), rec.present_frame});
+      continue;
+    }
     // The first candidate frame of the global stride grid at or after the track's start.
     std::int64_t t = (tr.first_frame + o.stride - 1) / o.stride * o.stride;
     for (; t < tr.end_frame(); t += o.stride)

@@ -271,6 +271,7 @@ DisplacementMetrics displacement_metrics(const PredictionsView& predictions, con
 double mean_neg_multi_log_likelihood(const PredictionsView& predictions, const GroundTruthView& truth,
                                      const std::vector<std::size_t>& match) {
   if (predictions.agents.empty()) return 0.0;
+  if (predictions.ranked_only) return std::numeric_limits<double>::quiet_NaN();  // no likelihood in a rank
   double sum = 0.0;
   for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
     const AgentPrediction& p = predictions.agents[a];

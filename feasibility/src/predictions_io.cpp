@@ -12,6 +12,7 @@
 #include "catf/feasibility/predictions.h"
 #include "catf/common/csv.h"
 #include "catf/common/file_io.h"
+#include "interpret_io.h"
 
 namespace catf::feasibility {
 
@@ -25,7 +26,13 @@ using csv::fail;
 using csv::finite_field;
 using csv::integer_field;
 
-const char* format_name(PredictionFormat format) { return format == PredictionFormat::Long ? "long" : "l5kit"; }
+const char* format_name(PredictionFormat format) {
+  switch (format) {
+    case PredictionFormat::Long: return "long";
+    case PredictionFormat::L5kit: return "l5kit";
+    default: return "interpret";
+  }
+}
 
 std::size_t PredictionsView::hypothesis_count() const {
   std::size_t n = 0;
@@ -109,19 +116,21 @@ void check_first_row(std::unordered_map<std::string, std::size_t>& seen, const s
          "duplicate agent: " + subject() + " is already given at line " + std::to_string(it->second));
 }
 
-enum class Kind { Long, L5kit, Unknown };
+enum class Kind { Long, L5kit, Interpret, Unknown };
 
 Kind header_kind(const std::vector<std::string_view>& header) {
   if (column(header, "scene_id") != npos && column(header, "mode") != npos) return Kind::Long;
   if (column(header, "timestamp") != npos && column(header, "track_id") != npos && column(header, "conf_0") != npos)
     return Kind::L5kit;
+  if (internal::is_submission_header(header)) return Kind::Interpret;
   return Kind::Unknown;
 }
 
 [[noreturn]] void unknown_header(const std::string& name) {
   fail(name, 1,
        std::string("header is neither the long format (") + kLongHeader +
-           ") nor l5kit's wide format (timestamp,track_id,conf_0,...,coord_x00,coord_y00,...)");
+           "), l5kit's wide format (timestamp,track_id,conf_0,...,coord_x00,coord_y00,...) nor an INTERACTION "
+           "benchmark submission (case_id,track_id,frame_id,timestamp_ms,x1,y1,...)");
 }
 
 // ---- shared by the long format and the ground truth -----------------------------------------
@@ -443,7 +452,7 @@ PredictionFormat prediction_format(std::string_view text, const std::string& nam
   if (!reader.next(header)) fail(name, 1, text.empty() ? "empty file, expected a header" : "blank line, expected the header");
   const Kind kind = header_kind(header);
   if (kind == Kind::Unknown) unknown_header(name);
-  return kind == Kind::Long ? PredictionFormat::Long : PredictionFormat::L5kit;
+  return kind == Kind::Long ? PredictionFormat::Long : kind == Kind::L5kit ? PredictionFormat::L5kit : PredictionFormat::Interpret;
 }
 
 PredictionFormat detect_prediction_format(const std::string& path) {
@@ -459,6 +468,7 @@ Predictions parse_predictions(std::string text, const std::string& name, const R
   switch (header_kind(names)) {
     case Kind::Long: return parse_long(reader, names, options);
     case Kind::L5kit: return parse_l5kit(reader, names, options);
+    case Kind::Interpret: return internal::parse_submission(reader, names);
     default: unknown_header(name);
   }
 }
@@ -685,7 +695,11 @@ std::string format_l5kit(const Predictions& p) {
 }  // namespace
 
 std::string format_predictions(const Predictions& p) {
-  return p.format == PredictionFormat::Long ? format_long(p) : format_l5kit(p);
+  switch (p.format) {
+    case PredictionFormat::Long: return format_long(p);
+    case PredictionFormat::L5kit: return format_l5kit(p);
+    default: return internal::format_submission(p);
+  }
 }
 
 Predictions first_steps(const Predictions& p, std::size_t steps) {

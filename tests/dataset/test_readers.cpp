@@ -61,14 +61,14 @@ TEST(Interaction, SharedVehicleTracks) {
 TEST(Interaction, HandMadeColumnsGapsAndCases) {
   const std::string text =
       "case_id,track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n"
-      "1,7,5,500,car,1,2,1,0,0,4,2\n"
-      "1,7,6,600,car,1.1,2,1,0,0,4,2\n"
-      "1,7,9,900,car,1.4,2,1,0,0,4,2\n"
-      "2,7,1,100,truck,5,5,0,0,1,9,2.5\n";
+      "1,7,6,600,car,1,2,1,0,0,4,2\n"
+      "1,7,7,700,car,1.1,2,1,0,0,4,2\n"
+      "1,7,10,1000,car,1.4,2,1,0,0,4,2\n"
+      "2,7,10,1000,truck,5,5,0,0,1,9,2.5\n";
   const std::vector<Recording> recs = parse_interaction_csv(text, "cases.csv");
   ASSERT_EQ(recs.size(), 2u);
   EXPECT_EQ(recs[0].scene_id, "cases_case1");
-  EXPECT_EQ(recs[0].frame_count, 5);  // frames 5..9
+  EXPECT_EQ(recs[0].frame_count, 5);  // frames 6..10
   const Track& t = recs[0].tracks.at(0);
   EXPECT_EQ(t.observed(), 3u);
   EXPECT_TRUE(t.has(0) && t.has(1) && !t.has(2) && !t.has(3) && t.has(4));
@@ -78,6 +78,52 @@ TEST(Interaction, HandMadeColumnsGapsAndCases) {
   const AgentState* mid = ped[0].tracks[0].at(1);
   EXPECT_NEAR(mid->vx, 10.0, 1e-9);  // 1 m per 0.1 s
   EXPECT_NEAR(mid->heading, 0.0, 1e-12);
+}
+
+TEST(Interaction, BenchmarkCasesHaveAPresentAndAgentsToPredict) {
+  // Two cases of frames 1..40 of the benchmark's validation file: track 1 a car seen throughout,
+  // track 2 a car that leaves after frame 30, P3 a pedestrian (empty psi_rad, length and width).
+  std::string text = "case_id,track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width\n";
+  for (const char* c : {"1.0", "2.0"})
+    for (int f = 1; f <= 40; ++f) {
+      const std::string fr = std::to_string(f), ts = std::to_string(100 * f), x = std::to_string(f);
+      text += std::string(c) + ",1," + fr + "," + ts + ",car," + x + ",0,10,0,0,4.5,1.8\n";
+      if (f <= 30) text += std::string(c) + ",2," + fr + "," + ts + ",car," + x + ",5,10,0,0,4.5,1.8\n";
+      text += std::string(c) + ",P3," + fr + "," + ts + ",pedestrian/bicycle," + x + ",9,1,0,,,\n";
+    }
+  const std::vector<Recording> recs = parse_interaction_csv(text, "DR_CHN_Merging_ZS0_val.csv");
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_EQ(recs[0].scene_id, "DR_CHN_Merging_ZS0_case1");  // "1.0" is case 1; the split suffix dropped
+  EXPECT_EQ(recs[1].scene_id, "DR_CHN_Merging_ZS0_case2");
+  EXPECT_EQ(recs[0].present_frame, 9);  // frame 10, local from frame 1
+  // Without track_to_predict: every vehicle seen in all 40 frames.
+  EXPECT_TRUE(recs[0].tracks[0].to_predict);
+  EXPECT_FALSE(recs[0].tracks[1].to_predict);
+  EXPECT_FALSE(recs[0].tracks[2].to_predict);
+  EXPECT_GT(recs[0].tracks[2].at(5)->length, 0.0);  // a person's extent, the heading from its motion
+  EXPECT_NEAR(recs[0].tracks[2].at(5)->heading, 0.0, 1e-9);
+  // Samples: the agents to predict at the present only, whatever the stride and the history.
+  SampleOptions o;
+  o.future = 30;
+  const std::vector<SampleRef> refs = enumerate_samples(recs, o);
+  ASSERT_EQ(refs.size(), 2u);
+  EXPECT_EQ(refs[0].frame, 9);
+  EXPECT_EQ(refs[0].track, 0u);
+  EXPECT_FALSE(is_sample(recs[0], 0, 19, o));
+
+  // The test files' track_to_predict column chooses instead (1 s observed: frames 1..10).
+  const std::string obs = "case_id,track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width,"
+                          "interesting_agent,track_to_predict\n"
+                          "3,4,9,900,car,0,0,1,0,0,4,2,0,0\n3,4,10,1000,car,0.1,0,1,0,0,4,2,0,0\n"
+                          "3,5,9,900,car,0,4,1,0,0,4,2,1,1\n3,5,10,1000,car,0.1,4,1,0,0,4,2,1,1\n";
+  const std::vector<Recording> test = parse_interaction_csv(obs, "DR_CHN_Merging_ZS0_obs.csv");
+  ASSERT_EQ(test.size(), 1u);
+  EXPECT_FALSE(test[0].tracks[0].to_predict);
+  EXPECT_TRUE(test[0].tracks[1].to_predict);
+  // A case without its present frame 10 is an error naming the file and the case.
+  catf::test::expect_error<DataError>(
+      [] { parse_interaction_csv("case_id,track_id,frame_id,x,y\n7,1,1,0,0\n7,1,2,1,0\n", "short.csv"); },
+      {"short.csv", "case 7", "frame 10"});
 }
 
 TEST(Interaction, WriteReadRoundTrip) {

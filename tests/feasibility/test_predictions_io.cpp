@@ -229,3 +229,57 @@ TEST(GroundTruth, ReadsAvailabilityAndValidates) {
 }
 
 }  // namespace
+
+namespace {
+
+// The benchmark's example submission's layout: case ids as floats, agent_type and
+// track_to_predict between the keys and the modalities, four modalities.
+const char* kSubmission =
+    "case_id,track_id,frame_id,timestamp_ms,agent_type,track_to_predict,x1,y1,x2,y2,x3,y3,x4,y4\n"
+    "1.0,7,12,1200,car,1,12,0,22,0,32,0,42,0\n"
+    "1.0,7,11,1100,car,1,11,0,21,0,31,0,41,0\n"
+    "2.0,9,11,1100,car,1,5,5,6,6,7,7,8,8\n"
+    "2.0,9,12,1200,car,1,5,5,6,6,7,7,8,8\n";
+
+}  // namespace
+
+TEST(SubmissionFormat, ReadsRankedModalitiesPerCaseAndTrack) {
+  const Predictions p = parse_predictions(kSubmission, "dir/DR_CHN_Merging_ZS0_sub.csv");
+  EXPECT_EQ(p.format, PredictionFormat::Interpret);
+  EXPECT_TRUE(p.ranked_only);
+  ASSERT_EQ(p.agents.size(), 2u);
+  EXPECT_EQ(p.agents[0].scene_id, "DR_CHN_Merging_ZS0_case1");  // the scenario, "1.0" as case 1
+  EXPECT_EQ(p.agents[0].agent_id, "7");
+  EXPECT_EQ(p.agents[0].steps, 2u);
+  ASSERT_EQ(p.agents[0].hypotheses(), 4u);
+  // Rank confidences (M - i) / (M (M + 1) / 2): 0.4, 0.3, 0.2, 0.1.
+  EXPECT_NEAR(p.agents[0].confidences[0], 0.4, 1e-12);
+  EXPECT_NEAR(p.agents[0].confidences[3], 0.1, 1e-12);
+  // Rows out of order are put in frame order: modality 2 of track 7 at frames 11 and 12.
+  EXPECT_EQ(p.hypothesis(0, 1)[0].x, 21);
+  EXPECT_EQ(p.hypothesis(0, 1)[1].x, 22);
+  // Written back and read again: the same agents, hypotheses and waypoints.
+  const Predictions again = parse_predictions(catf::feasibility::format_predictions(p), "DR_CHN_Merging_ZS0_sub.csv");
+  ASSERT_EQ(again.agents.size(), 2u);
+  EXPECT_EQ(again.waypoints, p.waypoints);
+  EXPECT_EQ(again.agents[1].scene_id, "DR_CHN_Merging_ZS0_case2");
+}
+
+TEST(SubmissionFormat, WritesTheMostConfidentFirstAndRefusesWhatItCannotSay) {
+  Predictions p = parse_predictions(kSubmission, "X_sub.csv");
+  std::swap(p.agents[0].confidences[0], p.agents[0].confidences[3]);  // modality 4 now the most confident
+  const std::string text = catf::feasibility::format_predictions(p);
+  EXPECT_NE(text.find("case_id,track_id,frame_id,timestamp_ms,agent_type,track_to_predict,x1,y1,x2,y2,x3,y3,x4,y4\n"),
+            std::string::npos);
+  EXPECT_NE(text.find("\n1,7,11,1100,car,1,41,0,"), std::string::npos) << text;
+  // Frames must run without gaps.
+  expect_error(
+      [] {
+        parse_predictions("case_id,track_id,frame_id,timestamp_ms,x1,y1\n1,7,11,1100,0,0\n1,7,13,1300,0,0\n", "g_sub.csv");
+      },
+      {"g_sub.csv", "case 1 track 7", "jumps from frame 11 to 13"});
+  // Only case scenes can be written as a submission.
+  Predictions other = parse_predictions(std::string(kHeader) + "s1,a,0,1,1,0,0\n", "pred.csv");
+  other.format = PredictionFormat::Interpret;
+  expect_error<FeasibilityError>([&] { catf::feasibility::format_predictions(other); }, {"'s1' is not a benchmark case"});
+}

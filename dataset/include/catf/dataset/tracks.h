@@ -26,6 +26,8 @@ struct Track {
   std::vector<AgentState> states;
   std::vector<std::uint8_t> present;  // same size as states; 1 where observed
   std::uint16_t type = 0;             // the type seen most often (ties: the one seen first)
+  // A benchmark case's agent to predict (Recording::present_frame >= 0); else unused.
+  bool to_predict = false;
 
   std::int64_t end_frame() const { return first_frame + static_cast<std::int64_t>(states.size()); }
   bool has(std::int64_t frame) const {
@@ -51,6 +53,10 @@ struct Recording {
   // States read from uncertain values (CommonRoad: a position shape's centre, an interval's
   // midpoint); 0 for formats that have none.
   std::size_t approximate_states = 0;
+  // A benchmark case (INTERACTION's prediction benchmark: frames 1..40, the present frame 10):
+  // the local frame of the present, whose only samples are the tracks with to_predict. -1: an
+  // ordinary recording, sampled at every stride.
+  std::int64_t present_frame = -1;
 
   double duration_s() const { return frame_count > 1 ? static_cast<double>(frame_count - 1) * dt : 0.0; }
   std::uint16_t intern_type(const std::string& name);

@@ -84,6 +84,7 @@ struct DisplacementMetrics {
 DisplacementMetrics displacement_metrics(const PredictionsView& predictions, const GroundTruthView& truth,
                                          const std::vector<std::size_t>& match, std::size_t k);
 // Mean over agents of neg_multi_log_likelihood over all of each agent's hypotheses.
+// NaN (JSON null) for ranked_only predictions: a rank is no likelihood.
 double mean_neg_multi_log_likelihood(const PredictionsView& predictions, const GroundTruthView& truth,
                                      const std::vector<std::size_t>& match);
 

@@ -25,8 +25,10 @@ namespace catf::feasibility {
 
 using map::Point;
 
-enum class PredictionFormat { Long, L5kit };
-const char* format_name(PredictionFormat format);  // "long", "l5kit"
+// Long: scene_id,agent_id,mode,confidence,step,x,y. L5kit: l5kit's wide CSV. Interpret: the
+// INTERACTION benchmark's submission CSV (interpret.h).
+enum class PredictionFormat { Long, L5kit, Interpret };
+const char* format_name(PredictionFormat format);  // "long", "l5kit", "interpret"
 
 // One agent's K hypotheses of H steps. The waypoint of hypothesis k at step t (0-based here,
 // step t+1 on disk) is Predictions::waypoints[offset + k * steps + t].
@@ -51,6 +53,9 @@ struct Predictions {
   std::vector<Point> waypoints;        // every waypoint, map-frame metres, flat (see AgentPrediction)
   std::size_t l5kit_modes = 0;         // l5kit: conf_ columns of the file read; written back as many
   bool l5kit_absolute = false;         // l5kit: coordinates were read (and are written) as absolute
+  // The confidences stand for an order only (a benchmark submission ranks its modalities and
+  // says nothing more): the NLL is not defined for them.
+  bool ranked_only = false;
 
   const Point* hypothesis(std::size_t agent, std::size_t k) const {
     const AgentPrediction& a = agents[agent];
@@ -84,13 +89,14 @@ class Span {
 // functions that only read predictions take one; a Predictions converts to it implicitly.
 struct PredictionsView {
   PredictionsView(const Predictions& p)  // NOLINT: implicit on purpose
-      : agents(p.agents), waypoints(p.waypoints), source(p.source) {}
+      : agents(p.agents), waypoints(p.waypoints), source(p.source), ranked_only(p.ranked_only) {}
   PredictionsView(Span<AgentPrediction> a, Span<Point> w, std::string name)
       : agents(a), waypoints(w), source(std::move(name)) {}
 
   Span<AgentPrediction> agents;
   Span<Point> waypoints;
   std::string source;  // for messages
+  bool ranked_only = false;  // Predictions::ranked_only
 
   const Point* hypothesis(std::size_t agent, std::size_t k) const {
     const AgentPrediction& a = agents[agent];
@@ -128,9 +134,13 @@ PredictionFormat prediction_format(std::string_view text, const std::string& nam
 // directory or a missing file.
 std::string read_predictions_text(const std::string& path);
 
-// Reads either format (chosen by the header). l5kit offsets need options.positions or
+// Reads any of the formats (chosen by the header). l5kit offsets need options.positions or
 // options.absolute. Hypotheses keep the order of their mode numbers (long) or k (l5kit); an l5kit
 // hypothesis with confidence 0 and every coordinate 0 is write_pred_csv's padding and is dropped.
+// A benchmark submission: one agent per (case, track), scene case_scene_id(the file's
+// scenario, the case), steps its frames in order (a run without gaps), modalities x1,y1.. (up
+// to 6) its hypotheses with rank confidences (M - i) / (M (M + 1) / 2) for modality i + 1 of M,
+// and ranked_only set.
 Predictions read_predictions(const std::string& path, const ReadOptions& options = {});
 // The same on text already in memory; `name` is used in messages.
 // (Taken by value: a caller done with the text moves it in, and no copy is made.)
@@ -141,7 +151,9 @@ Predictions parse_predictions(std::string text, const std::string& name, const R
 std::vector<AgentPosition> read_agent_positions(const std::string& path);
 std::vector<AgentPosition> parse_agent_positions(const std::string& text, const std::string& name);
 
-// Writes in predictions.format, atomically. Long: modes as in AgentPrediction::modes. l5kit: as
+// Writes in predictions.format, atomically. Interpret: agents of case scenes only, the 6 most
+// confident hypotheses as x1,y1..x6,y6 in order of confidence, frames 11.. (timestamp_ms 100 a
+// frame), agent_type car, track_to_predict 1. Long: modes as in AgentPrediction::modes. l5kit: as
 // many conf_ columns as the file read had (or as the most hypotheses of any agent, if more), an
 // agent with fewer hypotheses padded as write_pred_csv pads (confidence 0, coordinates 0);
 // offsets are written as waypoint - origin unless l5kit_absolute. Numbers are written in the
