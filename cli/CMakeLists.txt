@@ -15,7 +15,7 @@ target_link_libraries(catf PRIVATE catf_cli_support)
 target_compile_options(catf PRIVATE -Wall -Wextra)
 
 add_executable(catf-predict predict_main.cpp cmd_train.cpp cmd_predict.cpp cmd_eval.cpp cmd_calibrate.cpp cmd_ensemble.cpp cmd_model_info.cpp cmd_demo_predict.cpp
-               data_flags.cpp)
+               data_flags.cpp benchmark_cases.cpp)
 target_link_libraries(catf-predict PRIVATE catf_cli_support catf::predictor)
 target_compile_options(catf-predict PRIVATE -Wall -Wextra)
 add_dependencies(catf catf-predict)  # building catf builds both: catf starts catf-predict

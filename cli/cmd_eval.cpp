@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "benchmark_cases.h"
 #include "catf/predictor/predictor.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
@@ -58,8 +59,8 @@ int cmd_eval(const std::vector<std::string>& argv) {
   if (args.has("--truth-out")) feasibility::write_ground_truth(e.truth, args.get("--truth-out"));
   const std::string model_name = args.get("--model", "default");
   if (args.has("--json")) {
-    std::printf("{%s,\"model\":%s,\"split\":\"%s\",\"filter\":%s,\"predict_s\":%.3f}\n",
-                metrics_json(e).c_str(), json_string(model_name).c_str(),
+    std::printf("{%s%s,\"model\":%s,\"split\":\"%s\",\"filter\":%s,\"predict_s\":%.3f}\n",
+                metrics_json(e).c_str(), benchmark_json(data, features, e.predictions).c_str(), json_string(model_name).c_str(),
                 args.get("--split", "test").c_str(), args.has("--filter") ? "true" : "false", e.predict_s);
     return 0;
   }

@@ -7,35 +7,9 @@
 #include <map>
 #include <numeric>
 
-#include "catf/common/file_io.h"
 #include "catf/feasibility/interpret.h"
 
 namespace catf::feasibility {
-
-std::string canonical_case_id(std::string_view id) {
-  double v = 0.0;
-  if (csv::parse_double(id, v) && std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15)
-    return std::to_string(static_cast<long long>(v));
-  return std::string(id);
-}
-
-std::string benchmark_scenario(const std::string& path) {
-  std::string stem = catf::file_stem(path);
-  for (const char* suffix : {"_train", "_val", "_obs", "_test", "_sub"}) {
-    const std::size_t n = std::strlen(suffix);
-    if (stem.size() > n && stem.compare(stem.size() - n, n, suffix) == 0) return stem.substr(0, stem.size() - n);
-  }
-  return stem;
-}
-
-std::string case_scene_id(const std::string& scenario, std::string_view case_id) {
-  return scenario + "_case" + std::string(case_id);
-}
-
-std::string case_of_scene(const std::string& scene_id) {
-  const std::size_t at = scene_id.rfind("_case");
-  return at == std::string::npos || at + 5 == scene_id.size() ? std::string() : scene_id.substr(at + 5);
-}
 
 namespace internal {
 namespace {

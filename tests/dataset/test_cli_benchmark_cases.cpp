@@ -29,6 +29,7 @@ struct Cut {
   std::string path;
   std::size_t full_vehicles = 0;  // seen in all 40 frames of their case
   double cv_ade = 0.0;            // their constant-velocity ADE over frames 11..40, summed
+  double cv_misses = 0.0;         // and the benchmark's misses of it at frame 40
 };
 
 // Cases of 40 frames starting at each of `starts` (local frames of `rec`), frames renumbered
@@ -42,6 +43,7 @@ Cut cut_cases(const catf::dataset::Recording& rec, const std::vector<std::int64_
   for (std::size_t c = 0; c < starts.size(); ++c)
     for (const catf::dataset::Track& t : rec.tracks) {
       std::map<int, std::pair<double, double>> written;
+      double yaw = 0.0, speed = 0.0;
       for (int f = 1; f <= 40; ++f) {
         const catf::dataset::AgentState* s = t.at(starts[c] + f - 1);
         if (!s) continue;
@@ -49,6 +51,7 @@ Cut cut_cases(const catf::dataset::Recording& rec, const std::vector<std::int64_
                       100 * f, s->x, s->y, s->vx, s->vy, s->heading, s->length, s->width);
         out << buf;
         written[f] = {as_written(s->x), as_written(s->y)};
+        if (f == 40) yaw = as_written(s->heading), speed = std::hypot(as_written(s->vx), as_written(s->vy));
       }
       if (written.size() != 40) continue;
       ++cut.full_vehicles;
@@ -57,6 +60,12 @@ Cut cut_cases(const catf::dataset::Recording& rec, const std::vector<std::int64_
       double sum = 0.0;
       for (int k = 1; k <= 30; ++k) sum += std::hypot(x + dx * k - written[10 + k].first, y + dy * k - written[10 + k].second);
       cut.cv_ade += sum / 30.0;
+      // The miss, written out: 1 m across the truth's yaw at frame 40, and along it 1 m below
+      // 1.4 m/s, 2 m above 11 m/s, linear between.
+      const double ex = x + dx * 30 - written[40].first, ey = y + dy * 30 - written[40].second;
+      const double lon = std::cos(yaw) * ex + std::sin(yaw) * ey, lat = -std::sin(yaw) * ex + std::cos(yaw) * ey;
+      const double limit = speed < 1.4 ? 1.0 : speed > 11.0 ? 2.0 : 1.0 + (speed - 1.4) / 9.6;
+      cut.cv_misses += std::fabs(lat) > 1.0 || std::fabs(lon) > limit ? 1.0 : 0.0;
     }
   return cut;
 }
@@ -75,6 +84,13 @@ TEST(BenchmarkCases, EvalCountsTheFullVehiclesAndItsConstantVelocityIsExact) {
   ASSERT_EQ(cv.status, 0) << cv.err;
   EXPECT_EQ(json_value(cv.out, "samples"), static_cast<double>(cut.full_vehicles)) << cv.out;
   EXPECT_NEAR(json_value(cv.out, "minADE_1"), cut.cv_ade / static_cast<double>(cut.full_vehicles), 1e-5) << cv.out;
+  EXPECT_EQ(json_value(cv.out, "benchmark_agents"), static_cast<double>(cut.full_vehicles));
+  EXPECT_DOUBLE_EQ(json_value(cv.out, "MR_1"), cut.cv_misses / static_cast<double>(cut.full_vehicles)) << cv.out;
+  EXPECT_DOUBLE_EQ(json_value(cv.out, "MR_6"), json_value(cv.out, "MR_1"));  // one hypothesis
+  // The default model: fewer misses with six modalities than with its first.
+  const catf::test::CliRun model = run_catf("eval" + data);
+  ASSERT_EQ(model.status, 0) << model.err;
+  EXPECT_LE(json_value(model.out, "MR_6"), json_value(model.out, "MR_1")) << model.out;
 
   // A submission of the default model: 6 modalities of frames 11..40, read back as predictions.
   const std::string sub = (dir / "DR_USA_Intersection_EP0_sub.csv").string();

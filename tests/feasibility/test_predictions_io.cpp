@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "catf/feasibility/interpret.h"
 #include "catf/feasibility/predictions.h"
 #include "feasibility_test_support.h"
 
@@ -282,4 +283,18 @@ TEST(SubmissionFormat, WritesTheMostConfidentFirstAndRefusesWhatItCannotSay) {
   Predictions other = parse_predictions(std::string(kHeader) + "s1,a,0,1,1,0,0\n", "pred.csv");
   other.format = PredictionFormat::Interpret;
   expect_error<FeasibilityError>([&] { catf::feasibility::format_predictions(other); }, {"'s1' is not a benchmark case"});
+}
+
+TEST(SubmissionFormat, TheBenchmarksMissIsLateralOneMetreAndLongitudinalBySpeed) {
+  using catf::feasibility::benchmark_longitudinal_threshold;
+  using catf::feasibility::benchmark_miss;
+  EXPECT_EQ(benchmark_longitudinal_threshold(0.5), 1.0);
+  EXPECT_NEAR(benchmark_longitudinal_threshold(6.2), 1.5, 1e-12);
+  EXPECT_EQ(benchmark_longitudinal_threshold(20.0), 2.0);
+  // Truth heading north (yaw pi/2) at 20 m/s: 1.9 m ahead is within, 1.1 m to the side is not.
+  const double north = M_PI / 2;
+  EXPECT_FALSE(benchmark_miss({0.0, 1.9}, {0.0, 0.0}, north, 20.0));
+  EXPECT_TRUE(benchmark_miss({1.1, 0.0}, {0.0, 0.0}, north, 20.0));
+  EXPECT_TRUE(benchmark_miss({0.0, 1.9}, {0.0, 0.0}, north, 1.0));  // slow: 1 m along too
+  EXPECT_FALSE(benchmark_miss({0.9, -0.9}, {0.0, 0.0}, north, 1.0));
 }

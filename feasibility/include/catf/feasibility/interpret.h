@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include "catf/map/geometry.h"
+
 namespace catf::feasibility {
 
 inline constexpr long long kCasePresentFrame = 10;  // the present of a case: frames 1..10 observed
@@ -25,5 +27,13 @@ std::string benchmark_scenario(const std::string& path);
 std::string case_scene_id(const std::string& scenario, std::string_view case_id);
 // The case id of such a scene id; empty when it is not one.
 std::string case_of_scene(const std::string& scene_id);
+
+// The benchmark's miss rate (MR, its single-agent track): a modality misses when its position
+// at the last predicted frame is more than 1 m off the truth laterally or more than the
+// longitudinal threshold off along it, both in the frame of the truth's yaw (psi_rad) there; the
+// threshold is 1 m below 1.4 m/s, 2 m above 11 m/s and linear between, by the truth's speed
+// there. A case misses when all its modalities do.
+double benchmark_longitudinal_threshold(double speed);
+bool benchmark_miss(const map::Point& predicted, const map::Point& truth, double truth_yaw, double truth_speed);
 
 }  // namespace catf::feasibility

@@ -83,6 +83,9 @@ class Corpus {
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }
+  // File i's name in the features' scene ids ("LOCATION/vehicle_tracks_000"): a sample's scene id
+  // is it, or it + "/" + the recording's scene id when the file holds several recordings.
+  const std::string& file_name(std::size_t i) const { return file_name_[i]; }
   // Whole files dealt to the splits (at least three unpinned files), rather than time blocks of each.
   bool split_by_file() const { return by_file_; }
   dataset::Split file_split(std::size_t file) const { return file_split_[file]; }
