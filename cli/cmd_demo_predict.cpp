@@ -11,6 +11,7 @@
 
 #include "catf/dataset/raster.h"
 #include "catf/dataset/town.h"
+#include "catf/common/file_io.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/filter.h"
 #include "catf/feasibility/metrics.h"
@@ -20,6 +21,7 @@
 #include "commands.h"
 #include "data_flags.h"
 #include "map_source.h"
+#include "view_page.h"
 
 namespace catf::cli {
 
@@ -146,6 +148,12 @@ int cmd_demo(const std::vector<std::string>& argv) {
     dataset::write_png(path, image);
     std::printf("wrote %s\n", path.c_str());
   }
+  // The same scene as one page to open in a browser (catf view): every agent, the slider at t.
+  ViewInputs page;
+  page.index = &index, page.map = &town.map, page.recording = &recordings[0];
+  page.predictions = &filtered, page.truth = &truth, page.frame = frame;
+  catf::write_file_atomically(out_dir + "/view.html", view_page(page).html);
+  std::printf("wrote %s/view.html (open it in a browser)\n", out_dir.c_str());
   std::printf("done in %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return 0;
 }

@@ -21,6 +21,7 @@ int cmd_filter(const std::vector<std::string>& args);
 int cmd_dataset(const std::vector<std::string>& args);
 int cmd_generate(const std::vector<std::string>& args);
 int cmd_render(const std::vector<std::string>& args);
+int cmd_view(const std::vector<std::string>& args);
 int map_demo(const std::vector<std::string>& args);  // catf demo --map FILE
 
 // In catf-predict.

@@ -144,6 +144,16 @@ std::vector<CommandHelp> make_table() {
                       {"--l5kit-ego", "l5kit: the ego vehicle as track ego"}},
                      kPred}),
                "catf render --map map.osm --tracks tracks.csv --agent 17 --frame 250 --out a17.png --pred pred.csv", false});
+  t.push_back({"view", "one self-contained HTML page to look at a map, its tracks and predictions",
+               "catf view --map FILE [--tracks PATH] [--frame F] [--pred FILE] [--truth FILE] --out FILE.html",
+               join({kMap,
+                     {{"--tracks PATH", "the agents, with a time slider (one recording: the first, or --scene)"},
+                      {"--scene ID", "which recording of --tracks"},
+                      {"--frame F", "the file's frame number the slider starts at"},
+                      {"--truth FILE", "ground truth (scene_id,agent_id,step,x,y[,avail]) drawn as dots"},
+                      {"--out FILE.html", "the page (written atomically; it fetches nothing when opened)"}},
+                     kPred}),
+               "catf view --map map.osm --tracks tracks.csv --pred pred.csv --out view.html", false});
   t.push_back({"generate", "write a synthetic town (map, tracks, statistics)",
                "catf generate --out DIR [--seed 1] [--duration 600] [--vehicles 80] [--grid 4x4] [--block 170] [--json]",
                {{"--out DIR", "map.geojson, tracks.csv and town.json go here"},

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
                   {{"query", cmd_query}, {"map-info", cmd_map_info}, {"index", cmd_index},
                    {"offroad-rate", cmd_offroad_rate}, {"metrics", cmd_metrics}, {"filter", cmd_filter},
                    {"feasibility", cmd_feasibility},
-                   {"dataset", cmd_dataset}, {"generate", cmd_generate}, {"render", cmd_render}, {"demo", demo}},
+                   {"dataset", cmd_dataset}, {"generate", cmd_generate}, {"render", cmd_render}, {"view", cmd_view},
+                   {"demo", demo}},
                   run_predictor);
 }

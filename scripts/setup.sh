@@ -21,6 +21,7 @@ PACKAGES=(
   pybind11-dev python3-dev             # the Python package catf (docs/python.md)
   python3-numpy python3-pytest         # numpy in and out; its tests
   python3-matplotlib                   # its plotting example (examples/python)
+  chromium                             # the tests open catf view's page headless
 )
 
 missing=()
