@@ -11,6 +11,7 @@
 #include "catf/dataset/stats.h"
 #include "catf/dataset/town.h"
 #include "catf/feasibility/feasibility.h"
+#include "catf/feasibility/interpret.h"
 #include "cmd_feasibility_common.h"
 #include "map_source.h"
 #include "tracks_flag.h"
@@ -221,8 +222,12 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   out.truth = predictor::to_ground_truth(features);
   out.samples = features.count;
   // One agent appears in many samples: key each sample by its frame too, so they match one to one.
+  // A benchmark case's agent is sampled once, at frame 10: its key is the case's scene, as a
+  // submission names it (so catf metrics matches a submission to this truth).
   for (std::size_t i = 0; i < features.count; ++i) {
-    const std::string key = features.scene_id[i] + "@" + std::to_string(features.frame_id[i]);
+    const std::string& scene = features.scene_id[i];
+    const bool is_case = features.frame_id[i] == feasibility::kCasePresentFrame && !feasibility::case_of_scene(scene).empty();
+    const std::string key = is_case ? scene.substr(scene.rfind('/') + 1) : scene + "@" + std::to_string(features.frame_id[i]);
     out.predictions.agents[i].scene_id = key;
     out.truth.agents[i].scene_id = key;
   }

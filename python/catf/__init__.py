@@ -26,6 +26,7 @@ from ._catf import (  # noqa: F401
     load_map,
     metrics,
     offroad_rate,
+    read_predictions,
     read_tracks,
 )
 
@@ -54,5 +55,5 @@ def __dir__():
 __all__ = [
     "DataError", "Error", "FeasibilityError", "Filtered", "Forecast", "GridIndex", "Map", "MapError",
     "Polygon", "Predictor", "PredictorError", "Tracks", "feasibility", "filter", "load_map", "metrics",
-    "offroad_rate", "read_tracks", "set_threads", "allocator_tuned",
+    "offroad_rate", "read_predictions", "read_tracks", "set_threads", "allocator_tuned",
 ]

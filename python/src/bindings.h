@@ -11,5 +11,6 @@ void bind_feasibility(pybind11::module_& m);  // feasibility (feasibility.cpp)
 void bind_filter(pybind11::module_& m);   // filter (filter.cpp)
 void bind_metrics(pybind11::module_& m);  // metrics (metrics.cpp)
 void bind_tracks(pybind11::module_& m);   // read_tracks, Tracks (tracks.cpp)
+void bind_predictions(pybind11::module_& m);  // read_predictions (predictions.cpp)
 
 }  // namespace catf::python

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_catf, m) {
   catf::python::bind_filter(m);
   catf::python::bind_metrics(m);
   catf::python::bind_tracks(m);
+  catf::python::bind_predictions(m);
 }

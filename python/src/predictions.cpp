@@ -52,3 +52,57 @@ feasibility::Unmapped unmapped_policy(const std::string& name) {
 }
 
 }  // namespace catf::python
+
+namespace catf::python {
+namespace {
+
+// A predictions file as arrays: every agent must have the same K and T (a numpy array is square).
+py::dict read_predictions_file(const std::string& path, bool renormalize) {
+  feasibility::ReadOptions options;
+  options.renormalize = renormalize;
+  options.absolute = true;  // l5kit's wide CSV: absolute coordinates (offsets need their positions)
+  feasibility::Predictions p;
+  {
+    py::gil_scoped_release release;
+    p = feasibility::read_predictions(path, options);
+  }
+  const std::size_t n = p.agents.size(), k = n ? p.agents[0].hypotheses() : 0, t = n ? p.agents[0].steps : 0;
+  for (const feasibility::AgentPrediction& a : p.agents)
+    if (a.hypotheses() != k || a.steps != t)
+      throw py::value_error(path + ": agents have different numbers of hypotheses or steps (" + a.scene_id + " " +
+                            a.agent_id + ": " + std::to_string(a.hypotheses()) + " x " + std::to_string(a.steps) +
+                            ", the first " + std::to_string(k) + " x " + std::to_string(t) + "): not one array");
+  py::array_t<double> traj({n, k, t, std::size_t{2}}), conf({n, k});
+  double* w = traj.mutable_data();
+  for (const map::Point& q : p.waypoints) *w++ = q.x, *w++ = q.y;
+  double* c = conf.mutable_data();
+  py::list scenes, agents;
+  for (const feasibility::AgentPrediction& a : p.agents) {
+    for (double v : a.confidences) *c++ = v;
+    scenes.append(a.scene_id), agents.append(a.agent_id);
+  }
+  py::dict d;
+  d["trajectories"] = traj;
+  d["confidences"] = conf;
+  d["scene_id"] = scenes;
+  d["agent_id"] = agents;
+  d["format"] = feasibility::format_name(p.format);
+  d["ranked_only"] = p.ranked_only;
+  return d;
+}
+
+}  // namespace
+
+void bind_predictions(py::module_& m) {
+  m.def("read_predictions", &read_predictions_file, py::arg("path"), py::kw_only(), py::arg("renormalize") = false,
+        R"(read_predictions(path, *, renormalize=False) -> dict
+
+A predictions file in any format catf reads (the long CSV, l5kit's wide CSV with absolute
+coordinates, an INTERACTION benchmark submission), as arrays for offroad_rate, filter and
+metrics: "trajectories" (N, K, T, 2) float64 map-frame metres, "confidences" (N, K), "scene_id"
+and "agent_id" (lists of N), "format" ("long", "l5kit", "interpret") and "ranked_only" (True for
+a submission: its confidences are rank confidences, docs/cli.md). Every agent must have the same
+K and T (ValueError otherwise). Errors in the file raise catf.Error naming file and line.)");
+}
+
+}  // namespace catf::python

@@ -101,6 +101,14 @@ TEST(BenchmarkCases, EvalCountsTheFullVehiclesAndItsConstantVelocityIsExact) {
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "case_id,track_id,frame_id,timestamp_ms,agent_type,track_to_predict,x1,y1,x2,y2,x3,y3,x4,y4,x5,y5,x6,y6");
+  // The submission against eval's truth of the same cases: scenes and agents match one to one,
+  // and its minADE_6 is the model's own; no NLL for ranks.
+  const std::string truth = (dir / "truth.csv").string();
+  ASSERT_EQ(run_catf("eval" + data + " --truth-out " + truth).status, 0);
+  const catf::test::CliRun metrics = run_catf("metrics --map " + map + " --pred " + sub + " --truth " + truth + " --json");
+  ASSERT_EQ(metrics.status, 0) << metrics.err;
+  EXPECT_NEAR(json_value(metrics.out, "minADE_6"), json_value(model.out, "minADE_6"), 1e-6) << metrics.out;
+  EXPECT_NE(metrics.out.find("\"nll\":null"), std::string::npos) << metrics.out;
   const catf::test::CliRun rate = run_catf("offroad-rate --map " + map + " --pred " + sub + " --k 6 --json");
   ASSERT_EQ(rate.status, 0) << rate.err;
   EXPECT_EQ(json_value(rate.out, "agents"), static_cast<double>(cut.full_vehicles)) << rate.out;
