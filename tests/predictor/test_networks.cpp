@@ -71,18 +71,31 @@ TEST(PredictorLosses, NllMatchesHandComputationAndL5kit) {
   EXPECT_NEAR(v, ref, 1e-3 * ref);
 }
 
-TEST(PredictorLosses, OffroadSurrogateValuesAndGradient) {
-  // Drivable: the square [0, 10]^2. A hypothesis point 2 m right of it, in map frame, through an
-  // agent at (5, 5) heading +90 degrees: agent-frame (0, -7) is map (12, 5).
+// The drivable square [0, 10]^2, its index and its signed distance field at 5 cm.
+struct SquareField {
+  catf::map::GridIndex index;
+  catf::feasibility::SignedDistanceField sdf;
+  std::vector<const catf::feasibility::SignedDistanceField*> sdfs() const { return {&sdf}; }
+};
+
+SquareField square_field() {
   catf::map::DrivableMap map;
   catf::map::Polygon sq;
   sq.outer = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
   catf::map::add_polygon(map, sq);
-  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
+  catf::map::GridIndex index = catf::map::GridIndex::build(map);
   catf::feasibility::SdfOptions so;
   so.resolution = 0.05;
-  const auto sdf = catf::feasibility::SignedDistanceField::build(index, so);
-  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs{&sdf};
+  auto sdf = catf::feasibility::SignedDistanceField::build(index, so);
+  return {std::move(index), std::move(sdf)};
+}
+
+TEST(PredictorLosses, OffroadSurrogateValuesAndGradient) {
+  // Drivable: the square [0, 10]^2. A hypothesis point 2 m right of it, in map frame, through an
+  // agent at (5, 5) heading +90 degrees: agent-frame (0, -7) is map (12, 5).
+  const SquareField square = square_field();
+  const catf::map::GridIndex& index = square.index;
+  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = square.sdfs();
   Tensor traj = torch::tensor({0.0f, -7.0f, 0.0f, 0.0f}).view({1, 1, 2, 2}).set_requires_grad(true);
   const Tensor pose = torch::tensor({5.0f, 5.0f, float(M_PI / 2)}).view({1, 3});
   const Tensor map_pts = ci::to_map_frame(traj, pose);
@@ -107,15 +120,8 @@ TEST(PredictorLosses, OffroadSurrogateValuesAndGradient) {
 TEST(PredictorLosses, OffroadSurrogateLeavesTheAgentsOwnPlaceAlone) {
   // The square [0, 10]^2 is drivable; an agent at (5, 5) heading +90 degrees, so agent-frame
   // (0, -7) is map (12, 5), 2 m off the road, and (0, -9) is map (14, 5), 4 m off.
-  catf::map::DrivableMap map;
-  catf::map::Polygon sq;
-  sq.outer = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
-  catf::map::add_polygon(map, sq);
-  const catf::map::GridIndex index = catf::map::GridIndex::build(map);
-  catf::feasibility::SdfOptions so;
-  so.resolution = 0.05;
-  const auto sdf = catf::feasibility::SignedDistanceField::build(index, so);
-  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs{&sdf};
+  const SquareField square = square_field();
+  const std::vector<const catf::feasibility::SignedDistanceField*> sdfs = square.sdfs();
   Tensor traj = torch::tensor({0.0f, -7.0f, 0.0f, -9.0f}).view({1, 1, 2, 2}).set_requires_grad(true);
   const Tensor pose = torch::tensor({5.0f, 5.0f, float(M_PI / 2)}).view({1, 3});
   const std::vector<std::uint16_t> ids{0};
