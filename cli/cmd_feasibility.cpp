@@ -65,14 +65,7 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
   const OpenedMap opened = open_map(args);
   const feasibility::Plausibility plausible = check_plausible(args, opened.index, feasibility::positions_at_t(predictions),
                                                               args.get("--pred"), "predicted positions at t");
-  const dataset::FeasibilityInputs in = tracks_inputs(args, predictions, opened.index, stationary);
-  const std::vector<std::uint8_t> waypoints = feasibility::check_waypoints(opened.index, predictions, checks.options);
-  const std::vector<std::uint8_t> hypotheses =
-      feasibility::check_hypotheses(predictions, waypoints, in.agents, in.scenes, options);
-  feasibility::FeasibilityReport r =
-      feasibility::feasibility_report(predictions, waypoints, hypotheses, {1, 3, 6}, checks.options.unmapped);
-  r.agents_with_track = in.agents_with_track;
-  r.stationary_agents = in.stationary_agents;
+  const feasibility::FeasibilityReport r = feasibility_checks(args, predictions, opened.index, options, stationary);
   if (args.has("--json")) {
     std::printf("{%s%s}\n", feasibility::feasibility_json(r).c_str(), feasibility::plausibility_json(plausible).c_str());
     return 0;

@@ -1,11 +1,13 @@
 // catf metrics: r_o,K, minADE_K and minFDE_K for K = 1, 3, 6, and l5kit's neg_multi_log_likelihood.
 
 #include <cstdio>
+#include <optional>
 
 #include "catf/feasibility/metrics.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
 #include "map_source.h"
+#include "tracks_flag.h"
 
 namespace catf::cli {
 namespace {
@@ -41,7 +43,7 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kPredFlags.begin(), kPredFlags.end());
   valued.insert(kCheckFlags.begin(), kCheckFlags.end());
-  valued.insert({"--truth", "--steps"});
+  valued.insert({"--truth", "--steps", "--tracks", "--tracks-format", "--frame"});
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kPredSwitches.begin(), kPredSwitches.end());
   switches.insert("--json");
@@ -70,6 +72,20 @@ int cmd_metrics(const std::vector<std::string>& argv) {
     for (const feasibility::MetricsAtK& m : e.at_k)
       line += ",\"offroad_waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.offroad_waypoints) +
               ",\"waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.waypoints);
+    // With --tracks, catf feasibility's kinematic and collision rates (each agent's state at t and
+    // the parked cars from the tracks); null without: no state at t to check against.
+    std::optional<feasibility::FeasibilityReport> report;
+    if (args.has("--tracks")) {
+      feasibility::FeasibilityOptions options;
+      options.road = checks.options;
+      report = feasibility_checks(args, predictions, opened.index, options);
+    }
+    const std::size_t ks[] = {1, 3, 6};  // feasibility_checks's
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string k = std::to_string(ks[i]);
+      line += ",\"kinematic_rate_" + k + "\":" + (report ? json_number(report->rates[i].kinematic_rate) : "null") +
+              ",\"collision_rate_" + k + "\":" + (report ? json_number(report->rates[i].collision_rate) : "null");
+    }
     line += ",\"avail\":" + std::string(truth.has_avail ? "true" : "false");
     line += ",\"map\":" + json_string(args.get("--map")) + ",\"pred\":" + json_string(args.get("--pred")) +
             ",\"truth\":" + json_string(truth_path) + feasibility::plausibility_json(plausible) + "}\n";

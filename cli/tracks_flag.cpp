@@ -53,4 +53,18 @@ dataset::FeasibilityInputs tracks_inputs(const Args& args, const feasibility::Pr
   return in;
 }
 
+feasibility::FeasibilityReport feasibility_checks(const Args& args, const feasibility::Predictions& predictions,
+                                                  const map::GridIndex& index,
+                                                  const feasibility::FeasibilityOptions& options,
+                                                  const dataset::ObstacleOptions& obstacles) {
+  const dataset::FeasibilityInputs in = tracks_inputs(args, predictions, index, obstacles);
+  const std::vector<std::uint8_t> waypoints = feasibility::check_waypoints(index, predictions, options.road);
+  const std::vector<std::uint8_t> hypotheses = feasibility::check_hypotheses(predictions, waypoints, in.agents, in.scenes, options);
+  feasibility::FeasibilityReport r =
+      feasibility::feasibility_report(predictions, waypoints, hypotheses, {1, 3, 6}, options.road.unmapped);
+  r.agents_with_track = in.agents_with_track;
+  r.stationary_agents = in.stationary_agents;
+  return r;
+}
+
 }  // namespace catf::cli

@@ -10,6 +10,7 @@
 #include "catf/dataset/readers.h"
 #include "catf/dataset/tracks.h"
 #include "catf/feasibility/plausibility.h"
+#include "catf/feasibility/report.h"
 #include "catf/map/grid_index.h"
 
 namespace catf::cli {
@@ -29,6 +30,13 @@ std::vector<dataset::Recording> read_tracks_flag(const Args& args, const map::Gr
 // a warning when no agent has a track at t. Without --tracks: every agent unknown.
 dataset::FeasibilityInputs tracks_inputs(const Args& args, const feasibility::Predictions& predictions,
                                          const map::GridIndex& index, const dataset::ObstacleOptions& obstacles = {});
+
+// The road (options.road), kinematic and collision checks of the predictions against --tracks
+// (tracks_inputs), as catf feasibility reports them for K = 1, 3, 6.
+feasibility::FeasibilityReport feasibility_checks(const Args& args, const feasibility::Predictions& predictions,
+                                                  const map::GridIndex& index,
+                                                  const feasibility::FeasibilityOptions& options,
+                                                  const dataset::ObstacleOptions& obstacles = {});
 
 }  // namespace catf::cli
 

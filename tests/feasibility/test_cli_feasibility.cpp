@@ -246,6 +246,20 @@ TEST_F(Cli, FeasibilityReportsTheRoadKinematicsAndCollisions) {
   for (const char* key : {"offroad_rate_6", "offroad_hypothesis_rate_6", "kinematic_rate_6", "collision_rate_6", "waypoints",
                           "offroad_waypoints", "positions_outside_map"})
     EXPECT_FALSE(std::isnan(json_value(r.out, key))) << key << " missing in " << r.out;
+  // catf metrics with --tracks reports the same kinematic and collision rates (truth: h0);
+  // without --tracks they are null (no state at t to check against).
+  std::string g = "scene_id,agent_id,step,x,y\n";
+  for (int t = 1; t <= 30; ++t) g += "rec@120,a," + std::to_string(t) + "," + std::to_string(19.0 + t) + ",1\n";
+  const std::string truth_path = (dir / "truth.csv").string();
+  catf::test::write_text(truth_path, g);
+  const std::string metrics = "metrics --map " + kDemoMap + " --pred " + pred_path + " --truth " + truth_path;
+  CommandRun m = catf(metrics + " --tracks " + tracks_path + " --json");
+  ASSERT_EQ(m.status, 0) << m.err;
+  for (const char* key : {"kinematic_rate_1", "kinematic_rate_3", "collision_rate_1", "collision_rate_3"})
+    EXPECT_EQ(json_value(m.out, key), json_value(r.out, key)) << key << ": " << m.out;
+  m = catf(metrics + " --json");
+  ASSERT_EQ(m.status, 0) << m.err;
+  EXPECT_NE(m.out.find("\"kinematic_rate_3\":null"), std::string::npos) << m.out;
   // p stood for only 12 s: at --stationary-for 20 it is no obstacle.
   r = catf(base + " --tracks " + tracks_path + " --stationary-for 20 --json");
   EXPECT_EQ(json_value(r.out, "collision_rate_1"), 0.0);
