@@ -11,8 +11,11 @@ export ASAN_OPTIONS=halt_on_error=1:abort_on_error=1:detect_stack_use_after_retu
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
 # The scripts' pipelines (label `pipeline`) test bash and Python around catf commands that the
-# CLI tests already run here. Two tests that check how well a model learns or predicts are left
-# to the plain run too: under the sanitizers they took 77 and 50 s, and the training and
-# evaluation code they drive runs here in the other tests. Both keep CI within its 30 minutes.
+# CLI tests already run here. Tests that spend their time training in libtorch's kernels are left
+# to the plain run too: a model learning (77 s here), the default model beating constant
+# velocity (50 s), two ranks training together (84 s), training killed and resumed (46 s),
+# calibrating (51 s) and joining an ensemble (40 s, 2026-12-24). The code they drive around the
+# kernels (checkpoints, the resume state, the ranks' errors, calibration) runs here in the other
+# tests and the fuzzers. Together they keep CI within its 30 minutes.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE pipeline \
-  -E 'install_and_embed|PredictorNetworks.ATinyBatchOverfits|CliEval.DefaultModelBeatsConstantVelocityAndTheFilterHelps'
+  -E 'install_and_embed|PredictorNetworks.ATinyBatchOverfits|CliEval.DefaultModelBeatsConstantVelocityAndTheFilterHelps|CliDistributed.TwoRanksEndWithTheWeightsOfOneProcess|CrashSafety.KilledTrainingResumesFromTheLastSavedEpoch|CliCalibrate.MeasuresRankConfidencesAndTheCalibratedModelEvaluates|CliEnsemble.JoinsModelsThatThenEvaluateAndRefusesTraining'
