@@ -13,9 +13,10 @@ export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp
 # The scripts' pipelines (label `pipeline`) test bash and Python around catf commands that the
 # CLI tests already run here. Tests that spend their time training in libtorch's kernels are left
 # to the plain run too: a model learning (77 s here), the default model beating constant
-# velocity (50 s), two ranks training together (84 s), training killed and resumed (46 s),
-# calibrating (51 s) and joining an ensemble (40 s, 2026-12-24). The code they drive around the
-# kernels (checkpoints, the resume state, the ranks' errors, calibration) runs here in the other
-# tests and the fuzzers. Together they keep CI within its 30 minutes.
+# velocity (50 s), two ranks training together (84 s) or one waiting for a missing peer (41 s),
+# training killed and resumed (46 s), calibrating (51 s), joining an ensemble (40 s) and a
+# train-then-predict journey (22 s; 2026-12-24). The code they drive around the kernels
+# (checkpoints, the resume state, calibration, prediction) runs here in the other tests and the
+# fuzzers. Together they keep CI within its 30 minutes.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE pipeline \
-  -E 'install_and_embed|PredictorNetworks.ATinyBatchOverfits|CliEval.DefaultModelBeatsConstantVelocityAndTheFilterHelps|CliDistributed.TwoRanksEndWithTheWeightsOfOneProcess|CrashSafety.KilledTrainingResumesFromTheLastSavedEpoch|CliCalibrate.MeasuresRankConfidencesAndTheCalibratedModelEvaluates|CliEnsemble.JoinsModelsThatThenEvaluateAndRefusesTraining'
+  -E 'install_and_embed|PredictorNetworks.ATinyBatchOverfits|CliEval.DefaultModelBeatsConstantVelocityAndTheFilterHelps|CliDistributed.TwoRanksEndWithTheWeightsOfOneProcess|CrashSafety.KilledTrainingResumesFromTheLastSavedEpoch|CliCalibrate.MeasuresRankConfidencesAndTheCalibratedModelEvaluates|CliEnsemble.JoinsModelsThatThenEvaluateAndRefusesTraining|CliDistributed.AMissingPeerEndsTheRankWithAClearError|PredictorCli.TrainOneEpochThenPredictEveryAgentAtAFrame'
