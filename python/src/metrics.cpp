@@ -116,6 +116,15 @@ py::dict metrics(const py::object& trajectories, const py::object& confidences, 
     e = evaluate(index, p, t, ks, options);
   }
   py::dict d = metrics_dict(e, index != nullptr, t.given);
+  if (index) {
+    // catf metrics's kinematic and collision rates need each agent's state at t from --tracks,
+    // which arrays do not carry: None, as the command says without --tracks (catf.feasibility
+    // computes them).
+    for (const char* k : {"1", "3", "6"}) {
+      d[py::str(std::string("kinematic_rate_") + k)] = py::none();
+      d[py::str(std::string("collision_rate_") + k)] = py::none();
+    }
+  }
   if (index) {  // the ground truth against the map, as catf metrics checks it
     const feasibility::Plausibility plausible = feasibility::plausibility(*index, feasibility::truth_positions(t.view()));
     d["positions_outside_map"] = plausible.outside_rate();
@@ -150,8 +159,10 @@ Returns a dict with the keys of `catf metrics --json` (catf eval's names) but th
 (map, pred, truth): agents, hypotheses, samples (= agents), minADE_K, minFDE_K, offroad_rate_K,
 outside_map_rate_K, outside_map_rate, nll, offroad_waypoints_K, waypoints_K, avail (whether
 avail was given), positions_outside_map and positions_not_drivable (the ground truth's
-positions against the map: a UserWarning past 5 %, as catf metrics warns). Without an index
-the off-road, outside-map and position keys are absent.)");
+positions against the map: a UserWarning past 5 %, as catf metrics warns), and
+kinematic_rate_K and collision_rate_K (K = 1, 3, 6) as None: they need each agent's state at t,
+which catf metrics takes from --tracks and catf.feasibility from its tracks. Without an index
+the off-road, outside-map, position, kinematic and collision keys are absent.)");
 }
 
 }  // namespace catf::python

@@ -38,7 +38,8 @@ def test_equals_the_cli_exactly(demo_index, demo_predictions, truth, tmp_path, w
     # Without a map: the same displacement metrics and NLL, no off-road keys.
     bare = catf.metrics(trajectories, confidences, gt, avail if with_avail else None)
     assert bare == {k: v for k, v in py.items()
-                    if "offroad" not in k and not k.startswith(("waypoints_", "positions_", "outside_map"))}
+                    if "offroad" not in k and not k.startswith(("waypoints_", "positions_", "outside_map", "kinematic_", "collision_"))}
+    assert py["kinematic_rate_3"] is None and py["collision_rate_1"] is None  # no states at t in arrays
 
 
 def test_unmapped_exclude_and_other_ks(demo_index, demo_predictions, truth, tmp_path):
