@@ -14,6 +14,9 @@ option(CATF_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CATF_BUILD_BENCH "Build the benchmarks (needs GEOS)" ON)
 option(CATF_BUILD_PYTHON "Build the Python package catf when pybind11 is found (docs/python.md)" ON)
 option(CATF_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see scripts/fuzz.sh)" OFF)
+# The suites' command-line tests need the catf tool (and catf-predict, libtorch's) built first;
+# scripts/tsan.sh, which leaves those tests out, turns this off and builds no libtorch code.
+option(CATF_TESTS_NEED_CLI "Build the catf tool before the test suites that run it" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -10,6 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/configure_sanitized.sh
 configure_sanitized build-tsan Tsan thread
+cmake -S . -B build-tsan -DCATF_TESTS_NEED_CLI=OFF > /dev/null  # no catf tool: its tests are left out
 cmake --build build-tsan -j"$(nproc)" --target catf_common_tests catf_map_tests catf_feasibility_tests
 export TSAN_OPTIONS=halt_on_error=1:exitcode=66
 build-tsan/bin/catf_common_tests --gtest_brief=1

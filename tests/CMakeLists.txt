@@ -42,7 +42,9 @@ foreach(part feasibility dataset predictor)
     CATF_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CATF_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
   gtest_discover_tests(catf_${part}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-  add_dependencies(catf_${part}_tests catf)  # suites also run the command-line tool
+  if(CATF_TESTS_NEED_CLI)
+    add_dependencies(catf_${part}_tests catf)  # suites also run the command-line tool
+  endif()
 endforeach()
 add_dependencies(catf_feasibility_tests obstacles_octomap)
 # The predictor suite tests the networks directly: the internal headers and libtorch.
