@@ -16,10 +16,8 @@ std::map<std::string, dataset::Recording> case_recordings(const predictor::Corpu
   std::map<std::string, dataset::Recording> out;
   for (std::size_t i = 0; i < corpus.files().size(); ++i) {
     std::vector<dataset::Recording> recs = dataset::read_tracks(corpus.files()[i].tracks);
-    const bool several = recs.size() > 1;
     for (dataset::Recording& r : recs)
-      if (r.present_frame >= 0)
-        out.emplace(several ? corpus.file_name(i) + "/" + r.scene_id : corpus.file_name(i), std::move(r));
+      if (r.present_frame >= 0) out.emplace(corpus.scene_id(i, r.scene_id, recs.size()), std::move(r));
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "catf/dataset/feasibility_inputs.h"
 #include "catf/feasibility/feasibility.h"
 #include "viewer_page.h"
 
@@ -15,17 +16,6 @@ using Json = nlohmann::ordered_json;
 using FrameOf = std::function<Json(const std::string&)>;
 
 double cm(double v) { return std::round(v * 100.0) / 100.0; }  // the page's precision: 1 cm
-
-// A box of interest: where the agents and predictions are, with a margin; the whole map without them.
-struct Region {
-  map::Box box;
-  void add(double x, double y) {
-    if (box.min_x > box.max_x) box = {x, y, x, y};
-    box.min_x = std::min(box.min_x, x), box.min_y = std::min(box.min_y, y);
-    box.max_x = std::max(box.max_x, x), box.max_y = std::max(box.max_y, y);
-  }
-  bool empty() const { return box.min_x > box.max_x; }
-};
 
 // Rings of the polygons that meet the region, their vertices closer than 0.1 m to the last kept
 // one dropped: a city map stays a few megabytes around a scene.
@@ -42,9 +32,8 @@ Json polygons(const map::DrivableMap& m, const map::Box& region, std::size_t& ve
     return flat;
   };
   for (const map::Polygon& poly : m.polygons) {
-    map::Box b{1e300, 1e300, -1e300, -1e300};
-    for (const map::Point& p : poly.outer)
-      b.min_x = std::min(b.min_x, p.x), b.min_y = std::min(b.min_y, p.y), b.max_x = std::max(b.max_x, p.x), b.max_y = std::max(b.max_y, p.y);
+    map::Box b;
+    for (const map::Point& p : poly.outer) b.expand(p);
     if (b.max_x < region.min_x || b.min_x > region.max_x || b.max_y < region.min_y || b.min_y > region.max_y) continue;
     Json rings = Json::array({ring_json(poly.outer)});
     for (const map::Ring& h : poly.holes) rings.push_back(ring_json(h));
@@ -75,25 +64,20 @@ Json tracks_json(const dataset::Recording& rec) {
 
 // The local frame of a scene id's @FRAME, or null when it has none.
 Json frame_of(const std::string& scene, const dataset::Recording* rec) {
-  const std::size_t at = scene.rfind('@');
-  if (at == std::string::npos || !rec) return nullptr;
-  try {
-    return std::stoll(scene.substr(at + 1)) - rec->first_frame_id;
-  } catch (const std::exception&) {
-    return nullptr;
-  }
+  const std::optional<dataset::SceneFrame> at = rec ? dataset::split_scene_frame(scene) : std::nullopt;
+  return at ? Json(at->frame - rec->first_frame_id) : Json();
 }
 
 // Where the page is drawn: the agents and predictions with 50 m around, else the map's extent.
 map::Box view_box(const ViewInputs& in, const feasibility::Predictions& pred) {
-  Region region;
+  map::Box region;
   if (in.recording)
     for (const dataset::Track& t : in.recording->tracks)
       for (std::size_t k = 0; k < t.states.size(); ++k)
-        if (t.present[k]) region.add(t.states[k].x, t.states[k].y);
-  for (const map::Point& w : pred.waypoints) region.add(w.x, w.y);
+        if (t.present[k]) region.expand({t.states[k].x, t.states[k].y});
+  for (const map::Point& w : pred.waypoints) region.expand(w);
   if (region.empty()) return in.index->stats().map_extent;
-  return {region.box.min_x - 50, region.box.min_y - 50, region.box.max_x + 50, region.box.max_y + 50};
+  return {region.min_x - 50, region.min_y - 50, region.max_x + 50, region.max_y + 50};
 }
 
 // Each agent's hypotheses (confidence, waypoints, the steps off the road) and its r_o over all of them.

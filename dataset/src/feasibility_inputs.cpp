@@ -13,6 +13,15 @@
 
 namespace catf::dataset {
 
+std::optional<SceneFrame> split_scene_frame(const std::string& scene) {
+  const std::size_t at = scene.rfind('@');
+  if (at == std::string::npos || at + 1 == scene.size()) return std::nullopt;
+  char* end = nullptr;
+  const long long f = std::strtoll(scene.c_str() + at + 1, &end, 10);
+  if (*end != '\0') return std::nullopt;
+  return SceneFrame{scene.substr(0, at), f};
+}
+
 namespace {
 
 bool ends_with_path(const std::string& path, const std::string& tail) {
@@ -38,16 +47,9 @@ std::pair<long, std::int64_t> scene_of(const std::string& scene, const std::vect
                         "' do not say their frame (RECORDING@FRAME, as catf eval --pred-out writes): give it (--frame)");
       return {static_cast<long>(r), *frame_id};
     }
-  const std::size_t at = scene.rfind('@');
-  if (at != std::string::npos && at + 1 < scene.size()) {
-    char* end = nullptr;
-    const long long f = std::strtoll(scene.c_str() + at + 1, &end, 10);
-    if (*end == '\0') {
-      const std::string name = scene.substr(0, at);
-      for (std::size_t r = 0; r < recordings.size(); ++r)
-        if (names(recordings[r], name)) return {static_cast<long>(r), f};
-    }
-  }
+  if (const std::optional<SceneFrame> at = split_scene_frame(scene))
+    for (std::size_t r = 0; r < recordings.size(); ++r)
+      if (names(recordings[r], at->recording)) return {static_cast<long>(r), at->frame};
   return {-1, 0};
 }
 

@@ -241,10 +241,9 @@ Corpus::Part Corpus::load(std::size_t i) {
       part.split.push_back(dataset::split_of(plan, {part.data.recording[s], 0, part.data.frame[s]}));
   }
   part.data.features.map_id.assign(n, file_map_[i]);
-  const bool several = part.data.recordings.size() > 1;
   for (std::size_t s = 0; s < n; ++s)
     part.data.features.scene_id[s] =
-        several ? file_name_[i] + "/" + part.data.recordings[part.data.recording[s]].scene_id : file_name_[i];
+        scene_id(i, part.data.recordings[part.data.recording[s]].scene_id, part.data.recordings.size());
   if (options_.progress) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char line[512];

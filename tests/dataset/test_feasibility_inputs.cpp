@@ -51,6 +51,16 @@ cf::Predictions one_hypothesis(const std::string& scene, const std::string& agen
 
 }  // namespace
 
+TEST(FeasibilityInputs, SceneIdsSplitAtTheirLastAtSign) {
+  const auto at = cd::split_scene_frame("DR_USA_Intersection_EP1/vehicle_tracks_000@110");
+  ASSERT_TRUE(at.has_value());
+  EXPECT_EQ(at->recording, "DR_USA_Intersection_EP1/vehicle_tracks_000");
+  EXPECT_EQ(at->frame, 110);
+  EXPECT_EQ(cd::split_scene_frame("a@b@-3")->recording, "a@b");
+  EXPECT_EQ(cd::split_scene_frame("a@b@-3")->frame, -3);
+  for (const char* bad : {"scene", "scene@", "scene@12x", "scene@x12"}) EXPECT_FALSE(cd::split_scene_frame(bad)) << bad;
+}
+
 TEST(FeasibilityInputs, PredictionsMeetTheirTracksAndParkedCarsAreObstacles) {
   const std::vector<cd::Recording> recs = cd::parse_interaction_csv(tracks(150), "/data/LOC/vehicle_tracks_007.csv");
   catf::map::DrivableMap road;

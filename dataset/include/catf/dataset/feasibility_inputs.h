@@ -32,6 +32,14 @@ struct ObstacleOptions {
   double stationary_for = 10.0;
 };
 
+// A scene id "RECORDING@FRAME" split at its last '@' (FRAME an integer, the file's frame number),
+// or none when it is not of that form.
+struct SceneFrame {
+  std::string recording;
+  std::int64_t frame = 0;
+};
+std::optional<SceneFrame> split_scene_frame(const std::string& scene);
+
 // Matches each predicted agent to a track at t. A prediction's scene_id is "RECORDING@FRAME"
 // (catf eval --pred-out: FRAME the file's frame number, RECORDING a recording's scene_id or the
 // tail of its file's path), or a recording's scene_id, at `frame_id` (the file's frame number;

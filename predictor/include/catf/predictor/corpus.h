@@ -83,9 +83,12 @@ class Corpus {
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }
-  // File i's name in the features' scene ids ("LOCATION/vehicle_tracks_000"): a sample's scene id
-  // is it, or it + "/" + the recording's scene id when the file holds several recordings.
-  const std::string& file_name(std::size_t i) const { return file_name_[i]; }
+  // The scene id of file i's samples of the recording named `recording` among the file's
+  // `recordings`: the file's name ("LOCATION/vehicle_tracks_000"), followed by "/" and the
+  // recording's when the file holds several.
+  std::string scene_id(std::size_t i, const std::string& recording, std::size_t recordings) const {
+    return recordings > 1 ? file_name_[i] + "/" + recording : file_name_[i];
+  }
   // Whole files dealt to the splits (at least three unpinned files), rather than time blocks of each.
   bool split_by_file() const { return by_file_; }
   dataset::Split file_split(std::size_t file) const { return file_split_[file]; }
