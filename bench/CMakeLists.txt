@@ -39,9 +39,7 @@ add_dependencies(start_bench catf)
 # allreduce_bench: one training step's gradient all-reduce on its own, two ranks on 127.0.0.1
 # (the predictor's c10d/Gloo group), against the all-reduce of one float in the same run.
 add_executable(allreduce_bench allreduce_bench.cpp)
-get_property(CATF_TORCH_LIBRARIES GLOBAL PROPERTY CATF_TORCH_LIBRARIES)
-target_link_libraries(allreduce_bench PRIVATE catf::predictor ${CATF_TORCH_LIBRARIES})
-target_include_directories(allreduce_bench PRIVATE ${PROJECT_SOURCE_DIR}/predictor/src)
+target_link_libraries(allreduce_bench PRIVATE catf::predictor)
 target_compile_options(allreduce_bench PRIVATE -Wall -Wextra)
 
 # memory_bench: load latency and random-line throughput of one core by working-set size, against

@@ -19,7 +19,8 @@
 
 #include "catf/predictor/config.h"
 #include "catf/predictor/predictor.h"
-#include "distributed.h"
+#include "catf/predictor/rank_group.h"
+#include "catf/predictor/runtime.h"
 
 namespace {
 
@@ -42,13 +43,13 @@ Times summarise(std::vector<double> ms) {
 }
 
 // Times `reps` all-reduces of `floats` floats, each after a one-float all-reduce (a barrier).
-Times time_sums(cp::internal::Group& group, std::int64_t floats, int reps) {
-  std::vector<torch::Tensor> barrier = {torch::zeros({1})}, buffer = {torch::ones({floats})};
+Times time_sums(cp::RankGroup& group, std::int64_t floats, int reps) {
+  std::vector<float> barrier(1, 0.0f), buffer(static_cast<std::size_t>(floats), 1.0f);
   std::vector<double> ms;
   for (int k = 0; k < reps + 10; ++k) {  // the first 10 warm up the connections
-    group.all_reduce_sum(barrier);
+    group.all_reduce_sum(barrier.data(), barrier.size());
     const auto start = std::chrono::steady_clock::now();
-    group.all_reduce_sum(buffer);
+    group.all_reduce_sum(buffer.data(), buffer.size());
     const double took = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (k >= 10) ms.push_back(took);
   }
@@ -56,13 +57,13 @@ Times time_sums(cp::internal::Group& group, std::int64_t floats, int reps) {
 }
 
 int run_rank(int rank, const Options& o, std::int64_t floats) {
-  torch::set_num_threads(1);
+  cp::set_threads(1);
   cp::DistributedOptions d;
   d.world_size = 2;
   d.rank = rank;
   d.master_port = o.port;
   d.timeout_s = 60.0;
-  cp::internal::Group group(d);
+  cp::RankGroup group(d);
   const Times latency = time_sums(group, 1, o.reps);
   const Times step = time_sums(group, floats, o.reps);
   if (rank != 0) return 0;

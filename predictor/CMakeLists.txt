@@ -14,7 +14,8 @@ foreach(t ${_catf_torch_targets})
 endforeach()
 set_property(GLOBAL PROPERTY CATF_TORCH_LIBRARIES "${TORCH_LIBRARIES}")
 
-file(GLOB CATF_PREDICTOR_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+# The sources: src/*.cpp, and the networks, one concept a file, in src/nn/*.cpp.
+file(GLOB CATF_PREDICTOR_SOURCES CONFIGURE_DEPENDS src/*.cpp src/nn/*.cpp)
 add_library(catf_predictor SHARED ${CATF_PREDICTOR_SOURCES})
 add_library(catf::predictor ALIAS catf_predictor)
 set_target_properties(catf_predictor PROPERTIES EXPORT_NAME predictor OUTPUT_NAME catf_predictor)
@@ -27,10 +28,12 @@ target_link_libraries(catf_predictor
   PRIVATE ${TORCH_LIBRARIES} opencv_core opencv_imgproc nlohmann_json::nlohmann_json)
 target_compile_options(catf_predictor PRIVATE -Wall -Wextra)
 
-# <torch/torch.h> costs about 20 s per translation unit: the torch sources share one
-# precompiled header; the others (features, evaluation, the model file, plots) skip it.
-set(CATF_PREDICTOR_TORCH_SOURCES src/nn.cpp src/coverage.cpp src/runtime.cpp src/losses.cpp src/train.cpp src/predictor.cpp src/replicas.cpp
-  src/distributed.cpp src/ensemble.cpp src/trajectron.cpp)
+# <torch/torch.h> costs about 20 s per translation unit: the torch sources (every file of src/nn
+# and those listed) share one precompiled header; the others (features, evaluation, the model
+# file, plots) skip it.
+file(GLOB CATF_PREDICTOR_NN_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} src/nn/*.cpp)
+set(CATF_PREDICTOR_TORCH_SOURCES ${CATF_PREDICTOR_NN_SOURCES} src/coverage.cpp src/runtime.cpp src/losses.cpp src/train.cpp
+  src/predictor.cpp src/replicas.cpp src/distributed.cpp src/ensemble.cpp src/rank_group.cpp)
 target_precompile_headers(catf_predictor PRIVATE <torch/torch.h>)
 foreach(source ${CATF_PREDICTOR_SOURCES})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${source})

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "nn.h"
+#include "nn/net.h"
 
 namespace catf::predictor::internal {
 

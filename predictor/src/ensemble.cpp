@@ -4,7 +4,9 @@
 
 #include "catf/predictor/predictor.h"
 #include "checkpoint.h"
-#include "nn.h"
+#include "nn/ensemble_net.h"
+#include "nn/module_io.h"
+#include "nn/net.h"
 
 namespace catf::predictor {
 

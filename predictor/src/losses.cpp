@@ -2,6 +2,8 @@
 // and l5kit's regression losses, and eq. 9's weighting of them.
 #include "losses.h"
 
+#include "nn/trajectron_net.h"
+
 namespace catf::predictor::internal {
 
 using torch::Tensor;

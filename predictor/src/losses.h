@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "catf/feasibility/losses.h"
-#include "nn.h"
+#include "nn/net.h"
 
 namespace catf::predictor::internal {
 

@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "losses.h"
+#include "nn/dropout.h"
 
 namespace catf::predictor::internal {
 

@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "catf/feasibility/losses.h"
-#include "nn.h"
+#include "nn/batch_builder.h"
+#include "nn/net.h"
 
 namespace catf::predictor::internal {
 

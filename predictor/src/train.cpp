@@ -20,7 +20,10 @@
 #include "distributed.h"
 #include "forecast.h"
 #include "losses.h"
-#include "nn.h"
+#include "nn/batch_builder.h"
+#include "nn/module_io.h"
+#include "nn/net.h"
+#include "nn/run.h"
 #include "replicas.h"
 
 namespace catf::predictor {
@@ -409,14 +412,7 @@ class Run {
 
   void restore(const CheckpointFile& resume) {
     internal::load_module(*net_, resume.weights, resume_path());
-    try {
-      torch::serialize::InputArchive archive;
-      std::istringstream in(resume.optimizer);
-      archive.load_from(in);
-      optimizer_->load(archive);
-    } catch (const c10::Error& e) {
-      throw PredictorError(resume_path() + ": cannot restore the optimiser: " + e.what_without_backtrace());
-    }
+    internal::load_optimizer(*optimizer_, resume.optimizer, resume_path());
     check_optimizer_state();
     report_.resumed = true;
   }
@@ -616,11 +612,7 @@ class Run {
     f.weights = internal::save_module(*net_);
     if (resumable) {
       f.state = state_text(state_, seed_);
-      torch::serialize::OutputArchive archive;
-      optimizer_->save(archive);
-      std::ostringstream out;
-      archive.save_to(out);
-      f.optimizer = out.str();
+      f.optimizer = internal::save_optimizer(*optimizer_);
     }
     return f;
   }

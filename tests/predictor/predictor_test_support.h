@@ -1,6 +1,7 @@
 // Small hand-made worlds for the predictor tests: a straight two-way road and vehicles on it.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -14,6 +15,13 @@
 #include "catf/predictor/features.h"
 
 namespace catf::test {
+
+// Every model kind, for the tests that check a property of each (those that need a network skip
+// ModelKind::ConstantVelocity, which has none).
+inline constexpr std::array<predictor::ModelKind, 7> kAllModelKinds = {
+    predictor::ModelKind::Catf,      predictor::ModelKind::CatfLinear, predictor::ModelKind::Tf,
+    predictor::ModelKind::Mtp,       predictor::ModelKind::RasterCnn,  predictor::ModelKind::Trajectron,
+    predictor::ModelKind::ConstantVelocity};
 
 // A road [-200, 400] x [-6, 6] and a side street [100, 108] x [6, 200].
 inline map::DrivableMap road_map() {

@@ -25,8 +25,7 @@ TEST(PredictorConfig, PresetsAndTextRoundTrip) {
   EXPECT_EQ(paper.batch, 64);
   EXPECT_EQ(paper.activation, "sigmoid");
   EXPECT_DOUBLE_EQ(paper.dropout, 0.1);
-  for (cp::ModelKind k : {cp::ModelKind::Catf, cp::ModelKind::CatfLinear, cp::ModelKind::Tf, cp::ModelKind::Mtp,
-                          cp::ModelKind::RasterCnn, cp::ModelKind::Trajectron, cp::ModelKind::ConstantVelocity})
+  for (cp::ModelKind k : catf::test::kAllModelKinds)
     for (const char* preset : {"cpu", "paper"}) {
       cp::ModelConfig c = cp::make_config(k, preset);
       EXPECT_NO_THROW(cp::validate(c)) << cp::kind_name(k) << " " << preset;

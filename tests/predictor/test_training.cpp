@@ -10,7 +10,9 @@
 
 #include "catf/predictor/predictor.h"
 #include "checkpoint.h"
-#include "nn.h"
+#include "nn/batch_builder.h"
+#include "nn/module_io.h"
+#include "nn/net.h"
 #include "losses.h"
 #include "replicas.h"
 #include "catf/predictor/train.h"

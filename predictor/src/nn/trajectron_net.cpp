@@ -1,7 +1,9 @@
-// Trajectron (nn.h): the encoders, the CVAE's two distributions over z, the GRU decoder and the ELBO.
+// Trajectron (nn/trajectron_net.h): the encoders, the CVAE's two distributions over z, the GRU decoder and the ELBO.
+#include "nn/trajectron_net.h"
+
 #include <cmath>
 
-#include "nn.h"
+#include "catf/predictor/error.h"
 
 namespace catf::predictor::internal {
 
