@@ -82,9 +82,11 @@ void write_file_atomically(const std::string& path, std::string_view data) {
     throw Error(path + ": " + what + " (" + std::strerror(e) + ")");
   };
   {
+    // Registered before it is created: a signal between the two would otherwise leave the
+    // temporary file behind (the handler unlinks a name that does not exist yet harmlessly).
+    registered.slot = detail::register_partial_write(tmp.c_str());
     Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644));
     if (fd.get() < 0) throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
-    registered.slot = detail::register_partial_write(tmp.c_str());
     std::size_t done = 0;
     while (done < data.size()) {
       const ssize_t w = ::write(fd.get(), data.data() + done, data.size() - done);
