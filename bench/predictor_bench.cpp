@@ -5,7 +5,11 @@
 // program re-executed with --one), so its peak resident memory (VmHWM) is its own.
 //
 //   predictor_bench [--quick] [--threads N] [--agents-cpu N] [--agents-paper N] [--preset cpu|paper]
+//   predictor_bench --model NAME|FILE [--threads N] [--agents-cpu N]
 // --quick: 32 agents for the cpu preset, 2 for the paper preset at 1 s only (a smoke test).
+// --model: a trained model as it ships (its decoder's hypotheses, mode selection by coverage,
+// stay hypotheses and calibrated confidences) against the untrained cpu preset of the same
+// history in the same run: does what a model file adds cost inference time?
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -45,7 +49,9 @@ cp::Features random_features(const cp::FeatureSpec& spec, std::size_t n) {
   std::normal_distribution<float> g(0.0f, 1.0f);
   const int T = spec.tokens();
   for (std::size_t i = 0; i < n; ++i) {
-    const float v = 5.0f + 5.0f * std::abs(g(rng));
+    // Every second agent stands still, as many do in traffic (a shipped model's stay hypothesis
+    // then joins their choice of outputs).
+    const float v = i % 2 ? 0.0f : 5.0f + 5.0f * std::abs(g(rng));
     for (int k = 0; k < T; ++k) {
       const float t = 0.1f * static_cast<float>(k - (T - 1));
       f.history.insert(f.history.end(), {v * t, 0.1f * g(rng), v, 0.1f * g(rng), 0.0f, 1.0f, 1.0f});
@@ -61,6 +67,18 @@ cp::Features random_features(const cp::FeatureSpec& spec, std::size_t n) {
   return f;
 }
 
+// A model file (kind "model=NAME|FILE": a bundled model's name or a path) or an untrained preset.
+cp::Predictor make_model(const std::string& preset, const std::string& kind, int history) {
+  if (kind.rfind("model=", 0) == 0) {
+    const std::string name = kind.substr(6);
+    return cp::Predictor::load(name.find('/') == std::string::npos && name.find('.') == std::string::npos
+                                   ? cp::bundled_model_path(name) : name);
+  }
+  cp::ModelConfig c = cp::make_config(cp::parse_kind(kind), preset);
+  c.history = history;
+  return cp::Predictor::untrained(c, 1);
+}
+
 // One configuration, in this process: prints its JSON line.
 int run_one(const std::string& preset, const std::string& kind, int history, std::size_t agents, int threads,
             int repeats) {
@@ -68,9 +86,8 @@ int run_one(const std::string& preset, const std::string& kind, int history, std
   cp::flush_denormals();
   cp::set_threads(threads);
   const double base_hwm = status_mib("VmHWM:"), base_rss = status_mib("VmRSS:");
-  cp::ModelConfig c = cp::make_config(cp::parse_kind(kind), preset);
-  c.history = history;
-  const cp::Predictor model = cp::Predictor::untrained(c, 1);
+  const cp::Predictor model = make_model(preset, kind, history);
+  const cp::ModelConfig c = model.config();
   const cp::Features f = random_features(model.feature_spec(), agents);
   const double ready_rss = status_mib("VmRSS:");
   std::vector<float> xy, conf;
@@ -93,7 +110,7 @@ int run_one(const std::string& preset, const std::string& kind, int history, std
               "\"batch\":%zu,\"threads\":%d,\"hypotheses\":%d,\"steps\":%d,\"parameters\":%zu,\"agents_per_s\":%.2f,"
               "\"ms_per_agent\":%.4f,\"page_faults_per_agent\":%.2f,\"peak_rss_mib\":%.1f,\"inference_peak_mib\":%.1f,\"baseline_rss_mib\":%.1f,"
               "\"omp_wait_policy\":\"%s\"}\n",
-              preset.c_str(), kind.c_str(), history * c.dt, c.tokens(), kind == "catf_l" ? c.linear_p : 0, agents, batch,
+              preset.c_str(), kind.c_str(), c.history * c.dt, c.tokens(), kind == "catf_l" ? c.linear_p : 0, agents, batch,
               threads, c.hypotheses(), c.future, model.parameters(), agents / best, 1000.0 * best / agents, faults_per_agent, peak,
               peak - ready_rss, std::max(base_hwm, base_rss), std::getenv("OMP_WAIT_POLICY") ? std::getenv("OMP_WAIT_POLICY") : "");
   std::fflush(stdout);
@@ -135,6 +152,25 @@ std::string spawn_one(const char* self, const std::vector<std::string>& args) {
   return out;
 }
 
+// --model: the model and the untrained cpu preset CATF at its history, then a comparison line.
+int run_model_against_preset(const char* self, const std::string& model, std::size_t agents, int threads, int repeats) {
+  const int history = make_model("cpu", "model=" + model, 0).config().history;
+  std::map<std::string, std::string> lines;
+  for (const std::string& kind : {std::string("catf"), "model=" + model}) {
+    const std::string line = spawn_one(self, {"cpu", kind, std::to_string(history), std::to_string(agents),
+                                              std::to_string(threads), std::to_string(repeats)});
+    if (line.empty()) {
+      std::fprintf(stderr, "predictor_bench: the %s run failed\n", kind.c_str());
+      return 1;
+    }
+    std::printf("%s\n", line.c_str());
+    lines[kind == "catf" ? "preset" : "model"] = line;
+  }
+  std::printf("{\"compare\":\"model_vs_preset\",\"model\":\"%s\",\"history_s\":%.1f,\"speed_ratio\":%.3f}\n", model.c_str(),
+              history * 0.1, field(lines["model"], "agents_per_s") / field(lines["preset"], "agents_per_s"));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,6 +187,7 @@ int main(int argc, char** argv) {
     int threads = 2;
     std::size_t agents_cpu = 1024, agents_paper = 16;
     std::vector<std::string> presets{"cpu", "paper"};
+    std::string model;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       const auto value = [&] {
@@ -165,14 +202,16 @@ int main(int argc, char** argv) {
       else if (a == "--agents-cpu") agents_cpu = std::strtoul(value().c_str(), nullptr, 10);
       else if (a == "--agents-paper") agents_paper = std::strtoul(value().c_str(), nullptr, 10);
       else if (a == "--preset") presets = {value()};
+      else if (a == "--model") model = value();
       else {
-        std::fprintf(stderr, "usage: predictor_bench [--quick] [--threads N] [--agents-cpu N] [--agents-paper N] [--preset P]\n");
+        std::fprintf(stderr, "usage: predictor_bench [--quick] [--threads N] [--agents-cpu N] [--agents-paper N] [--preset P] [--model NAME|FILE]\n");
         return 2;
       }
     }
     // The smoke run: few agents, and the paper preset only at 1 s of history.
     if (quick) agents_cpu = 32, agents_paper = 2;
     const int repeats = quick ? 1 : 2;
+    if (!model.empty()) return run_model_against_preset(argv[0], model, agents_cpu, threads, repeats);
     bool ok = true;
     for (const std::string& preset : presets)
       for (int history : {10, 30, 100}) {
