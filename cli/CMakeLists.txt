@@ -6,7 +6,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/view/viewer.html CATF_VIEWER_PAGE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/view/viewer.html)
 configure_file(view/viewer_page.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_page.h @ONLY)
 
-add_library(catf_cli_support STATIC args.cpp help.cpp json_text.cpp map_source.cpp tracks_flag.cpp
+add_library(catf_cli_support STATIC args.cpp help.cpp map_source.cpp tracks_flag.cpp
             cmd_feasibility_common.cpp cmd_demo.cpp run_main.cpp view_page.cpp)
 target_include_directories(catf_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(catf_cli_support PUBLIC catf::map catf::feasibility catf::dataset

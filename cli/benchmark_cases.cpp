@@ -6,7 +6,6 @@
 #include "catf/dataset/readers.h"
 #include "catf/feasibility/interpret.h"
 #include "catf/feasibility/metrics.h"
-#include "json_text.h"
 
 namespace catf::cli {
 namespace {
@@ -24,10 +23,11 @@ std::map<std::string, dataset::Recording> case_recordings(const predictor::Corpu
 
 }  // namespace
 
-std::string benchmark_json(const LoadedData& data, const predictor::Features& f, const feasibility::Predictions& p) {
+void benchmark_json(json::Writer& out, const LoadedData& data, const predictor::Features& f,
+                    const feasibility::Predictions& p) {
   bool any = false;  // reading the files again only when a scene looks like a case
   for (const std::string& s : f.scene_id) any = any || !feasibility::case_of_scene(s).empty();
-  if (!any || !data.corpus) return "";
+  if (!any || !data.corpus) return;
   const std::map<std::string, dataset::Recording> cases = case_recordings(*data.corpus);
   const std::size_t ks[] = {1, 3, 6};
   double misses[3] = {0, 0, 0}, n = 0;
@@ -51,10 +51,9 @@ std::string benchmark_json(const LoadedData& data, const predictor::Features& f,
       misses[k] += hit ? 0.0 : 1.0;
     }
   }
-  if (n == 0) return "";
-  std::string out = ",\"benchmark_agents\":" + std::to_string(static_cast<std::size_t>(n));
-  for (int k = 0; k < 3; ++k) out += ",\"MR_" + std::to_string(ks[k]) + "\":" + json_number(misses[k] / n);
-  return out;
+  if (n == 0) return;
+  out.field("benchmark_agents", static_cast<std::size_t>(n));
+  for (int k = 0; k < 3; ++k) out.field("MR_" + std::to_string(ks[k]), misses[k] / n);
 }
 
 }  // namespace catf::cli

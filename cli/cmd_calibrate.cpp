@@ -43,16 +43,16 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
   const auto list = [](const std::vector<double>& values) {
     std::string out;
-    for (double v : values) out += (out.empty() ? "" : ",") + json_number(v);
+    for (double v : values) out += (out.empty() ? "" : ",") + json::number(v);
     return out;
   };
   const predictor::ModelConfig calibrated = predictor::read_model_info(args.get("--out")).config;
   if (args.has("--json")) {
-    std::printf("{\"model\":%s,\"out\":%s,\"samples\":%zu,\"split\":%s,\"rank_confidences\":[%s],"
-                "\"stay_probabilities\":[%s],\"confidences\":%s,\"top_confidences\":[%s]}\n",
-                json_string(path).c_str(), json_string(args.get("--out")).c_str(), features.count,
-                json_string(args.get("--split", "val")).c_str(), list(q).c_str(), list(calibrated.stay_probabilities).c_str(),
-                json_string(calibrated.confidences).c_str(), list(calibrated.top_confidences).c_str());
+    json::Writer out;
+    out.begin_object().field("model", path).field("out", args.get("--out")).field("samples", features.count);
+    out.field("split", args.get("--split", "val")).array("rank_confidences", q);
+    out.array("stay_probabilities", calibrated.stay_probabilities).field("confidences", calibrated.confidences);
+    print_json(out.array("top_confidences", calibrated.top_confidences).end_object());
     return 0;
   }
   std::printf("%s: outputs chosen by coverage, rank confidences %s (from %zu samples of the %s split, %s)\n",

@@ -32,14 +32,15 @@ int cmd_dataset(const std::vector<std::string>& argv) {
   const dataset::TrackStats s = dataset::compute_stats(recordings);
   const double dt = recordings.front().dt;
   if (args.has("--json")) {
-    std::string types, states;
-    for (const auto& [name, n] : s.tracks_per_type) types += (types.empty() ? "" : ",") + json_string(name) + ":" + std::to_string(n);
-    for (const auto& [name, n] : s.states_per_type) states += (states.empty() ? "" : ",") + json_string(name) + ":" + std::to_string(n);
-    std::printf("{\"tracks\":%zu,\"states\":%zu,\"frames\":%zu,\"duration_s\":%.3f,\"types\":{%s},\"type_states\":{%s},"
-                "\"recordings\":%zu,\"samples\":%zu,\"approximate_states\":%zu,\"dt\":%.4f,\"source\":%s,\"format\":%s}\n",
-                s.tracks, s.states, s.frames, s.duration_s, types.c_str(), states.c_str(), s.recordings, s.samples,
-                s.approximate_states, dt,
-                json_string(source).c_str(), json_string(format).c_str());
+    json::Writer out;
+    out.begin_object().field("tracks", s.tracks).field("states", s.states).field("frames", s.frames);
+    out.field_fixed("duration_s", s.duration_s, 3).key("types").begin_object();
+    for (const auto& [name, n] : s.tracks_per_type) out.field(name, n);
+    out.end_object().key("type_states").begin_object();
+    for (const auto& [name, n] : s.states_per_type) out.field(name, n);
+    out.end_object().field("recordings", s.recordings).field("samples", s.samples);
+    out.field("approximate_states", s.approximate_states).field_fixed("dt", dt, 4).field("source", source);
+    print_json(out.field("format", format).end_object());
     return 0;
   }
   std::printf("tracks     %s (%s), %zu recording(s)\n", source.c_str(), format.c_str(), s.recordings);

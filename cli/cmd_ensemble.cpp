@@ -6,7 +6,6 @@
 #include "catf/predictor/predictor.h"
 #include "commands.h"
 #include "data_flags.h"
-#include "json_text.h"
 
 namespace catf::cli {
 
@@ -28,12 +27,14 @@ int cmd_ensemble(const std::vector<std::string>& argv) {
     if (k < 0 || k > 15) throw UsageError("--member must be 0..15");
     const std::string path = model_path(names[0]);
     const predictor::ModelConfig one = predictor::ensemble_member(path, static_cast<int>(k), args.get("--out"));
-    if (args.has("--json"))
-      std::printf("{\"out\":%s,\"ensemble\":%s,\"member\":%ld,\"kind\":\"%s\"}\n", json_string(args.get("--out")).c_str(),
-                  json_string(path).c_str(), k, predictor::kind_name(one.kind));
-    else
+    if (args.has("--json")) {
+      json::Writer out;
+      out.begin_object().field("out", args.get("--out")).field("ensemble", path).field("member", k);
+      print_json(out.field("kind", predictor::kind_name(one.kind)).end_object());
+    } else {
       std::printf("%s: member %ld of %s, its rank confidences linear until catf calibrate measures them\n",
                   args.get("--out").c_str(), k, path.c_str());
+    }
     return 0;
   }
   if (names.size() < 2 || names.size() > 16) throw UsageError("ensemble takes 2..16 models");
@@ -42,10 +43,9 @@ int cmd_ensemble(const std::vector<std::string>& argv) {
   const predictor::ModelConfig config = predictor::join_ensemble(paths, args.get("--out"));
   const predictor::Predictor model = predictor::Predictor::load(args.get("--out"));
   if (args.has("--json")) {
-    std::string list;
-    for (const std::string& p : paths) list += (list.empty() ? "" : ",") + json_string(p);
-    std::printf("{\"out\":%s,\"members\":[%s],\"parameters\":%zu,\"kind\":\"%s\"}\n", json_string(args.get("--out")).c_str(),
-                list.c_str(), model.parameters(), predictor::kind_name(config.kind));
+    json::Writer out;
+    out.begin_object().field("out", args.get("--out")).array("members", paths).field("parameters", model.parameters());
+    print_json(out.field("kind", predictor::kind_name(config.kind)).end_object());
     return 0;
   }
   std::printf("%s: an ensemble of %zu %s models, %zu parameters; its rank confidences are linear until "

@@ -36,10 +36,10 @@ int cmd_eval(const std::vector<std::string>& argv) {
   spec.future = seconds_flag(args, "--future", spec.future, model.config().dt);
   if (spec.future > model.config().future)
     throw UsageError("--future " + args.get("--future") + ": the model predicts " +
-                     json_number(model.config().future * model.config().dt) + " s");
+                     json::number(model.config().future * model.config().dt) + " s");
   if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
     throw UsageError("--history " + args.get("--history") + ": the model reads " +
-                     json_number(spec.history * model.config().dt) + " s of history");
+                     json::number(spec.history * model.config().dt) + " s of history");
   // --gaps: samples whose history or future has missing frames count too (onboard perception's
   // tracks): t present, at least half of the future; metrics over the steps there are.
   if (args.has("--gaps")) spec.partial_history = spec.partial_future = true;
@@ -59,9 +59,12 @@ int cmd_eval(const std::vector<std::string>& argv) {
   if (args.has("--truth-out")) feasibility::write_ground_truth(e.truth, args.get("--truth-out"));
   const std::string model_name = args.get("--model", "default");
   if (args.has("--json")) {
-    std::printf("{%s%s,\"model\":%s,\"split\":\"%s\",\"filter\":%s,\"predict_s\":%.3f}\n",
-                metrics_json(e).c_str(), benchmark_json(data, features, e.predictions).c_str(), json_string(model_name).c_str(),
-                args.get("--split", "test").c_str(), args.has("--filter") ? "true" : "false", e.predict_s);
+    json::Writer out;
+    out.begin_object();
+    metrics_json(out, e);
+    benchmark_json(out, data, features, e.predictions);
+    out.field("model", model_name).field("split", args.get("--split", "test")).field("filter", args.has("--filter"));
+    print_json(out.field_fixed("predict_s", e.predict_s, 3).end_object());
     return 0;
   }
   std::printf("%zu samples of the %s split (%s), model %s%s\n", e.samples, args.get("--split", "test").c_str(),

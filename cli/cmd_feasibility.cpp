@@ -67,7 +67,11 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
                                                               args.get("--pred"), "predicted positions at t");
   const feasibility::FeasibilityReport r = feasibility_checks(args, predictions, opened.index, options, stationary);
   if (args.has("--json")) {
-    std::printf("{%s%s}\n", feasibility::feasibility_json(r).c_str(), feasibility::plausibility_json(plausible).c_str());
+    json::Writer out;
+    out.begin_object();
+    feasibility::feasibility_json(out, r);
+    feasibility::plausibility_json(out, plausible);
+    print_json(out.end_object());
     return 0;
   }
   print_text(r, args.get("--pred"));

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "args.h"
-#include "json_text.h"
+#include "catf/common/json.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/filter.h"
 #include "catf/feasibility/obstacles.h"

@@ -48,17 +48,16 @@ int cmd_filter(const std::vector<std::string>& argv) {
   const double after1 = feasibility::offroad_rate(opened.index, filtered, 1, checks.options).rate;
 
   if (args.has("--json")) {
-    std::printf(
-        "{\"out\":%s,\"format\":%s,\"agents\":%zu,\"hypotheses_in\":%zu,\"hypotheses_out\":%zu,"
-        "\"infeasible_hypotheses\":%zu,\"agents_all_infeasible\":%zu,\"agents_reordered\":%zu,"
-        "\"offroad_rate_1_before\":%s,\"offroad_rate_1_after\":%s,"
-        "\"offroad_rate_3_before\":%s,\"offroad_rate_3_after\":%s,\"lambda\":%s,\"hard\":%s,\"keep\":%zu%s}\n",
-        json_string(out).c_str(), json_string(feasibility::format_name(filtered.format)).c_str(), report.agents,
-        report.hypotheses_in, report.hypotheses_out, report.infeasible_hypotheses, report.agents_all_infeasible,
-        report.agents_reordered, json_number(before1).c_str(), json_number(after1).c_str(), json_number(before).c_str(),
-        json_number(after).c_str(),
-        json_number(options.lambda).c_str(), options.hard ? "true" : "false", options.keep,
-        feasibility::plausibility_json(plausible).c_str());
+    json::Writer line;
+    line.begin_object().field("out", out).field("format", feasibility::format_name(filtered.format));
+    line.field("agents", report.agents).field("hypotheses_in", report.hypotheses_in);
+    line.field("hypotheses_out", report.hypotheses_out).field("infeasible_hypotheses", report.infeasible_hypotheses);
+    line.field("agents_all_infeasible", report.agents_all_infeasible).field("agents_reordered", report.agents_reordered);
+    line.field("offroad_rate_1_before", before1).field("offroad_rate_1_after", after1);
+    line.field("offroad_rate_3_before", before).field("offroad_rate_3_after", after).field("lambda", options.lambda);
+    line.field("hard", options.hard).field("keep", options.keep);
+    feasibility::plausibility_json(line, plausible);
+    print_json(line.end_object());
     return 0;
   }
   std::fprintf(stderr,

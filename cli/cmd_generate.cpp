@@ -41,9 +41,11 @@ int cmd_generate(const std::vector<std::string>& argv) {
   const std::size_t samples = dataset::enumerate_samples(town.tracks, 0).size();
   const dataset::TownStats& s = town.stats;
   if (args.has("--json")) {
-    std::string line = dataset::town_stats_json(s, o);
-    line.pop_back();  // the closing brace
-    std::printf("%s,\"samples\":%zu,\"out\":%s,\"seconds\":%.2f}\n", line.c_str(), samples, json_string(out).c_str(), seconds);
+    json::Writer line;
+    line.begin_object();
+    dataset::town_stats_json(line, s, o);
+    line.field("samples", samples).field("out", out).field_fixed("seconds", seconds, 2);
+    print_json(line.end_object());
     return 0;
   }
   std::printf("wrote      %s/map.geojson, tracks.csv, town.json (%.1f s)\n", out.c_str(), seconds);

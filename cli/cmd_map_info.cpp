@@ -19,14 +19,15 @@ int cmd_map_info(const std::vector<std::string>& argv) {
   const std::size_t vertices = opened.map ? opened.map->report.vertices : 0;
   const std::size_t skipped = opened.map ? opened.map->report.skipped.size() : 0;
   if (args.has("--json")) {
-    std::printf(
-        "{\"map\":%s,\"format\":%s,\"polygons\":%zu,\"vertices\":%zu,\"edges\":%zu,\"skipped\":%zu,"
-        "\"extent\":{\"min_x\":%.17g,\"min_y\":%.17g,\"max_x\":%.17g,\"max_y\":%.17g},"
-        "\"grid\":{\"nx\":%zu,\"ny\":%zu,\"cell_size\":%.17g,\"cells\":%zu,\"inside\":%zu,\"outside\":%zu,"
-        "\"boundary\":%zu,\"boundary_edge_refs\":%zu},\"load_ms\":%.3f,\"build_ms\":%.3f,\"index_bytes\":%zu}\n",
-        json_string(args.get("--map")).c_str(), json_string(format).c_str(), s.polygons, vertices, s.edges, skipped,
-        extent.min_x, extent.min_y, extent.max_x, extent.max_y, s.nx, s.ny, s.cell_size, cells, s.inside_cells,
-        s.outside_cells, s.boundary_cells, s.boundary_edge_refs, opened.load_ms, s.build_ms, s.bytes);
+    json::Writer out;
+    out.begin_object().field("map", args.get("--map")).field("format", format).field("polygons", s.polygons);
+    out.field("vertices", vertices).field("edges", s.edges).field("skipped", skipped).key("extent").begin_object();
+    out.field("min_x", extent.min_x).field("min_y", extent.min_y).field("max_x", extent.max_x).field("max_y", extent.max_y);
+    out.end_object().key("grid").begin_object().field("nx", s.nx).field("ny", s.ny).field("cell_size", s.cell_size);
+    out.field("cells", cells).field("inside", s.inside_cells).field("outside", s.outside_cells);
+    out.field("boundary", s.boundary_cells).field("boundary_edge_refs", s.boundary_edge_refs).end_object();
+    out.field_fixed("load_ms", opened.load_ms, 3).field_fixed("build_ms", s.build_ms, 3).field("index_bytes", s.bytes);
+    print_json(out.end_object());
     return 0;
   }
   std::printf("map        %s (%s)\n", args.get("--map").c_str(), format.c_str());

@@ -67,11 +67,13 @@ int cmd_metrics(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     // The metrics under catf eval's names (feasibility::evaluation_json: minADE_K, minFDE_K,
     // offroad_rate_K, nll, ...), then the counts of this command.
-    std::string line = "{\"agents\":" + std::to_string(e.agents) + ",\"hypotheses\":" + std::to_string(e.hypotheses) +
-                       "," + feasibility::evaluation_json(e, e.agents);
-    for (const feasibility::MetricsAtK& m : e.at_k)
-      line += ",\"offroad_waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.offroad_waypoints) +
-              ",\"waypoints_" + std::to_string(m.offroad.k) + "\":" + std::to_string(m.offroad.waypoints);
+    json::Writer out;
+    out.begin_object().field("agents", e.agents).field("hypotheses", e.hypotheses);
+    feasibility::evaluation_json(out, e, e.agents);
+    for (const feasibility::MetricsAtK& m : e.at_k) {
+      out.field("offroad_waypoints_" + std::to_string(m.offroad.k), m.offroad.offroad_waypoints);
+      out.field("waypoints_" + std::to_string(m.offroad.k), m.offroad.waypoints);
+    }
     // With --tracks, catf feasibility's kinematic and collision rates (each agent's state at t and
     // the parked cars from the tracks); null without: no state at t to check against.
     std::optional<feasibility::FeasibilityReport> report;
@@ -83,13 +85,15 @@ int cmd_metrics(const std::vector<std::string>& argv) {
     const std::size_t ks[] = {1, 3, 6};  // feasibility_checks's
     for (std::size_t i = 0; i < 3; ++i) {
       const std::string k = std::to_string(ks[i]);
-      line += ",\"kinematic_rate_" + k + "\":" + (report ? json_number(report->rates[i].kinematic_rate) : "null") +
-              ",\"collision_rate_" + k + "\":" + (report ? json_number(report->rates[i].collision_rate) : "null");
+      if (report)
+        out.field("kinematic_rate_" + k, report->rates[i].kinematic_rate).field("collision_rate_" + k, report->rates[i].collision_rate);
+      else
+        out.key("kinematic_rate_" + k).null().key("collision_rate_" + k).null();
     }
-    line += ",\"avail\":" + std::string(truth.has_avail ? "true" : "false");
-    line += ",\"map\":" + json_string(args.get("--map")) + ",\"pred\":" + json_string(args.get("--pred")) +
-            ",\"truth\":" + json_string(truth_path) + feasibility::plausibility_json(plausible) + "}\n";
-    std::fputs(line.c_str(), stdout);
+    out.field("avail", truth.has_avail).field("map", args.get("--map")).field("pred", args.get("--pred"));
+    out.field("truth", truth_path);
+    feasibility::plausibility_json(out, plausible);
+    print_json(out.end_object());
     return 0;
   }
   std::printf("%zu agents, %zu hypotheses\n", e.agents, e.hypotheses);

@@ -1,9 +1,9 @@
 // catf model-info: what a model file is (kind, preset, parameters), the L2 norm of its weights
 // and its checksum, e.g. to compare the models of two training runs.
 
-#include <cinttypes>
 #include <cstdio>
 
+#include "catf/common/checksum.h"
 #include "catf/predictor/predictor.h"
 #include "commands.h"
 #include "data_flags.h"
@@ -18,18 +18,18 @@ int cmd_model_info(const std::vector<std::string>& argv) {
   const std::string path = model_path(names[0]);
   const predictor::Predictor model = predictor::Predictor::load(path);
   const predictor::ModelConfig& c = model.config();
-  char checksum[17];
-  std::snprintf(checksum, sizeof checksum, "%016" PRIx64, predictor::model_checksum(path));
+  const std::string checksum = checksum_hex(predictor::model_checksum(path));
   if (args.has("--json")) {
-    std::string weights;
-    for (double w : model.loss_weights()) weights += (weights.empty() ? "" : ",") + json_number(w);
-    std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":%s,\"parameters\":%zu,\"param_l2\":%s,\"checksum\":\"%s\",\"loss_weights\":[%s],\"config\":%s}\n",
-                json_string(path).c_str(), predictor::kind_name(c.kind), json_string(c.preset).c_str(), model.parameters(),
-                json_number(model.parameter_l2()).c_str(), checksum, weights.c_str(), predictor::to_json(c).c_str());
+    json::Writer out;
+    out.begin_object().field("model", path).field("kind", predictor::kind_name(c.kind)).field("preset", c.preset);
+    out.field("parameters", model.parameters()).field("param_l2", model.parameter_l2()).field("checksum", checksum);
+    out.array("loss_weights", model.loss_weights()).key("config");
+    predictor::to_json(out, c);
+    print_json(out.end_object());
     return 0;
   }
   std::printf("%s: %s, preset %s, %zu parameters, L2 norm %.9g, checksum %s\n", path.c_str(), predictor::kind_name(c.kind),
-              c.preset.c_str(), model.parameters(), model.parameter_l2(), checksum);
+              c.preset.c_str(), model.parameters(), model.parameter_l2(), checksum.c_str());
   return 0;
 }
 

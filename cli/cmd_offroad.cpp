@@ -31,7 +31,7 @@ void write_per_agent(const std::string& path, const feasibility::Predictions& p,
       out += ',';
     }
     out += std::to_string(pa.hypotheses) + ',' + std::to_string(pa.waypoints) + ',' + std::to_string(pa.offroad) + ',' +
-           json_number(pa.waypoints ? static_cast<double>(pa.offroad) / static_cast<double>(pa.waypoints) : 0.0) + '\n';
+           json::number(pa.waypoints ? static_cast<double>(pa.offroad) / static_cast<double>(pa.waypoints) : 0.0) + '\n';
   }
   catf::write_file_atomically(path, out);
 }
@@ -41,8 +41,8 @@ void write_per_step(const std::string& path, const feasibility::OffroadRate& r) 
   for (std::size_t t = 0; t < r.step_waypoints.size(); ++t)
     out += std::to_string(t + 1) + ',' + std::to_string(r.step_waypoints[t]) + ',' + std::to_string(r.step_offroad[t]) +
            ',' +
-           json_number(r.step_waypoints[t] ? static_cast<double>(r.step_offroad[t]) / static_cast<double>(r.step_waypoints[t])
-                                           : 0.0) +
+           json::number(r.step_waypoints[t] ? static_cast<double>(r.step_offroad[t]) / static_cast<double>(r.step_waypoints[t])
+                                            : 0.0) +
            '\n';
   catf::write_file_atomically(path, out);
 }
@@ -78,16 +78,16 @@ int cmd_offroad_rate(const std::vector<std::string>& argv) {
   if (args.has("--per-step")) write_per_step(args.get("--per-step"), r);
 
   if (args.has("--json")) {
-    std::printf(
-        "{\"offroad_rate\":%s,\"offroad_waypoints\":%zu,\"waypoints\":%zu,\"agents\":%zu,\"hypotheses\":%zu,"
-        "\"k\":%zu,\"k_used\":%zu,\"obstacle_waypoints\":%zu,\"outside_map_rate\":%s,\"outside_waypoints\":%zu,\"unmapped\":\"%s\","
-        "\"hypotheses_given\":%zu,\"format\":%s,\"map\":%s,\"pred\":%s,\"query_ms\":%.3f%s}\n",
-        json_number(r.rate).c_str(), r.offroad_waypoints, r.waypoints, r.agents, r.hypotheses, k, k_used, r.obstacle_waypoints,
-        json_number(r.outside_map_rate).c_str(), r.outside_waypoints,
-        r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count",
-        predictions.hypothesis_count(), json_string(feasibility::format_name(predictions.format)).c_str(),
-        json_string(args.get("--map")).c_str(), json_string(args.get("--pred")).c_str(), query_ms,
-        feasibility::plausibility_json(plausible).c_str());
+    json::Writer out;
+    out.begin_object().field("offroad_rate", r.rate).field("offroad_waypoints", r.offroad_waypoints);
+    out.field("waypoints", r.waypoints).field("agents", r.agents).field("hypotheses", r.hypotheses).field("k", k);
+    out.field("k_used", k_used).field("obstacle_waypoints", r.obstacle_waypoints).field("outside_map_rate", r.outside_map_rate);
+    out.field("outside_waypoints", r.outside_waypoints);
+    out.field("unmapped", r.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count");
+    out.field("hypotheses_given", predictions.hypothesis_count()).field("format", feasibility::format_name(predictions.format));
+    out.field("map", args.get("--map")).field("pred", args.get("--pred")).field_fixed("query_ms", query_ms, 3);
+    feasibility::plausibility_json(out, plausible);
+    print_json(out.end_object());
     return 0;
   }
   std::printf("r_o,%zu = %.6f (%zu of %zu waypoints infeasible; %zu agents, %zu of %zu hypotheses counted)\n", k_used, r.rate,

@@ -48,7 +48,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const predictor::FeatureSpec spec = model.feature_spec();
   if (seconds_flag(args, "--history", spec.history, model.config().dt) != spec.history)
     throw UsageError("--history " + args.get("--history") + ": the model reads " +
-                     json_number(spec.history * model.config().dt) + " s of history");
+                     json::number(spec.history * model.config().dt) + " s of history");
   const predictor::MapContext context(opened.map ? &*opened.map : nullptr, opened.index, spec);
 
   predictor::Features features{spec};
@@ -86,7 +86,7 @@ int cmd_predict(const std::vector<std::string>& argv) {
   const int steps = seconds_flag(args, "--future", model.config().future, model.config().dt);
   if (steps > model.config().future)
     throw UsageError("--future " + args.get("--future") + ": the model predicts " +
-                     json_number(model.config().future * model.config().dt) + " s");
+                     json::number(model.config().future * model.config().dt) + " s");
   feasibility::Predictions predictions = feasibility::first_steps(predictor::to_predictions(forecasts), steps);
   const std::size_t K = static_cast<std::size_t>(model.config().hypotheses());
   // r_o,1 and r_o,3 (eq. 12): the filter reorders hypotheses, so the most confident ones are what it changes.
@@ -111,20 +111,22 @@ int cmd_predict(const std::vector<std::string>& argv) {
   if (format == "interpret") predictions.format = feasibility::PredictionFormat::Interpret;
   feasibility::write_predictions(predictions, out_path);
 
-  std::string frame_list;
-  for (std::size_t i = 0; i < frames.size() && i < 8; ++i) frame_list += (i ? "," : "") + std::to_string(frames[i]);
-  if (frames.size() > 8) frame_list += ",...";
   if (args.has("--json")) {
-    std::printf("{\"model\":%s,\"kind\":\"%s\",\"agents\":%zu,\"hypotheses\":%zu,\"steps\":%d,\"frames\":[%s],"
-                "\"offroad_rate_1\":%s,\"offroad_rate_3\":%s,\"filtered\":%s,\"offroad_rate_1_filtered\":%s,"
-                "\"offroad_rate_3_filtered\":%s,\"outside_map_waypoints\":%zu,\"outside_map_rate\":%s,\"prepare_ms\":%.3f,\"predict_ms\":%.3f,\"agents_per_s\":%.1f,\"out\":%s%s}\n",
-                json_string(model_path).c_str(), predictor::kind_name(model.config().kind), forecasts.size(), K,
-                steps, frame_list.c_str(), json_number(before1).c_str(), json_number(before3).c_str(),
-                args.has("--filter") ? "true" : "false", json_number(after1).c_str(), json_number(after3).c_str(),
-                all.outside_waypoints, json_number(all.outside_map_rate).c_str(), prep_ms,
-                predict_ms, forecasts.size() / std::max(1e-9, predict_ms / 1000.0), json_string(out_path).c_str(),
-                feasibility::plausibility_json(plausible).c_str());
+    json::Writer out;
+    out.begin_object().field("model", model_path).field("kind", predictor::kind_name(model.config().kind));
+    out.field("agents", forecasts.size()).field("hypotheses", K).field("steps", steps).key("frames").begin_array();
+    for (std::int64_t frame : frames) out.value(frame);  // every one (the text line names eight)
+    out.end_array().field("offroad_rate_1", before1).field("offroad_rate_3", before3).field("filtered", args.has("--filter"));
+    out.field("offroad_rate_1_filtered", after1).field("offroad_rate_3_filtered", after3);
+    out.field("outside_map_waypoints", all.outside_waypoints).field("outside_map_rate", all.outside_map_rate);
+    out.field_fixed("prepare_ms", prep_ms, 3).field_fixed("predict_ms", predict_ms, 3);
+    out.field_fixed("agents_per_s", forecasts.size() / std::max(1e-9, predict_ms / 1000.0), 1).field("out", out_path);
+    feasibility::plausibility_json(out, plausible);
+    print_json(out.end_object());
   } else {
+    std::string frame_list;
+    for (std::size_t i = 0; i < frames.size() && i < 8; ++i) frame_list += (i ? "," : "") + std::to_string(frames[i]);
+    if (frames.size() > 8) frame_list += ",...";
     // One hypothesis (constant velocity, the raster CNN): r_o,1 once, and "hypothesis".
     std::fprintf(stderr, "predict: %s (%s), %zu agents at frame %s%s, %zu %s of %d steps, %.1f ms; off-road rate r_o,1 %.4f",
                  model_path.c_str(), predictor::kind_name(model.config().kind), forecasts.size(), frame_list.c_str(),

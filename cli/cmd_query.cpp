@@ -77,11 +77,11 @@ int cmd_query(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     std::size_t count = 0;
     for (std::uint8_t d : drivable) count += d;
-    std::printf("{\"map\":%s,\"points\":%zu,\"drivable\":%zu,\"not_drivable\":%zu,\"drivable_fraction\":%.6g,"
-                "\"query_ms\":%.3f,\"build_ms\":%.3f}\n",
-                json_string(args.get("--map")).c_str(), drivable.size(), count, drivable.size() - count,
-                drivable.empty() ? 0.0 : static_cast<double>(count) / drivable.size(), query_ms,
-                opened.index.stats().build_ms);
+    json::Writer out;
+    out.begin_object().field("map", args.get("--map")).field("points", drivable.size()).field("drivable", count);
+    out.field("not_drivable", drivable.size() - count);
+    out.field("drivable_fraction", drivable.empty() ? 0.0 : static_cast<double>(count) / drivable.size());
+    print_json(out.field_fixed("query_ms", query_ms, 3).field_fixed("build_ms", opened.index.stats().build_ms, 3).end_object());
     return 0;
   }
   std::string out = input.rows[0] + ",drivable\n";

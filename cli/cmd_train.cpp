@@ -319,13 +319,16 @@ void print_summary(const Args& args, bool quiet, const predictor::TrainOptions& 
     std::fprintf(stderr, "train: best epoch %d of %d, model %s, curves %s, %.1f s\n", report.best_epoch,
                  report.last_epoch, options.out.c_str(), options.curves_png.c_str(), report.seconds);
   // Every rank prints its own line: the all-reduce waits of both ranks tell a slow rank from a slow collective.
-  if (args.has("--json"))
-    std::printf("{\"model\":%s,\"kind\":\"%s\",\"preset\":\"%s\",\"train_samples\":%zu,\"val_samples\":%zu,"
-                "\"threads\":%d,\"prepare_s\":%.3f,\"rank\":%d,\"report\":%s}\n",
-                json_string(options.out).c_str(), predictor::kind_name(config.kind), config.preset.c_str(),
-                in.data.train_visits.empty() ? in.data.train.count : in.data.train_visits.size(), in.data.val.count, threads,
-                in.prepare_s, options.distributed.rank,
-                report.json().c_str());
+  if (args.has("--json")) {
+    json::Writer out;
+    out.begin_object().field("model", options.out).field("kind", predictor::kind_name(config.kind));
+    out.field("preset", config.preset);
+    out.field("train_samples", in.data.train_visits.empty() ? in.data.train.count : in.data.train_visits.size());
+    out.field("val_samples", in.data.val.count).field("threads", threads).field_fixed("prepare_s", in.prepare_s, 3);
+    out.field("rank", options.distributed.rank).key("report");
+    report.json(out);
+    print_json(out.end_object());
+  }
 }
 
 }  // namespace

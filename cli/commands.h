@@ -3,13 +3,20 @@
 // others itself and hands those to catf-predict, so that it starts without loading libtorch.
 #pragma once
 
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include "json_text.h"
+#include "catf/common/json.h"
 
 namespace catf::cli {
+
+// A command's --json answer: the writer's finished text and a newline, on stdout.
+inline void print_json(json::Writer& out) {
+  const std::string text = out.take() + "\n";
+  std::fwrite(text.data(), 1, text.size(), stdout);
+}
 
 int cmd_query(const std::vector<std::string>& args);
 int cmd_map_info(const std::vector<std::string>& args);

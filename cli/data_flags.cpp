@@ -166,8 +166,8 @@ int seconds_flag(const Args& args, const std::string& flag, int fallback, double
   const double s = args.number(flag, 0.0);
   const long frames = std::lround(s / dt);
   if (!(s > 0.0) || frames < 1 || frames > 1000 || std::fabs(frames * dt - s) > 1e-6)
-    throw UsageError(flag + " wants seconds, a positive multiple of " + json_number(dt) + " s up to " +
-                     json_number(1000 * dt) + ", got '" + args.get(flag) + "'");
+    throw UsageError(flag + " wants seconds, a positive multiple of " + json::number(dt) + " s up to " +
+                     json::number(1000 * dt) + ", got '" + args.get(flag) + "'");
   return static_cast<int>(frames);
 }
 
@@ -264,33 +264,26 @@ Evaluated evaluate_features(const predictor::Predictor& model, const predictor::
   return out;
 }
 
-std::string metrics_json(const Evaluated& e) {
-  std::string out = metrics_json(e.after, e.samples);
+void metrics_json(json::Writer& out, const Evaluated& e) {
+  feasibility::evaluation_json(out, e.after, e.samples);
   const std::pair<const char*, const predictor::GroupMetrics*> groups[] = {
       {"moving", &e.agents.moving}, {"parked", &e.agents.parked}, {"parked_off_map", &e.agents.parked_off_map},
       {"moving_off_map", &e.agents.moving_off_map}};
   for (const auto& [name, g] : groups) {
     const std::string n = name;
-    out += ",\"" + n + "_samples\":" + std::to_string(g->samples);
+    out.field(n + "_samples", g->samples);
     const std::pair<const char*, double> values[] = {
         {"minADE_1", g->min_ade_1}, {"minADE_6", g->min_ade_6}, {"minFDE_1", g->min_fde_1}, {"minFDE_6", g->min_fde_6},
         {"offroad_rate_3", g->offroad_rate_3}, {"stay_rate", g->stay_rate}, {"drift_m", g->drift_m}};
-    for (const auto& [key, v] : values) out += ",\"" + n + "_" + key + "\":" + json_number(v);
+    for (const auto& [key, v] : values) out.field(n + "_" + key, v);
   }
-  out += ",\"confidence_ece\":" + json_number(e.agents.confidence_ece) + ",\"confidence_reliability\":[";
-  for (std::size_t b = 0; b < e.agents.reliability.size(); ++b) {
-    const predictor::ReliabilityBin& r = e.agents.reliability[b];
-    out += std::string(b ? "," : "") + "{\"samples\":" + std::to_string(r.samples) + ",\"confidence\":" +
-           json_number(r.confidence) + ",\"closest\":" + json_number(r.closest) + "}";
-  }
-  out += "]";
+  out.field("confidence_ece", e.agents.confidence_ece).key("confidence_reliability").begin_array();
+  for (const predictor::ReliabilityBin& r : e.agents.reliability)
+    out.begin_object().field("samples", r.samples).field("confidence", r.confidence).field("closest", r.closest).end_object();
+  out.end_array();
   for (const feasibility::FeasibilityRate& r : e.kinematics.rates)
-    out += ",\"kinematic_rate_" + std::to_string(r.k) + "\":" + json_number(r.kinematic_rate);
-  return out + feasibility::plausibility_json(e.plausible);
-}
-
-std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples) {
-  return feasibility::evaluation_json(e, samples);
+    out.field("kinematic_rate_" + std::to_string(r.k), r.kinematic_rate);
+  feasibility::plausibility_json(out, e.plausible);
 }
 
 }  // namespace catf::cli

@@ -107,12 +107,13 @@ struct Evaluated {
 Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
                             const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
                             const feasibility::CheckOptions& checks = {});
-// "samples":..,"minADE_1":..,..,"offroad_rate_6":..,"outside_map_rate":..,"nll":.. (no braces).
-std::string metrics_json(const feasibility::Evaluation& e, std::size_t samples);
-// The same with the groups' metrics appended: "{moving,parked,parked_off_map,moving_off_map}_{samples,minADE_1,
-// minADE_6,minFDE_1,minFDE_6,offroad_rate_3,stay_rate,drift_m}" (parked_stay_rate, parked_drift_m,
-// moving_minADE_1, ...) and "confidence_ece".
-std::string metrics_json(const Evaluated& e);
+// Written into the object open in `out`: "samples":..,"minADE_1":..,..,"offroad_rate_6":..,
+// "outside_map_rate":..,"nll":.. (feasibility::evaluation_json of the metrics after the filter), then
+// the groups' metrics: "{moving,parked,parked_off_map,moving_off_map}_{samples,minADE_1,minADE_6,
+// minFDE_1,minFDE_6,offroad_rate_3,stay_rate,drift_m}" (parked_stay_rate, parked_drift_m,
+// moving_minADE_1, ...), "confidence_ece", "confidence_reliability", "kinematic_rate_K" and the
+// plausibility's two shares.
+void metrics_json(json::Writer& out, const Evaluated& e);
 
 }  // namespace catf::cli
 

@@ -4,7 +4,6 @@
 # public headers, so users of the installed package need neither.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(octomap REQUIRED)
-find_package(nlohmann_json REQUIRED)
 
 file(GLOB CATF_FEASIBILITY_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(catf_feasibility SHARED ${CATF_FEASIBILITY_SOURCES})
@@ -16,7 +15,7 @@ target_include_directories(catf_feasibility
 target_include_directories(catf_feasibility SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(catf_feasibility
   PUBLIC catf::map
-  PRIVATE opencv_core opencv_imgproc nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES})
+  PRIVATE opencv_core opencv_imgproc ${OCTOMAP_LIBRARIES})
 target_compile_options(catf_feasibility PRIVATE -Wall -Wextra)
 
 install(TARGETS catf_feasibility EXPORT catfTargets

@@ -14,32 +14,30 @@
 namespace catf::dataset {
 namespace {
 
-void append_ring(std::string& out, const std::vector<town::V2>& ring) {
-  char buf[64];
-  out += '[';
+// Millimetres, as the tracks; no -0.000 for a coordinate that is zero.
+void append_ring(json::Writer& out, const std::vector<town::V2>& ring) {
+  out.begin_array();
   for (std::size_t i = 0; i <= ring.size(); ++i) {  // closed, as GeoJSON wants
     const town::V2& p = ring[i % ring.size()];
-    std::snprintf(buf, sizeof(buf), "%s[%.3f,%.3f]", i ? "," : "", p.x() == 0.0 ? 0.0 : p.x(), p.y() == 0.0 ? 0.0 : p.y());
-    out += buf;
+    out.begin_array().fixed(p.x() == 0.0 ? 0.0 : p.x(), 3).fixed(p.y() == 0.0 ? 0.0 : p.y(), 3).end_array();
   }
-  out += ']';
+  out.end_array();
 }
 
+// One feature a line.
 std::string to_geojson(const town::Network& net, std::uint64_t seed) {
-  std::string out = "{\"type\":\"FeatureCollection\",\"name\":\"catf synthetic town, seed " + std::to_string(seed) +
-                    "\",\"features\":[\n";
+  json::Writer out;
+  out.begin_object().field("type", "FeatureCollection").field("name", "catf synthetic town, seed " + std::to_string(seed));
+  out.key("features").begin_array();
   for (std::size_t i = 0; i < net.polygons.size(); ++i) {
-    out += i ? ",\n" : "";
-    out += "{\"type\":\"Feature\",\"properties\":{\"id\":" + std::to_string(i) + "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[";
+    out.line_break().begin_object().field("type", "Feature").key("properties").begin_object().field("id", i).end_object();
+    out.key("geometry").begin_object().field("type", "Polygon").key("coordinates").begin_array();
     append_ring(out, net.polygons[i]);
-    for (const auto& h : net.holes[i]) {
-      out += ',';
-      append_ring(out, h);
-    }
-    out += "]}}";
+    for (const auto& h : net.holes[i]) append_ring(out, h);
+    out.end_array().end_object().end_object();
   }
-  out += "\n]}\n";
-  return out;
+  out.line_break().end_array().end_object();
+  return out.take() + "\n";
 }
 
 void traffic_stats(const Recording& rec, TownStats& st) {
@@ -97,23 +95,20 @@ Town generate_town(const TownOptions& options) {
   return town;
 }
 
-std::string town_stats_json(const TownStats& s, const TownOptions& o) {
-  char buf[2048];
-  std::snprintf(buf, sizeof(buf),
-                "{\"seed\":%llu,\"columns\":%d,\"rows\":%d,\"block_m\":%.1f,\"duration_s\":%.1f,\"target_vehicles\":%d,"
-                "\"intersections\":%d,\"four_way\":%d,\"t_junctions\":%d,\"roundabouts\":%d,\"curves\":%d,"
-                "\"stop_controlled\":%d,\"border_roads\":%d,\"curved_roads\":%d,\"two_lane_roads\":%d,"
-                "\"lanes\":%zu,\"lane_km\":%.2f,\"polygons\":%zu,\"extent_m\":[%.1f,%.1f],"
-                "\"vehicles\":%zu,\"trucks\":%zu,\"states\":%zu,\"frames\":%zu,"
-                "\"mean_speed\":%.2f,\"p95_speed\":%.2f,\"max_speed\":%.2f,\"max_accel\":%.2f,\"max_decel\":%.2f,"
-                "\"stopped_fraction\":%.3f,\"turns_left\":%zu,\"turns_right\":%zu,\"straight\":%zu,"
-                "\"roundabout_passes\":%zu,\"stop_sign_stops\":%zu}",
-                static_cast<unsigned long long>(o.seed), o.columns, o.rows, o.block, o.duration_s, o.vehicles, s.intersections,
-                s.four_way, s.t_junctions, s.roundabouts, s.curves, s.stop_controlled, s.border_roads, s.curved_roads,
-                s.two_lane_roads, s.lanes, s.lane_km, s.polygons, s.extent_w, s.extent_h, s.vehicles, s.trucks, s.states,
-                s.frames, s.mean_speed, s.p95_speed, s.max_speed, s.max_accel, s.max_decel, s.stopped_fraction, s.turns_left,
-                s.turns_right, s.straight, s.roundabout_passes, s.stop_sign_stops);
-  return buf;
+void town_stats_json(json::Writer& out, const TownStats& s, const TownOptions& o) {
+  out.field("seed", o.seed).field("columns", o.columns).field("rows", o.rows).field_fixed("block_m", o.block, 1);
+  out.field_fixed("duration_s", o.duration_s, 1).field("target_vehicles", o.vehicles);
+  out.field("intersections", s.intersections).field("four_way", s.four_way).field("t_junctions", s.t_junctions);
+  out.field("roundabouts", s.roundabouts).field("curves", s.curves).field("stop_controlled", s.stop_controlled);
+  out.field("border_roads", s.border_roads).field("curved_roads", s.curved_roads).field("two_lane_roads", s.two_lane_roads);
+  out.field("lanes", s.lanes).field_fixed("lane_km", s.lane_km, 2).field("polygons", s.polygons);
+  out.key("extent_m").begin_array().fixed(s.extent_w, 1).fixed(s.extent_h, 1).end_array();
+  out.field("vehicles", s.vehicles).field("trucks", s.trucks).field("states", s.states).field("frames", s.frames);
+  out.field_fixed("mean_speed", s.mean_speed, 2).field_fixed("p95_speed", s.p95_speed, 2);
+  out.field_fixed("max_speed", s.max_speed, 2).field_fixed("max_accel", s.max_accel, 2);
+  out.field_fixed("max_decel", s.max_decel, 2).field_fixed("stopped_fraction", s.stopped_fraction, 3);
+  out.field("turns_left", s.turns_left).field("turns_right", s.turns_right).field("straight", s.straight);
+  out.field("roundabout_passes", s.roundabout_passes).field("stop_sign_stops", s.stop_sign_stops);
 }
 
 void write_town(const Town& town, const TownOptions& options, const std::string& directory) {
@@ -123,7 +118,10 @@ void write_town(const Town& town, const TownOptions& options, const std::string&
   const std::filesystem::path dir(directory);
   catf::write_file_atomically((dir / "map.geojson").string(), town.geojson);
   write_interaction_csv((dir / "tracks.csv").string(), town.tracks);
-  catf::write_file_atomically((dir / "town.json").string(), town_stats_json(town.stats, options) + "\n");
+  json::Writer stats;
+  stats.begin_object();
+  town_stats_json(stats, town.stats, options);
+  catf::write_file_atomically((dir / "town.json").string(), stats.end_object().take() + "\n");
 }
 
 }  // namespace catf::dataset

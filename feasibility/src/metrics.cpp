@@ -8,7 +8,6 @@
 #include <thread>
 #include <unordered_map>
 
-#include <nlohmann/json.hpp>
 
 namespace catf::feasibility {
 
@@ -287,21 +286,15 @@ Evaluation evaluate(const map::GridIndex& index, const PredictionsView& predicti
   return evaluate(check_waypoints(index, predictions, options), predictions, truth, ks, options.unmapped);
 }
 
-std::string evaluation_json(const Evaluation& e, std::size_t samples) {
-  nlohmann::ordered_json j;
-  j["samples"] = samples;
-  const auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
-  for (const char* what : {"minADE", "minFDE"})
-    for (const MetricsAtK& m : e.at_k)
-      j[std::string(what) + "_" + std::to_string(m.displacement.k)] =
-          number(what[3] == 'A' ? m.displacement.min_ade : m.displacement.min_fde);
-  for (const MetricsAtK& m : e.at_k) j["offroad_rate_" + std::to_string(m.displacement.k)] = number(m.offroad.rate);
+void evaluation_json(json::Writer& out, const Evaluation& e, std::size_t samples) {
+  out.field("samples", samples);
+  for (const MetricsAtK& m : e.at_k) out.field("minADE_" + std::to_string(m.displacement.k), m.displacement.min_ade);
+  for (const MetricsAtK& m : e.at_k) out.field("minFDE_" + std::to_string(m.displacement.k), m.displacement.min_fde);
+  for (const MetricsAtK& m : e.at_k) out.field("offroad_rate_" + std::to_string(m.displacement.k), m.offroad.rate);
   for (const MetricsAtK& m : e.at_k)
-    j["outside_map_rate_" + std::to_string(m.displacement.k)] = number(m.offroad.outside_map_rate);
-  if (!e.at_k.empty()) j["outside_map_rate"] = number(e.at_k.back().offroad.outside_map_rate);
-  j["nll"] = number(e.neg_multi_log_likelihood);
-  const std::string text = j.dump();
-  return text.substr(1, text.size() - 2);
+    out.field("outside_map_rate_" + std::to_string(m.displacement.k), m.offroad.outside_map_rate);
+  if (!e.at_k.empty()) out.field("outside_map_rate", e.at_k.back().offroad.outside_map_rate);
+  out.field("nll", e.neg_multi_log_likelihood);
 }
 
 Evaluation evaluate(const std::vector<std::uint8_t>& flags, const PredictionsView& predictions,

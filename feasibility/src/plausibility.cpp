@@ -56,11 +56,8 @@ std::string plausibility_warning(const Plausibility& p, const std::string& data,
   return text;
 }
 
-std::string plausibility_json(const Plausibility& p) {
-  char text[128];
-  std::snprintf(text, sizeof text, ",\"positions_outside_map\":%.17g,\"positions_not_drivable\":%.17g", p.outside_rate(),
-                p.not_drivable_rate());
-  return text;
+void plausibility_json(json::Writer& out, const Plausibility& p) {
+  out.field("positions_outside_map", p.outside_rate()).field("positions_not_drivable", p.not_drivable_rate());
 }
 
 }  // namespace catf::feasibility

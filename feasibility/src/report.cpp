@@ -1,8 +1,6 @@
 // check_hypotheses and the feasibility report (catf/feasibility/report.h).
 #include "catf/feasibility/report.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 
@@ -115,28 +113,18 @@ FeasibilityReport feasibility_report(const PredictionsView& predictions, const s
   return r;
 }
 
-std::string feasibility_json(const FeasibilityReport& r) {
-  nlohmann::ordered_json j;
-  j["agents"] = r.agents;
-  j["hypotheses"] = r.hypotheses;
-  j["waypoints"] = r.waypoints;
-  j["offroad_waypoints"] = r.offroad_waypoints;
-  j["outside_map_waypoints"] = r.outside_map_waypoints;
-  j["obstacle_waypoints"] = r.obstacle_waypoints;
-  j["agents_with_track"] = r.agents_with_track;
-  j["stationary_agents"] = r.stationary_agents;
-  j["kinematic_hypotheses"] = r.kinematic_hypotheses;
-  j["collision_hypotheses"] = r.collision_hypotheses;
+void feasibility_json(json::Writer& out, const FeasibilityReport& r) {
+  out.field("agents", r.agents).field("hypotheses", r.hypotheses).field("waypoints", r.waypoints);
+  out.field("offroad_waypoints", r.offroad_waypoints).field("outside_map_waypoints", r.outside_map_waypoints);
+  out.field("obstacle_waypoints", r.obstacle_waypoints).field("agents_with_track", r.agents_with_track);
+  out.field("stationary_agents", r.stationary_agents).field("kinematic_hypotheses", r.kinematic_hypotheses);
+  out.field("collision_hypotheses", r.collision_hypotheses);
   for (const FeasibilityRate& rate : r.rates) {
     const std::string k = std::to_string(rate.k);
-    j["offroad_rate_" + k] = rate.offroad_rate;
-    j["offroad_hypothesis_rate_" + k] = rate.offroad_hypotheses;
-    j["kinematic_rate_" + k] = rate.kinematic_rate;
-    j["collision_rate_" + k] = rate.collision_rate;
-    if (rate.k_used != rate.k) j["k_used_" + k] = rate.k_used;
+    out.field("offroad_rate_" + k, rate.offroad_rate).field("offroad_hypothesis_rate_" + k, rate.offroad_hypotheses);
+    out.field("kinematic_rate_" + k, rate.kinematic_rate).field("collision_rate_" + k, rate.collision_rate);
+    if (rate.k_used != rate.k) out.field("k_used_" + k, rate.k_used);
   }
-  const std::string text = j.dump();
-  return text.substr(1, text.size() - 2);
 }
 
 }  // namespace catf::feasibility

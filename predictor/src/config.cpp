@@ -11,7 +11,7 @@
 #include <limits>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
+#include "catf/common/csv.h"
 
 namespace catf::predictor {
 
@@ -201,6 +201,7 @@ void validate(const ModelConfig& c) {
             "mode_selection must be confidence or coverage");
     require(c.coverage_cap_moving == -1.0 || (c.coverage_cap_moving >= 0.0 && c.coverage_cap_moving <= 100.0),
             "coverage_cap_moving must be -1 (merge_radius) or 0..100 m");
+    require(c.coverage_temperature >= 0.01 && c.coverage_temperature <= 100.0, "coverage_temperature must be 0.01..100");
     require(c.stationary_speed >= 0.0 && c.stationary_speed <= 100.0, "stationary_speed must be 0..100 m/s");
     require(c.mode_selection == "confidence" || c.decoder == "queries", "mode_selection coverage needs the queries decoder");
     require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
@@ -327,6 +328,7 @@ const std::vector<Field>& fields() {
       CATF_STRING_FIELD(mode_selection),
       CATF_LIST_FIELD(rank_confidences),
       CATF_DOUBLE_FIELD(coverage_cap_moving),
+      CATF_DOUBLE_FIELD(coverage_temperature),
       CATF_DOUBLE_FIELD(stationary_speed),
       CATF_LIST_FIELD(stay_probabilities),
       CATF_STRING_FIELD(confidences),
@@ -407,20 +409,36 @@ ModelConfig config_from_text(const std::string& text, const std::string& name) {
   }
 }
 
-std::string to_json(const ModelConfig& config) {
-  std::string out = "{";
-  bool first = true;
-  for (const Field& f : fields()) {
-    if (!first) out += ",";
-    first = false;
-    out += "\"" + std::string(f.key) + "\":";
-    const std::string v = f.get(config);
-    if (f.json == Json::String)
-      out += nlohmann::json(v).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);  // escaped
+void to_json(json::Writer& out, const ModelConfig& config) {
+  // A field's text read back (%.17g is exact): integers as integers, doubles in the writer's form.
+  const auto number = [&](const std::string& text, const char* key) {
+    long long i = 0;
+    if (csv::parse_int(text, i))
+      out.value(i);
     else
-      out += f.json == Json::List ? "[" + v + "]" : v;
+      out.value(to_double(text, key));
+  };
+  out.begin_object();
+  for (const Field& f : fields()) {
+    out.key(f.key);
+    const std::string v = f.get(config);
+    if (f.json == Json::String) {
+      out.value(v);
+    } else if (f.json == Json::List) {
+      out.begin_array();
+      for (double x : to_list(v, f.key)) out.value(x);
+      out.end_array();
+    } else {
+      number(v, f.key);
+    }
   }
-  return out + "}";
+  out.end_object();
+}
+
+std::string to_json(const ModelConfig& config) {
+  json::Writer out;
+  to_json(out, config);
+  return out.take();
 }
 
 }  // namespace catf::predictor

@@ -76,15 +76,9 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
 
 namespace {
 
-std::string hex(std::uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 std::string file_hash(const std::string& path, const char* what) {
   const std::string bytes = read_file(path, {std::size_t{4} << 30, what, false});
-  return hex(fnv1a(bytes.data(), bytes.size()));
+  return checksum_hex(fnv1a(bytes.data(), bytes.size()));
 }
 
 // Whole files dealt out by a seeded shuffle of their keys (their order in the list does not matter).
@@ -163,7 +157,7 @@ Corpus::Part Corpus::load(std::size_t i) {
   const std::string cache =
       options_.cache_dir.empty()
           ? std::string()
-          : (fs::path(options_.cache_dir) / (file_stem(file.tracks) + "-" + hex(fnv1a(k.data(), k.size())) + ".catffeat"))
+          : (fs::path(options_.cache_dir) / (file_stem(file.tracks) + "-" + checksum_hex(fnv1a(k.data(), k.size())) + ".catffeat"))
                 .string();
   Part part;
   bool cached = false;

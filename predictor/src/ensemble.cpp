@@ -1,7 +1,6 @@
 // Joining separately trained models into one ensemble model file (ModelConfig::ensemble).
-#include <cinttypes>
-#include <cstdio>
-
+#include "catf/common/checksum.h"
+#include "catf/common/json.h"
 #include "catf/predictor/predictor.h"
 #include "checkpoint.h"
 #include "nn/ensemble_net.h"
@@ -50,18 +49,17 @@ ModelConfig join_ensemble(const std::vector<std::string>& members, const std::st
   config.rank_confidences.clear();  // linear in the rank until catf calibrate measures them
   const std::shared_ptr<internal::NetImpl> net = internal::make_net(config);
   auto& ensemble = static_cast<internal::EnsembleNetImpl&>(*net);
-  std::string info = "{\"ensemble_of\":[";
+  // Each member's checksum and the information its file holds (JSON its training wrote).
+  json::Writer info;
+  info.begin_object().key("ensemble_of").begin_array();
   for (std::size_t i = 0; i < members.size(); ++i) {
     internal::load_module(ensemble.member(i), files[i].weights, members[i]);
-    char checksum[17];
-    std::snprintf(checksum, sizeof checksum, "%016" PRIx64, internal::checkpoint_checksum(members[i]));
-    info += std::string(i ? "," : "") + "{\"checksum\":\"" + checksum + "\",\"trained\":" +
-            (files[i].info.empty() ? "{}" : files[i].info) + "}";
+    info.begin_object().field("checksum", checksum_hex(internal::checkpoint_checksum(members[i]))).key("trained");
+    info.raw(files[i].info.empty() ? "{}" : files[i].info).end_object();
   }
-  info += "]}";
   internal::CheckpointFile file;
   file.config = to_text(config);
-  file.info = info;
+  file.info = info.end_array().end_object().take();
   file.weights = internal::save_module(*net);
   internal::write_checkpoint(out, file);
   return config;
@@ -84,11 +82,9 @@ ModelConfig ensemble_member(const std::string& path, int member, const std::stri
   one.top_confidences.clear();
   internal::CheckpointFile single;
   single.config = to_text(one);
-  single.info = "{\"member_of\":{\"checksum\":\"" + [&] {
-    char checksum[17];
-    std::snprintf(checksum, sizeof checksum, "%016" PRIx64, internal::checkpoint_checksum(path));
-    return std::string(checksum);
-  }() + "\",\"member\":" + std::to_string(member) + "}}";
+  json::Writer info;
+  info.begin_object().key("member_of").begin_object().field("checksum", checksum_hex(internal::checkpoint_checksum(path)));
+  single.info = info.field("member", member).end_object().end_object().take();
   single.weights = internal::save_module(static_cast<internal::EnsembleNetImpl&>(*net).member(static_cast<std::size_t>(member)));
   internal::write_checkpoint(out, single);
   return one;

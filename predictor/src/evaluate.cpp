@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <limits>
 
-#include "catf/common/csv.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/metrics.h"
@@ -20,17 +19,22 @@ double at(const std::vector<std::size_t>& ks, const std::vector<double>& v, std:
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-std::string num(double v) { return std::isfinite(v) ? csv::number_text(v) : "null"; }
-
 }  // namespace
 
 double Metrics::ade(std::size_t k) const { return at(ks, min_ade, k); }
 double Metrics::fde(std::size_t k) const { return at(ks, min_fde, k); }
 double Metrics::offroad(std::size_t k) const { return at(ks, offroad_rate, k); }
 
+void Metrics::json(catf::json::Writer& out) const {
+  out.begin_object();
+  feasibility::evaluation_json(out, evaluation, samples);
+  out.field("offroad_exact", offroad_exact).field("offroad_count", offroad_count).end_object();
+}
+
 std::string Metrics::json() const {
-  return "{" + feasibility::evaluation_json(evaluation, samples) + ",\"offroad_exact\":" + num(offroad_exact) +
-         ",\"offroad_count\":" + num(offroad_count) + "}";
+  catf::json::Writer out;
+  json(out);
+  return out.take();
 }
 
 Metrics evaluate(const std::vector<AgentForecast>& forecasts, const Features& truth,

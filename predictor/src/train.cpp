@@ -1,20 +1,15 @@
-// Training (libtorch): the epoch loop, its resume state and records, the learning-rate schedule;
-// the losses are in losses.cpp, the model files in checkpoint.cpp.
+// Training (libtorch): the epoch loop, its records and the learning-rate schedule; the losses are
+// in losses.cpp, the model files in checkpoint.cpp, the resume state's text in resume_state.cpp.
 #include "catf/predictor/train.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
-#include <map>
 #include <numeric>
-#include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "catf/common/csv.h"
+#include "catf/common/json.h"
 #include "catf/common/random.h"
 #include "checkpoint.h"
 #include "distributed.h"
@@ -25,6 +20,7 @@
 #include "nn/net.h"
 #include "nn/run.h"
 #include "replicas.h"
+#include "resume_state.h"
 
 namespace catf::predictor {
 
@@ -33,6 +29,7 @@ namespace catf::predictor {
 namespace {
 
 using internal::CheckpointFile;
+using internal::RunState;
 
 // The epoch's order: a shuffle seeded by (seed, epoch), identical on every platform and after a
 // resume.
@@ -47,159 +44,18 @@ std::vector<std::size_t> epoch_order(std::size_t n, std::uint64_t seed, int epoc
 // Samples per epoch: a weighted file's samples count as often as its weight.
 std::size_t epoch_visits(const TrainData& d) { return d.train_visits.empty() ? d.train.count : d.train_visits.size(); }
 
-std::string num(double v) { return csv::number_text(v); }
-
-std::string list(const std::vector<double>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + num(v[i]);
-  return s;
-}
-
-std::string record_text(const EpochRecord& r) {
-  std::vector<double> ks(r.val.ks.begin(), r.val.ks.end());
-  return "epoch=" + std::to_string(r.epoch) + " loss=" + num(r.train_loss) + " nll=" + num(r.train_nll) +
-         " offroad=" + num(r.train_offroad) + " lr=" + num(r.learning_rate) + " sps=" + num(r.samples_per_s) +
-         " seconds=" + num(r.seconds) + " val_samples=" + std::to_string(r.val.samples) + " val_nll=" +
-         num(r.val.nll) + " val_exact=" + num(r.val.offroad_exact) + " val_count=" + num(r.val.offroad_count) +
-         " ks=" + list(ks) + " ade=" + list(r.val.min_ade) + " fde=" + list(r.val.min_fde) +
-         " rate=" + list(r.val.offroad_rate);
-}
-
-// The resume file's state is text this program wrote: a value that does not parse means the file
-// is damaged (its checksum passed, so by hand), and is refused naming the key. Absent keys keep
-// their defaults (files from before a key existed).
-class StateReader {
- public:
-  explicit StateReader(const std::string& name) : name_(name) {}
-
-  double number(const std::map<std::string, std::string>& kv, const std::string& key, double fallback = 0.0) const {
-    const auto it = kv.find(key);
-    if (it == kv.end()) return fallback;
-    double v = 0.0;
-    if (!csv::parse_double(it->second, v)) bad(key, it->second);
-    return v;
-  }
-  long long integer(const std::map<std::string, std::string>& kv, const std::string& key) const {
-    const auto it = kv.find(key);
-    if (it == kv.end()) return 0;
-    long long v = 0;
-    if (!csv::parse_int(it->second, v) || v < 0) bad(key, it->second);
-    return v;
-  }
-  std::uint64_t unsigned_integer(const std::map<std::string, std::string>& kv, const std::string& key) const {
-    const std::string& text = kv.at(key);
-    std::uint64_t v = 0;
-    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || ec != std::errc() || ptr != text.data() + text.size()) bad(key, text);
-    return v;
-  }
-  std::vector<double> list(const std::map<std::string, std::string>& kv, const std::string& key) const {
-    std::vector<double> v;
-    const auto it = kv.find(key);
-    if (it == kv.end() || it->second.empty()) return v;
-    std::istringstream in(it->second);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-      double x = 0.0;
-      if (!csv::parse_double(item, x)) bad(key, it->second);
-      v.push_back(x);
-    }
-    return v;
-  }
-
- private:
-  [[noreturn]] void bad(const std::string& key, const std::string& value) const {
-    throw PredictorError(name_ + ": the training state's '" + key + "' is not a number: '" + value + "'");
-  }
-  std::string name_;
-};
-
-EpochRecord parse_record(const std::string& line, const StateReader& read) {
-  std::map<std::string, std::string> kv;
-  std::istringstream in(line);
-  std::string tok;
-  while (in >> tok) {
-    const std::size_t eq = tok.find('=');
-    if (eq != std::string::npos) kv[tok.substr(0, eq)] = tok.substr(eq + 1);
-  }
-  EpochRecord r;
-  r.epoch = static_cast<int>(read.integer(kv, "epoch"));
-  r.train_loss = read.number(kv, "loss");
-  r.train_nll = read.number(kv, "nll");
-  r.train_offroad = read.number(kv, "offroad");
-  r.learning_rate = read.number(kv, "lr");
-  r.samples_per_s = read.number(kv, "sps");
-  r.seconds = read.number(kv, "seconds");
-  r.val.samples = static_cast<std::size_t>(read.integer(kv, "val_samples"));
-  r.val.nll = read.number(kv, "val_nll");
-  r.val.offroad_exact = read.number(kv, "val_exact");
-  r.val.offroad_count = read.number(kv, "val_count");
-  for (double k : read.list(kv, "ks")) r.val.ks.push_back(static_cast<std::size_t>(k));
-  r.val.min_ade = read.list(kv, "ade");
-  r.val.min_fde = read.list(kv, "fde");
-  r.val.offroad_rate = read.list(kv, "rate");
-  r.val.min_ade.resize(r.val.ks.size());
-  r.val.min_fde.resize(r.val.ks.size());
-  r.val.offroad_rate.resize(r.val.ks.size());
-  return r;
-}
-
-struct RunState {
-  int epochs_done = 0;
-  std::int64_t step = 0;
-  int best_epoch = 0;
-  double best_score = std::numeric_limits<double>::infinity();
-  double elapsed = 0.0;
-  // The run's schedule, which a resumed run keeps (0 in files written before it was recorded).
-  int batch = 0, warmup_epochs = -1;
-  double learning_rate = 0.0;
-  std::vector<EpochRecord> history;
-};
-
-std::string state_text(const RunState& s, std::uint64_t seed) {
-  std::string out = "epochs_done=" + std::to_string(s.epochs_done) + "\nstep=" + std::to_string(s.step) +
-                    "\nbest_epoch=" + std::to_string(s.best_epoch) + "\nbest_score=" + num(s.best_score) +
-                    "\nelapsed=" + num(s.elapsed) + "\nseed=" + std::to_string(seed) + "\nbatch=" + std::to_string(s.batch) +
-                    "\nlearning_rate=" + num(s.learning_rate) + "\nwarmup_epochs=" + std::to_string(s.warmup_epochs) + "\n";
-  for (const EpochRecord& r : s.history) out += "record " + record_text(r) + "\n";
-  return out;
-}
-
-RunState parse_state(const std::string& text, const std::string& name, std::uint64_t* seed) {
-  const StateReader read(name);
-  RunState s;
-  std::map<std::string, std::string> kv;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("record ", 0) == 0) {
-      s.history.push_back(parse_record(line.substr(7), read));
-      continue;
-    }
-    const std::size_t eq = line.find('=');
-    if (eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
-  }
-  if (kv.empty()) throw PredictorError(name + ": not a resume file (no training state; use the .resume file)");
-  s.epochs_done = static_cast<int>(read.integer(kv, "epochs_done"));
-  s.step = static_cast<std::int64_t>(read.integer(kv, "step"));
-  s.best_epoch = static_cast<int>(read.integer(kv, "best_epoch"));
-  s.best_score = read.number(kv, "best_score", std::numeric_limits<double>::infinity());
-  s.elapsed = read.number(kv, "elapsed");
-  if (seed && kv.count("seed")) *seed = read.unsigned_integer(kv, "seed");
-  if (kv.count("batch")) s.batch = static_cast<int>(read.integer(kv, "batch"));
-  if (kv.count("learning_rate")) s.learning_rate = read.number(kv, "learning_rate");
-  if (kv.count("warmup_epochs")) s.warmup_epochs = static_cast<int>(read.integer(kv, "warmup_epochs"));
-  return s;
-}
-
+// The model file's information: what was trained on, for how long, the configuration and the
+// best validation metrics.
 std::string info_json(const TrainData& data, const RunState& s, const ModelConfig& c, std::size_t parameters,
                       const Metrics& best) {
-  // The description names files: nlohmann escapes it (quotes, backslashes, control characters).
-  return "{\"data\":" + nlohmann::json(data.description).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
-         ",\"train_samples\":" + std::to_string(epoch_visits(data)) +
-         ",\"val_samples\":" + std::to_string(data.val.count) + ",\"best_epoch\":" + std::to_string(s.best_epoch) +
-         ",\"epochs\":" + std::to_string(s.epochs_done) + ",\"parameters\":" + std::to_string(parameters) +
-         ",\"seconds\":" + num(s.elapsed) + ",\"config\":" + to_json(c) + ",\"val\":" + best.json() + "}";
+  json::Writer out;
+  out.begin_object().field("data", data.description).field("train_samples", epoch_visits(data));
+  out.field("val_samples", data.val.count).field("best_epoch", s.best_epoch).field("epochs", s.epochs_done);
+  out.field("parameters", parameters).field("seconds", s.elapsed).key("config");
+  to_json(out, c);
+  out.key("val");
+  best.json(out);
+  return out.end_object().take();
 }
 
 double learning_rate(double base, std::int64_t step, std::int64_t warmup_steps) {
@@ -213,15 +69,20 @@ double learning_rate(double base, std::int64_t step, std::int64_t warmup_steps) 
 
 }  // namespace
 
+void TrainReport::json(catf::json::Writer& out) const {
+  out.begin_object().field("epochs_run", epochs_run).field("last_epoch", last_epoch).field("best_epoch", best_epoch);
+  out.field("interrupted", interrupted).field("resumed", resumed).field("seconds", seconds).field("steps", steps);
+  out.field("train_samples", train_samples).field("train_seconds", train_seconds);
+  out.field("allreduce_seconds", allreduce_seconds).field("allreduce_buckets", allreduce_buckets);
+  out.field("allreduce_overlapped", allreduce_overlapped).field("parameters", parameters).key("best");
+  best.json(out);
+  out.end_object();
+}
+
 std::string TrainReport::json() const {
-  return "{\"epochs_run\":" + std::to_string(epochs_run) + ",\"last_epoch\":" + std::to_string(last_epoch) +
-         ",\"best_epoch\":" + std::to_string(best_epoch) + ",\"interrupted\":" + (interrupted ? "true" : "false") +
-         ",\"resumed\":" + (resumed ? "true" : "false") + ",\"seconds\":" + num(seconds) +
-         ",\"steps\":" + std::to_string(steps) + ",\"train_samples\":" + std::to_string(train_samples) +
-         ",\"train_seconds\":" + num(train_seconds) + ",\"allreduce_seconds\":" + num(allreduce_seconds) +
-         ",\"allreduce_buckets\":" + std::to_string(allreduce_buckets) +
-         ",\"allreduce_overlapped\":" + num(allreduce_overlapped) +
-         ",\"parameters\":" + std::to_string(parameters) + ",\"best\":" + best.json() + "}";
+  catf::json::Writer out;
+  json(out);
+  return out.take();
 }
 
 namespace {
@@ -280,7 +141,7 @@ class Run {
     if (options_.resume) {
       resume = read_resume();
       config_ = config_from_text(resume.config, resume_path());
-      state_ = parse_state(resume.state, resume_path(), &seed_);
+      state_ = internal::parse_state(resume.state, resume_path(), &seed_);
     }
     predictor::validate(config_);
     if (config_.kind == ModelKind::ConstantVelocity) throw PredictorError("the constant-velocity baseline has nothing to train");
@@ -336,7 +197,7 @@ class Run {
       batch_ = state_.batch;
     }
     if (state_.learning_rate > 0.0) {
-      keep(options_.learning_rate > 0.0, options_.learning_rate != state_.learning_rate, "--lr " + num(options_.learning_rate));
+      keep(options_.learning_rate > 0.0, options_.learning_rate != state_.learning_rate, "--lr " + csv::number_text(options_.learning_rate));
       base_lr_ = state_.learning_rate;
     }
     if (state_.warmup_epochs >= 0) {
@@ -611,7 +472,7 @@ class Run {
     f.info = info_json(data_, state_, config_, report_.parameters, best);
     f.weights = internal::save_module(*net_);
     if (resumable) {
-      f.state = state_text(state_, seed_);
+      f.state = internal::state_json(state_, seed_);
       f.optimizer = internal::save_optimizer(*optimizer_);
     }
     return f;

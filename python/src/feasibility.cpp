@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bindings.h"
+#include "catf/common/json.h"
 #include "catf/dataset/feasibility_inputs.h"
 #include "catf/feasibility/report.h"
 #include "predictions.h"
@@ -71,7 +72,10 @@ py::dict feasibility_of(const map::GridIndex& index, const py::object& trajector
     r.agents_with_track = in.agents_with_track;
     r.stationary_agents = in.stationary_agents;
   }
-  return py::module_::import("json").attr("loads")("{" + feasibility::feasibility_json(r) + "}");
+  json::Writer text;
+  text.begin_object();
+  feasibility::feasibility_json(text, r);
+  return py::module_::import("json").attr("loads")(text.end_object().take());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "catf/common/json.h"
 #include "catf/feasibility/plausibility.h"
 #include "catf/feasibility/metrics.h"
 #include "predictions.h"
@@ -84,7 +85,10 @@ py::dict metrics_dict(const feasibility::Evaluation& e, bool offroad, bool avail
   py::dict d;
   d["agents"] = e.agents;
   d["hypotheses"] = e.hypotheses;
-  const py::dict metrics = py::module_::import("json").attr("loads")("{" + feasibility::evaluation_json(e, e.agents) + "}");
+  json::Writer text;
+  text.begin_object();
+  feasibility::evaluation_json(text, e, e.agents);
+  const py::dict metrics = py::module_::import("json").attr("loads")(text.end_object().take());
   for (const auto& kv : metrics) {
     const std::string key = py::str(kv.first);
     if (!offroad && (key.rfind("offroad_", 0) == 0 || key.rfind("outside_map", 0) == 0)) continue;

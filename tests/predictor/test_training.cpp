@@ -393,9 +393,9 @@ TEST(PredictorTraining, CorruptedAndTruncatedModelFilesAreRefused) {
   // A resume file whose training state was edited (its checksum made to match) is refused
   // naming the value, not read as 0.
   ci::CheckpointFile resume = ci::decode_checkpoint(catf::test::read_text(o.out + ".resume"), "m.catf.resume");
-  const std::size_t at = resume.state.find("step=");
+  const std::size_t at = resume.state.find("\"step\":");  // the state is JSON (resume_state.h)
   ASSERT_NE(at, std::string::npos);
-  resume.state.insert(at + 5, "x");
+  resume.state.replace(at + 7, resume.state.find(',', at) - (at + 7), "\"x\"");
   catf::test::write_text(o.out + ".resume", ci::encode_checkpoint(resume));
   cp::TrainOptions again = o;
   again.resume = true;

@@ -5,6 +5,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace catf {
 
@@ -18,6 +20,13 @@ inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = kF
     h *= kFnv1aPrime;
   }
   return h;
+}
+
+// A checksum as 16 lowercase hex digits (catf model-info's, the feature cache's file names).
+inline std::string checksum_hex(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
 }
 
 }  // namespace catf

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "catf/common/json.h"
 #include "catf/dataset/error.h"
 #include "catf/dataset/tracks.h"
 #include "catf/map/drivable_map.h"
@@ -49,6 +50,8 @@ Town generate_town(const TownOptions& options = {});
 // Writes DIR/map.geojson, DIR/tracks.csv (INTERACTION columns) and DIR/town.json (options and
 // stats), each atomically; creates DIR.
 void write_town(const Town& town, const TownOptions& options, const std::string& directory);
-std::string town_stats_json(const TownStats& stats, const TownOptions& options);
+// town.json's members (the options, then the statistics, rounded as they are measured), written
+// into the object open in `out` (catf generate --json adds its own after them).
+void town_stats_json(json::Writer& out, const TownStats& stats, const TownOptions& options);
 
 }  // namespace catf::dataset

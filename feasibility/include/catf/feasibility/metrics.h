@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "catf/common/json.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/predictions.h"
 #include "catf/map/grid_index.h"
@@ -100,10 +101,10 @@ struct Evaluation {
 };
 Evaluation evaluate(const map::GridIndex& index, const PredictionsView& predictions, const GroundTruthView& truth,
                     const std::vector<std::size_t>& ks = {1, 3, 6}, const CheckOptions& options = {});
-// The metrics' one JSON form (no braces): "samples":N,"minADE_1":..,"minADE_3":..,..,
-// "minFDE_K":..,"offroad_rate_K":..,"outside_map_rate_K":..,"outside_map_rate":.. (the largest
-// K's), "nll":..; numbers in their shortest round-trip form, null when not finite.
-std::string evaluation_json(const Evaluation& e, std::size_t samples);
+// The metrics' one JSON form, written into the object open in `out`: "samples":N,"minADE_1":..,
+// "minADE_3":..,.., "minFDE_K":..,"offroad_rate_K":..,"outside_map_rate_K":..,"outside_map_rate":..
+// (the largest K's), "nll":.. (json::Writer's numbers: shortest round trip, null when not finite).
+void evaluation_json(json::Writer& out, const Evaluation& e, std::size_t samples);
 
 // The same from the waypoints' flags (check_waypoints, on one map or several).
 Evaluation evaluate(const std::vector<std::uint8_t>& flags, const PredictionsView& predictions,

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "catf/common/json.h"
 #include "catf/feasibility/predictions.h"
 #include "catf/map/grid_index.h"
 
@@ -53,7 +54,8 @@ std::vector<map::Point> truth_positions(const GroundTruthView& truth);
 std::string plausibility_warning(const Plausibility& p, const std::string& data, const std::string& map,
                                  const std::string& what);
 
-// ,"positions_outside_map":..,"positions_not_drivable":.. (the two shares, for a --json line).
-std::string plausibility_json(const Plausibility& p);
+// "positions_outside_map":..,"positions_not_drivable":.. (the two shares, for a --json line),
+// written into the object open in `out`.
+void plausibility_json(json::Writer& out, const Plausibility& p);
 
 }  // namespace catf::feasibility

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "catf/common/json.h"
 #include "catf/feasibility/agent_obstacles.h"
 #include "catf/feasibility/feasibility.h"
 #include "catf/feasibility/kinematics.h"
@@ -94,9 +95,9 @@ FeasibilityReport feasibility_report(const PredictionsView& predictions, const s
                                      const std::vector<std::size_t>& ks = {1, 3, 6},
                                      Unmapped unmapped = Unmapped::Count);
 
-// The report's JSON members (no braces): "agents":..,"hypotheses":..,"waypoints":..,
-// "offroad_waypoints":.., ..., "offroad_rate_K":..,"offroad_hypothesis_rate_K":..,
+// The report's JSON members, written into the object open in `out`: "agents":..,"hypotheses":..,
+// "waypoints":.., "offroad_waypoints":.., ..., "offroad_rate_K":..,"offroad_hypothesis_rate_K":..,
 // "kinematic_rate_K":..,"collision_rate_K":.. for each K, and "k_used_K" where fewer were there.
-std::string feasibility_json(const FeasibilityReport& report);
+void feasibility_json(json::Writer& out, const FeasibilityReport& report);
 
 }  // namespace catf::feasibility

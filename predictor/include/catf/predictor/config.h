@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "catf/common/json.h"
 #include "catf/predictor/error.h"
 
 namespace catf::predictor {
@@ -97,6 +98,10 @@ struct ModelConfig {
   // compromised between staying and starting); a moving car's best single guess is the uncapped
   // medoid (docs/experiments/moving_cap.md).
   double coverage_cap_moving = -1.0;
+  // Coverage weighs the hypotheses by softmax(logits / coverage_temperature): below 1 the first
+  // output moves towards the most probable hypothesis, above 1 towards the medoid of them all.
+  // 1: the mixture as trained. Set by catf calibrate (--set), chosen on validation.
+  double coverage_temperature = 1.0;
   double stationary_speed = 0.5;
   // Stopped agents (coverage; predictor/src/stationary.h): an agent whose speed over its observed
   // history is in bin b of kStayBinEnds gets a "stay" hypothesis (every waypoint where it is at
@@ -190,7 +195,8 @@ void validate(const ModelConfig& config);
 // key=value lines, and back (unknown keys are an error, missing keys keep make_config's values).
 std::string to_text(const ModelConfig& config);
 ModelConfig config_from_text(const std::string& text, const std::string& name);
-// One JSON object with every field.
+// One JSON object with every field, in to_text's order; written as a value into `out`, or alone.
+void to_json(json::Writer& out, const ModelConfig& config);
 std::string to_json(const ModelConfig& config);
 
 }  // namespace catf::predictor

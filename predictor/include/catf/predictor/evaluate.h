@@ -28,7 +28,9 @@ struct Metrics {
   double ade(std::size_t k) const;  // the value at k (NaN when k was not asked for)
   double fde(std::size_t k) const;
   double offroad(std::size_t k) const;
-  // {feasibility::evaluation_json, "offroad_exact":..,"offroad_count":..}
+  // {feasibility::evaluation_json, "offroad_exact":..,"offroad_count":..}, as a value into `out`
+  // or alone.
+  void json(catf::json::Writer& out) const;
   std::string json() const;
 };
 

@@ -125,6 +125,8 @@ struct TrainReport {
   std::size_t parameters = 0;
   Metrics best;
   std::vector<EpochRecord> history;  // every epoch so far (including ones before a resume)
+  // {"epochs_run":..,..,"best":Metrics::json}, as a value into `out` or alone.
+  void json(catf::json::Writer& out) const;
   std::string json() const;
 };
 
