@@ -243,7 +243,7 @@ std::vector<CommandHelp> make_table() {
                       {"--split S", "test|val|train|all: samples the model was not trained on (default val)"},
                       {"--max-samples N", "at most N samples, evenly strided"},
                       {"--out FILE", "the calibrated model (the weights unchanged)"},
-                      {"--set KEY=VALUE", "repeatable: merge_radius, coverage_cap_moving or stationary_speed first; stay=0|1, confidences=rank|calibrated, jitter=M"},
+                      {"--set KEY=VALUE", "repeatable: merge_radius, coverage_cap_moving, coverage_temperature or stationary_speed first; stay=0|1, confidences=rank|calibrated, jitter=M"},
                       {"--threads N", "libtorch threads"},
                       {"--json", "one line: model, out, samples, split, rank_confidences, stay_probabilities, confidences, top_confidences"}}}),
                "catf calibrate --data data/manifests/DR_USA_Intersection_GL.txt --split val --out gl.catf", true});

@@ -112,6 +112,7 @@ std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
 CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
   CoverageOptions o;
   o.caps = coverage_caps(b, c);
+  o.temperature = c.coverage_temperature;
   o.rank_confidences = c.rank_confidences;
   o.confidences = c.confidences;
   o.top_confidences = c.top_confidences;
@@ -127,7 +128,9 @@ CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
 }
 
 NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const CoverageOptions& o) {
-  const Tensor traj = all.traj.contiguous(), prob = torch::softmax(all.logits, 1).to(torch::kDouble).contiguous();
+  const Tensor traj = all.traj.contiguous();
+  const Tensor logits = o.temperature == 1.0 ? all.logits : all.logits / o.temperature;
+  const Tensor prob = torch::softmax(logits, 1).to(torch::kDouble).contiguous();
   const std::int64_t B = traj.size(0), M = traj.size(1), H = traj.size(2);
   if (k > M) throw PredictorError("select_modes_by_coverage: more outputs than hypotheses");
   if (o.caps.size() != static_cast<std::size_t>(B)) throw PredictorError("select_modes_by_coverage: one cap per agent");

@@ -12,6 +12,7 @@ namespace catf::predictor::internal {
 
 struct CoverageOptions {
   std::vector<double> caps;              // per agent: D's cap in metres (<= 0: none)
+  double temperature = 1.0;              // p = softmax(logits / temperature)
   std::vector<double> stay;              // per agent: the stay hypothesis's weight (empty or 0: none)
   std::vector<double> rank_confidences;  // empty: linear in the rank
   std::string confidences = "rank";      // ModelConfig::confidences

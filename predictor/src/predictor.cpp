@@ -181,8 +181,10 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
     const std::string key = kv.substr(0, eq);
     // One setting a line in the config text: a line break would smuggle in another key.
     if (eq == std::string::npos || kv.find_first_of("\r\n") != std::string::npos ||
-        (key != "merge_radius" && key != "coverage_cap_moving" && key != "stationary_speed" && key != "history_fill"))
-      throw PredictorError("calibration may set merge_radius, coverage_cap_moving, stationary_speed or history_fill (KEY=VALUE), "
+        (key != "merge_radius" && key != "coverage_cap_moving" && key != "coverage_temperature" && key != "stationary_speed" &&
+         key != "history_fill"))
+      throw PredictorError("calibration may set merge_radius, coverage_cap_moving, coverage_temperature, stationary_speed or "
+                           "history_fill (KEY=VALUE), "
                            "stay=0|1, confidences=rank|calibrated or jitter=M, not '" + kv + "'");
     text += kv + "\n";
   }

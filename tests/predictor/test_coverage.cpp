@@ -123,3 +123,26 @@ TEST(PredictorNetworks, RankConfidencesCountTheClosestRankSmoothedAndNonIncreasi
   c.decoder = "autoregressive";
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
 }
+
+TEST(PredictorNetworks, CoverageTemperatureMovesTheFirstOutputBetweenTheLikeliestAndTheMedoid) {
+  // Ends at x = 0, 0.5 and 40 m with p = .3, .3, .4: as trained, the pair near each other wins.
+  Tensor t = torch::zeros({1, 3, 10, 2});
+  const float ends[3] = {0.0f, 0.5f, 40.0f};
+  for (int m = 0; m < 3; ++m)
+    for (int h = 0; h < 10; ++h) t[0][m][h][0] = ends[m] * (h + 1) / 10.0f;
+  const Tensor logits = torch::tensor({std::log(0.3), std::log(0.3), std::log(0.4)}).to(torch::kFloat).reshape({1, 3});
+  const auto first_end = [&](double temperature) {
+    ci::CoverageOptions o;
+    o.caps = {0.0};
+    o.temperature = temperature;
+    return ci::select_modes_by_coverage({t, logits}, 3, o).traj[0][0][9][0].item<double>();
+  };
+  EXPECT_NEAR(first_end(1.0), 0.5, 1e-6);
+  EXPECT_NEAR(first_end(0.1), 40.0, 1e-6);   // sharpened: the likeliest hypothesis
+  EXPECT_NEAR(first_end(100.0), 0.5, 1e-6);  // flattened: the medoid of the three
+  cp::ModelConfig c = cp::make_config(cp::ModelKind::Catf, "cpu");
+  c.coverage_temperature = 0.0;
+  EXPECT_THROW(cp::validate(c), cp::PredictorError);
+  c.coverage_temperature = 0.5;
+  EXPECT_EQ(cp::config_from_text(cp::to_text(c), "test").coverage_temperature, 0.5);
+}
