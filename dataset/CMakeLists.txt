@@ -8,7 +8,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BLOSC REQUIRED IMPORTED_TARGET blosc)
 
-file(GLOB CATF_DATASET_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+# src/readers: one file per track format (readers.cpp dispatches); src/town: the synthetic town.
+file(GLOB CATF_DATASET_SOURCES CONFIGURE_DEPENDS src/*.cpp src/readers/*.cpp src/town/*.cpp)
 add_library(catf_dataset SHARED ${CATF_DATASET_SOURCES})
 add_library(catf::dataset ALIAS catf_dataset)
 set_target_properties(catf_dataset PROPERTIES EXPORT_NAME dataset OUTPUT_NAME catf_dataset)

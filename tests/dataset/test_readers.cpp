@@ -11,7 +11,7 @@
 #include "catf/dataset/samples.h"
 #include "catf/dataset/stats.h"
 #include "test_support.h"
-#include "zarr.h"
+#include "readers/zarr.h"
 
 using namespace catf::dataset;
 

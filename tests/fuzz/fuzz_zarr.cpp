@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "catf/dataset/error.h"
-#include "zarr.h"
+#include "readers/zarr.h"
 
 namespace {
 
