@@ -19,6 +19,12 @@
 
 namespace catf::map {
 
+// One function of about 120 lines, over the library's 80 (issue 39), kept whole as the hot loop
+// that rule leaves alone: its steps are already named (the six stage lambdas, a short loop each,
+// and the pipeline's driver at the end), and as lambdas of one instantiation they share the point
+// getter, the answers and the locator by reference and inline into the driver's switch. A split
+// into member functions has not been measured (docs/benchmarks.md has no such run); measure it
+// with map_bench, in-process A/B, before splitting.
 template <typename Get>
 void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) const {
   double x, y;

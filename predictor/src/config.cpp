@@ -151,11 +151,8 @@ bool plain_word(const std::string& v) {
   return true;
 }
 
-}  // namespace
-
-void validate(const ModelConfig& c) {
-  for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection, &c.confidences})
-    require(plain_word(*word), "'" + *word + "' is not a name (1..64 letters, digits, '_', '-', '.')");
+// The sizes: weights, horizons, modes, the time step and the raster.
+void validate_sizes(const ModelConfig& c) {
   // The largest weight matrices, before any is allocated (a file's configuration is its word):
   // a transformer's layers, MTP's head. 2^30 weights are 4 GiB.
   constexpr double kMaxWeights = 1073741824.0;
@@ -175,6 +172,10 @@ void validate(const ModelConfig& c) {
   } else {
     require(c.raster_size == 0, "raster_size must be 0 for a kind without raster");
   }
+}
+
+// Each kind's backbones.
+void validate_backbone(const ModelConfig& c) {
   if (c.kind == ModelKind::RasterCnn) {
     require(c.backbone == "resnet_tiny" || c.backbone == "resnet18" || c.backbone == "resnet50",
             "backbone of raster_cnn: resnet_tiny, resnet18 or resnet50");
@@ -183,6 +184,10 @@ void validate(const ModelConfig& c) {
     require(c.backbone == "conv_tiny" || c.backbone == "mnv3_tiny" || c.backbone == "mnv3_small",
             "backbone: conv_tiny, mnv3_tiny or mnv3_small");
   }
+}
+
+// The transformer's layers, decoder, outputs' selection and confidences.
+void validate_transformer(const ModelConfig& c) {
   if (is_transformer(c.kind) || c.kind == ModelKind::Trajectron)
     require(c.d_model >= 4 && c.d_model <= 4096, "d_model must be 4..4096");
   if (is_transformer(c.kind)) {
@@ -217,6 +222,10 @@ void validate(const ModelConfig& c) {
             "confidences calibrated needs top_confidences: " + std::to_string(kConfidenceClasses) + " x " +
                 std::to_string(kConfidenceBins) + " numbers in (0, 1], non-decreasing within each class");
   }
+}
+
+// The ensemble, the kinds' own settings, the losses and the training schedule.
+void validate_training(const ModelConfig& c) {
   require(c.ensemble >= 1 && c.ensemble <= 16, "ensemble must be 1..16 members");
   require(c.ensemble == 1 || (is_transformer(c.kind) && c.decoder == "queries"),
           "an ensemble needs a transformer kind with the queries decoder");
@@ -234,6 +243,17 @@ void validate(const ModelConfig& c) {
   require(c.batch >= 1, "batch must be positive");
   require(c.learning_rate > 0.0 && std::isfinite(c.learning_rate), "learning_rate must be positive");
   require(c.warmup_epochs >= 0, "warmup_epochs must be >= 0");
+}
+
+}  // namespace
+
+void validate(const ModelConfig& c) {
+  for (const std::string* word : {&c.preset, &c.backbone, &c.activation, &c.decoder, &c.mode_selection, &c.confidences})
+    require(plain_word(*word), "'" + *word + "' is not a name (1..64 letters, digits, '_', '-', '.')");
+  validate_sizes(c);
+  validate_backbone(c);
+  validate_transformer(c);
+  validate_training(c);
 }
 
 namespace {

@@ -139,9 +139,10 @@ Corpus::Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, Corpus
     file_split_.push_back(files_[i].split != dataset::Split::None ? files_[i].split : deal[d++]);
 }
 
-Corpus::Part Corpus::load(std::size_t i) {
+// What a file's cached features depend on: the cache's version, the map's and the file's bytes,
+// and every setting of the sampling and the features.
+std::string Corpus::cache_key(std::size_t i) const {
   const RecordingFile& file = files_[i];
-  const auto start = std::chrono::steady_clock::now();
   std::ostringstream key;
   key << kCacheVersion << '\n'
       << map_hash_[file_map_[i]] << '\n'
@@ -153,68 +154,51 @@ Corpus::Part Corpus::load(std::size_t i) {
       << (spec_.unknown_outside_map ? " unmapped" : "")
       << (spec_.neighbours ? " neighbours" : "");
   for (const std::string& t : options_.types) key << " type " << t;
-  const std::string k = key.str();
-  const std::string cache =
-      options_.cache_dir.empty()
-          ? std::string()
-          : (fs::path(options_.cache_dir) / (file_stem(file.tracks) + "-" + checksum_hex(fnv1a(k.data(), k.size())) + ".catffeat"))
-                .string();
-  Part part;
-  bool cached = false;
-  std::error_code ec;
-  // The cache is catf's own, named by no user: an entry that is not a regular file (a link, a
-  // device, a pipe) is neither read nor written through, but left alone with a warning.
-  const fs::file_status status = cache.empty() ? fs::file_status{} : fs::symlink_status(cache, ec);
-  const bool foreign = fs::exists(status) && !fs::is_regular_file(status);
-  if (foreign && options_.warn)
-    options_.warn(cache + ": a feature cache entry that is not a regular file; left alone, the features built in memory");
-  if (!cache.empty() && !foreign && fs::exists(status)) {
-    try {
-      part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, k, cache);
-      cached = true;
-    } catch (const Error& e) {
-      if (options_.warn) options_.warn(std::string(e.what()) + "; rebuilding it");
-    } catch (const std::exception& e) {  // any damage, even one that sizes an allocation: rebuild
-      if (options_.warn) options_.warn(cache + ": " + e.what() + "; rebuilding it");
-    }
+  return key.str();
+}
+
+// The cache entry's features, when it holds this key's; a damaged entry is rebuilt (false).
+bool Corpus::read_cached(const std::string& cache, const std::string& key, Part& part) const {
+  try {
+    part.data = internal::decode_part(read_file(cache, {std::size_t{64} << 30, "feature cache", false}), spec_, key, cache);
+    return true;
+  } catch (const Error& e) {
+    if (options_.warn) options_.warn(std::string(e.what()) + "; rebuilding it");
+  } catch (const std::exception& e) {  // any damage, even one that sizes an allocation: rebuild
+    if (options_.warn) options_.warn(cache + ": " + e.what() + "; rebuilding it");
   }
-  if (!cached) {
-    dataset::TrackReadOptions read;
-    read.format = options_.track_format;
-    const std::vector<dataset::Recording> recordings = dataset::read_tracks(file.tracks, read);
-    const map::GridIndex& index = *maps_[file_map_[i]].index;
-    const dataset::OutsideCount out = dataset::positions_outside(recordings, index.stats().map_extent);
-    part.data.positions = out.total;
-    part.data.outside = out.outside;
-    part.data.longest = dataset::longest_observed_run(recordings);
-    dataset::SampleOptions sampling = sample_options(spec_);
-    sampling.stride = stride_of(i);
-    sampling.types = options_.types;
-    const std::vector<dataset::SampleRef> refs = dataset::enumerate_samples(recordings, sampling);
-    part.data.features = Features(spec_);
-    const MapContext context(&maps_[file_map_[i]].map, index, spec_);
-    append_features(part.data.features, recordings, refs, context, 0, options_.threads);
-    for (const dataset::SampleRef& r : refs) {
-      part.data.recording.push_back(r.recording);
-      part.data.frame.push_back(r.frame);
-    }
-    for (const dataset::Recording& r : recordings) part.data.recordings.push_back({r.scene_id, r.frame_count});
-    if (!cache.empty() && !foreign) {
-      fs::create_directories(options_.cache_dir, ec);
-      write_file_atomically(cache, internal::encode_part(part.data, k));
-    }
+  return false;
+}
+
+// The file's recordings read, their samples enumerated and their features built.
+void Corpus::build_part(std::size_t i, Part& part) const {
+  const RecordingFile& file = files_[i];
+  dataset::TrackReadOptions read;
+  read.format = options_.track_format;
+  const std::vector<dataset::Recording> recordings = dataset::read_tracks(file.tracks, read);
+  const map::GridIndex& index = *maps_[file_map_[i]].index;
+  const dataset::OutsideCount out = dataset::positions_outside(recordings, index.stats().map_extent);
+  part.data.positions = out.total;
+  part.data.outside = out.outside;
+  part.data.longest = dataset::longest_observed_run(recordings);
+  dataset::SampleOptions sampling = sample_options(spec_);
+  sampling.stride = stride_of(i);
+  sampling.types = options_.types;
+  const std::vector<dataset::SampleRef> refs = dataset::enumerate_samples(recordings, sampling);
+  part.data.features = Features(spec_);
+  const MapContext context(&maps_[file_map_[i]].map, index, spec_);
+  append_features(part.data.features, recordings, refs, context, 0, options_.threads);
+  for (const dataset::SampleRef& r : refs) {
+    part.data.recording.push_back(r.recording);
+    part.data.frame.push_back(r.frame);
   }
-  (cached ? hits_ : misses_) += 1;
-  longest_ = std::max(longest_, part.data.longest);
-  if (part.data.outside * 10 > part.data.positions && options_.warn) {
-    char text[96];
-    std::snprintf(text, sizeof text, "%.1f %% of the track positions (%zu of %zu)",
-                  100.0 * static_cast<double>(part.data.outside) / static_cast<double>(part.data.positions),
-                  part.data.outside, part.data.positions);
-    options_.warn(file.tracks + ": " + text + " lie outside the map's extent (" + file.map +
-                  "): are the tracks from this map and in its frame?");
-  }
-  // Each sample's split: the file's when whole files are dealt out, else the file's own plan.
+  for (const dataset::Recording& r : recordings) part.data.recordings.push_back({r.scene_id, r.frame_count});
+}
+
+// Each sample's off-road flag, split (the file's when whole files are dealt out, else the file's
+// own plan), map and scene id.
+void Corpus::assign_samples(std::size_t i, Part& part) const {
+  const RecordingFile& file = files_[i];
   const std::size_t n = part.data.features.count;
   Features& features = part.data.features;
   features.off_road.resize(n);
@@ -238,11 +222,50 @@ Corpus::Part Corpus::load(std::size_t i) {
   for (std::size_t s = 0; s < n; ++s)
     part.data.features.scene_id[s] =
         scene_id(i, part.data.recordings[part.data.recording[s]].scene_id, part.data.recordings.size());
+}
+
+Corpus::Part Corpus::load(std::size_t i) {
+  const RecordingFile& file = files_[i];
+  const auto start = std::chrono::steady_clock::now();
+  const std::string k = cache_key(i);
+  const std::string cache =
+      options_.cache_dir.empty()
+          ? std::string()
+          : (fs::path(options_.cache_dir) / (file_stem(file.tracks) + "-" + checksum_hex(fnv1a(k.data(), k.size())) + ".catffeat"))
+                .string();
+  Part part;
+  std::error_code ec;
+  // The cache is catf's own, named by no user: an entry that is not a regular file (a link, a
+  // device, a pipe) is neither read nor written through, but left alone with a warning.
+  const fs::file_status status = cache.empty() ? fs::file_status{} : fs::symlink_status(cache, ec);
+  const bool foreign = fs::exists(status) && !fs::is_regular_file(status);
+  if (foreign && options_.warn)
+    options_.warn(cache + ": a feature cache entry that is not a regular file; left alone, the features built in memory");
+  const bool cached = !cache.empty() && !foreign && fs::exists(status) && read_cached(cache, k, part);
+  if (!cached) {
+    build_part(i, part);
+    if (!cache.empty() && !foreign) {
+      fs::create_directories(options_.cache_dir, ec);
+      write_file_atomically(cache, internal::encode_part(part.data, k));
+    }
+  }
+  (cached ? hits_ : misses_) += 1;
+  longest_ = std::max(longest_, part.data.longest);
+  if (part.data.outside * 10 > part.data.positions && options_.warn) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.1f %% of the track positions (%zu of %zu)",
+                  100.0 * static_cast<double>(part.data.outside) / static_cast<double>(part.data.positions),
+                  part.data.outside, part.data.positions);
+    options_.warn(file.tracks + ": " + text + " lie outside the map's extent (" + file.map +
+                  "): are the tracks from this map and in its frame?");
+  }
+  assign_samples(i, part);
   if (options_.progress) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char line[512];
-    std::snprintf(line, sizeof line, "features: %s: %zu samples, %s in %.1f s (%.0f samples/s)", file.key.c_str(), n,
-                  cached ? "from the cache" : "built", secs, static_cast<double>(n) / std::max(secs, 1e-9));
+    std::snprintf(line, sizeof line, "features: %s: %zu samples, %s in %.1f s (%.0f samples/s)", file.key.c_str(),
+                  part.data.features.count, cached ? "from the cache" : "built", secs,
+                  static_cast<double>(part.data.features.count) / std::max(secs, 1e-9));
     options_.progress(line);
   }
   return part;

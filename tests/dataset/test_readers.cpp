@@ -427,4 +427,6 @@ TEST(L5kit, NonIntegerNumbersInZarrMetadataAreRefused) {
   expect_error([&] { open(meta("2", "10", "5", "1.5", "null")); }, "shape is not a non-negative integer");
   expect_error([&] { open(meta("2", "10", "5", "2", "{\"id\":7}")); }, "compressor '?' is not supported");
   expect_error([&] { open(meta("2", "10", "5", "2", "{\"id\":\"zstd\"}")); }, "compressor 'zstd' is not supported");
+  expect_error([&] { open("{\"zarr_format\":2,\"shape\":[1],\"chunks\":[1],\"dtype\":[],\"compressor\":null}"); },
+               "empty dtype");
 }

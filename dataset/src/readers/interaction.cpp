@@ -109,88 +109,122 @@ Recording build(CaseRows& c, const std::string& name, bool has_v, bool has_psi, 
   return rec;
 }
 
+// The header's columns (-1 where absent); track_id, frame_id, x and y are required.
+struct Columns {
+  int track = -1, frame = -1, x = -1, y = -1, ts = -1, type = -1, vx = -1, vy = -1, psi = -1, len = -1, wid = -1,
+      case_id = -1, predict = -1;
+  std::size_t count = 0;
+  bool has_v() const { return vx >= 0 && vy >= 0; }
+  bool has_extent() const { return len >= 0 && wid >= 0; }
+};
+
+Columns columns_of(const std::vector<std::string_view>& header, const std::string& name, std::size_t line) {
+  // Column names match without regard to case ("X" is x).
+  const auto col = [&](const char* key) {
+    const std::size_t c = csv::column(header, key);
+    return c == std::string::npos ? -1 : static_cast<int>(c);
+  };
+  Columns c;
+  c.track = col("track_id"), c.frame = col("frame_id"), c.x = col("x"), c.y = col("y");
+  for (const char* key : {"track_id", "frame_id", "x", "y"})
+    if (col(key) < 0) fail(name, line, std::string("header has no column '") + key + "' (INTERACTION CSV: track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width)");
+  c.ts = col("timestamp_ms"), c.type = col("agent_type"), c.vx = col("vx"), c.vy = col("vy"), c.psi = col("psi_rad");
+  c.len = col("length"), c.wid = col("width"), c.case_id = col("case_id"), c.predict = col("track_to_predict");
+  c.count = header.size();
+  return c;
+}
+
+// One row's frame, timestamp and state.
+Row read_row(const std::vector<std::string_view>& fields, const Columns& c, const std::string& name,
+             std::size_t line_no) {
+  const auto number = [&](int col, const char* field) {
+    double v = 0.0;
+    if (!csv::parse_double(fields[static_cast<std::size_t>(col)], v) || !std::isfinite(v))
+      fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(col)]) + "' is not a finite number");
+    return v;
+  };
+  const auto integer = [&](int col, const char* field) {
+    long long v = 0;
+    if (!csv::parse_integral(fields[static_cast<std::size_t>(col)], v))
+      fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(col)]) + "' is not an integer");
+    return v;
+  };
+  Row row;
+  row.line = line_no;
+  row.frame = integer(c.frame, "frame_id");
+  if (std::llabs(row.frame) > (std::int64_t{1} << 40)) fail(name, line_no, "field 'frame_id': out of range");
+  row.timestamp = c.ts >= 0 ? integer(c.ts, "timestamp_ms") : 0;
+  AgentState& s = row.state;
+  s.x = number(c.x, "x");
+  s.y = number(c.y, "y");
+  if (c.has_v()) {
+    s.vx = number(c.vx, "vx");
+    s.vy = number(c.vy, "vy");
+  }
+  // The benchmark leaves psi_rad, length and width empty for pedestrians and cyclists: the
+  // heading then follows the velocity, the extent is a person's.
+  const auto empty = [&](int col) { return fields[static_cast<std::size_t>(col)].empty(); };
+  bool heading_given = c.psi >= 0 && !empty(c.psi);
+  if (heading_given) s.heading = number(c.psi, "psi_rad");
+  if (c.has_extent() && !(empty(c.len) && empty(c.wid))) {
+    s.length = number(c.len, "length");
+    s.width = number(c.wid, "width");
+    if (s.length < 0 || s.width < 0) fail(name, line_no, "negative length or width");
+  } else {
+    s.length = kDefaultLength, s.width = kDefaultWidth;
+  }
+  row.has_heading = heading_given || c.psi < 0;  // a file without the column: derived for all
+  return row;
+}
+
+// The rows by case (one recording each) and, within a case, by track in the order first seen.
+class CaseGrouping {
+ public:
+  CaseGrouping(const Columns& c, const std::string& name) : c_(c), name_(name) {}
+
+  void add(const std::vector<std::string_view>& fields, const Row& row) {
+    const auto field = [&](int col) { return fields[static_cast<std::size_t>(col)]; };
+    id_.assign(field(c_.track));
+    if (id_.empty()) fail(name_, row.line, "field 'track_id' is empty");
+    case_key_ = c_.case_id >= 0 ? feasibility::canonical_case_id(field(c_.case_id)) : std::string();
+    auto [cit, new_case] = case_index_.emplace(case_key_, cases.size());
+    if (new_case) cases.push_back(CaseRows{case_key_, c_.predict >= 0, {}, {}});
+    CaseRows& c = cases[cit->second];
+    auto [tit, new_track] = c.by_id.emplace(id_, c.tracks.size());
+    if (new_track) c.tracks.push_back(TrackRows{id_, c_.type >= 0 ? std::string(field(c_.type)) : "unknown", {}});
+    TrackRows& t = c.tracks[tit->second];
+    if (c_.predict >= 0 && field(c_.predict) == "1") t.to_predict = true;
+    if (c_.type >= 0 && field(c_.type) != t.type)
+      fail(name_, row.line, "track " + id_ + " changes agent_type from '" + t.type + "' to '" + std::string(field(c_.type)) + "'");
+    t.rows.push_back(row);
+  }
+
+  std::vector<CaseRows> cases;
+
+ private:
+  const Columns& c_;
+  const std::string& name_;
+  std::unordered_map<std::string, std::size_t> case_index_;
+  std::string case_key_, id_;
+};
+
 }  // namespace
 
 std::vector<Recording> parse_interaction_csv(const std::string& text, const std::string& name) {
   csv::CsvReader reader(text, name);  // skips a UTF-8 byte order mark
   std::vector<std::string_view> fields;
   if (!reader.next(fields)) throw DataError(name + ": empty file, expected an INTERACTION CSV header");
-  // Column names match without regard to case ("X" is x).
-  const std::vector<std::string_view> header = fields;
-  const auto col = [&](const char* key) {
-    const std::size_t c = csv::column(header, key);
-    return c == std::string::npos ? -1 : static_cast<int>(c);
-  };
-  const int c_track = col("track_id"), c_frame = col("frame_id"), c_x = col("x"), c_y = col("y");
-  for (const char* key : {"track_id", "frame_id", "x", "y"})
-    if (col(key) < 0) fail(name, reader.line(), std::string("header has no column '") + key + "' (INTERACTION CSV: track_id,frame_id,timestamp_ms,agent_type,x,y,vx,vy,psi_rad,length,width)");
-  const int c_ts = col("timestamp_ms"), c_type = col("agent_type"), c_vx = col("vx"), c_vy = col("vy"),
-            c_psi = col("psi_rad"), c_len = col("length"), c_wid = col("width"), c_case = col("case_id"),
-            c_predict = col("track_to_predict");
-  const bool has_v = c_vx >= 0 && c_vy >= 0, has_extent = c_len >= 0 && c_wid >= 0;
-  const std::size_t ncols = header.size();
-
-  std::vector<CaseRows> cases;
-  std::unordered_map<std::string, std::size_t> case_index;
-  std::string case_key, id;
+  const Columns c = columns_of(fields, name, reader.line());
+  CaseGrouping grouping(c, name);
   while (reader.next(fields)) {
     const std::size_t line_no = reader.line();
-    if (fields.size() != ncols)
-      fail(name, line_no, "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(ncols));
-    const auto number = [&](int c, const char* field) {
-      double v = 0.0;
-      if (!csv::parse_double(fields[static_cast<std::size_t>(c)], v) || !std::isfinite(v))
-        fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(c)]) + "' is not a finite number");
-      return v;
-    };
-    const auto integer = [&](int c, const char* field) {
-      long long v = 0;
-      if (!csv::parse_integral(fields[static_cast<std::size_t>(c)], v))
-        fail(name, line_no, std::string("field '") + field + "': '" + std::string(fields[static_cast<std::size_t>(c)]) + "' is not an integer");
-      return v;
-    };
-    Row row;
-    row.line = line_no;
-    row.frame = integer(c_frame, "frame_id");
-    if (std::llabs(row.frame) > (std::int64_t{1} << 40)) fail(name, line_no, "field 'frame_id': out of range");
-    row.timestamp = c_ts >= 0 ? integer(c_ts, "timestamp_ms") : 0;
-    AgentState& s = row.state;
-    s.x = number(c_x, "x");
-    s.y = number(c_y, "y");
-    if (has_v) {
-      s.vx = number(c_vx, "vx");
-      s.vy = number(c_vy, "vy");
-    }
-    // The benchmark leaves psi_rad, length and width empty for pedestrians and cyclists: the
-    // heading then follows the velocity, the extent is a person's.
-    const auto empty = [&](int c) { return fields[static_cast<std::size_t>(c)].empty(); };
-    bool heading_given = c_psi >= 0 && !empty(c_psi);
-    if (heading_given) s.heading = number(c_psi, "psi_rad");
-    if (has_extent && !(empty(c_len) && empty(c_wid))) {
-      s.length = number(c_len, "length");
-      s.width = number(c_wid, "width");
-      if (s.length < 0 || s.width < 0) fail(name, line_no, "negative length or width");
-    } else {
-      s.length = kDefaultLength, s.width = kDefaultWidth;
-    }
-    row.has_heading = heading_given || c_psi < 0;  // a file without the column: derived for all
-    id.assign(fields[static_cast<std::size_t>(c_track)]);
-    if (id.empty()) fail(name, line_no, "field 'track_id' is empty");
-    case_key = c_case >= 0 ? feasibility::canonical_case_id(fields[static_cast<std::size_t>(c_case)]) : std::string();
-    auto [cit, new_case] = case_index.emplace(case_key, cases.size());
-    if (new_case) cases.push_back(CaseRows{case_key, c_predict >= 0, {}, {}});
-    CaseRows& c = cases[cit->second];
-    auto [tit, new_track] = c.by_id.emplace(id, c.tracks.size());
-    if (new_track) c.tracks.push_back(TrackRows{id, c_type >= 0 ? std::string(fields[static_cast<std::size_t>(c_type)]) : "unknown", {}});
-    TrackRows& t = c.tracks[tit->second];
-    if (c_predict >= 0 && fields[static_cast<std::size_t>(c_predict)] == "1") t.to_predict = true;
-    if (c_type >= 0 && fields[static_cast<std::size_t>(c_type)] != t.type)
-      fail(name, line_no, "track " + id + " changes agent_type from '" + t.type + "' to '" + std::string(fields[static_cast<std::size_t>(c_type)]) + "'");
-    t.rows.push_back(row);
+    if (fields.size() != c.count)
+      fail(name, line_no, "has " + std::to_string(fields.size()) + " fields, the header has " + std::to_string(c.count));
+    grouping.add(fields, read_row(fields, c, name, line_no));
   }
-  if (cases.empty()) throw DataError(name + ": no rows after the header");
+  if (grouping.cases.empty()) throw DataError(name + ": no rows after the header");
   std::vector<Recording> out;
-  for (CaseRows& c : cases) out.push_back(build(c, name, has_v, c_psi >= 0, c_ts >= 0, c_case >= 0));
+  for (CaseRows& cr : grouping.cases) out.push_back(build(cr, name, c.has_v(), c.psi >= 0, c.ts >= 0, c.case_id >= 0));
   return out;
 }
 

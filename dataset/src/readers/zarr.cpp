@@ -75,6 +75,58 @@ std::size_t checked_size(const json& j, const std::string& where) {
   return static_cast<std::size_t>(j.get<long long>());
 }
 
+// One field of a structured dtype: [name, type] or [name, type, shape].
+ZarrField structured_field(const json& d, const std::string& name) {
+  if (!d.is_array() || d.size() < 2 || d.size() > 3 || !d[0].is_string() || !d[1].is_string())
+    throw DataError(name + ": a structured dtype entry is not [name, type] or [name, type, shape]");
+  ZarrField f;
+  f.name = d[0].get<std::string>();
+  parse_typestr(d[1].get<std::string>(), f, name + ": field " + f.name);
+  if (d.size() == 3) {
+    if (!d[2].is_array()) throw DataError(name + ": field " + f.name + ": shape is not an array");
+    for (const json& s : d[2]) {
+      const std::size_t v = checked_size(s, name + ": field " + f.name + " shape");
+      if (v > kMaxItem) throw DataError(name + ": field " + f.name + ": shape too large");
+      f.count *= v;
+      if (f.count > kMaxItem) throw DataError(name + ": field " + f.name + ": shape too large");
+    }
+  }
+  return f;
+}
+
+// The dtype's fields, laid out one after the other: a type string (one unnamed field) or a list;
+// `itemsize`: the bytes of a record.
+std::vector<ZarrField> fields_of(const json& dtype, const std::string& name, std::size_t& itemsize) {
+  std::vector<ZarrField> fields;
+  if (dtype.is_string()) {
+    ZarrField f;
+    f.name = "";
+    parse_typestr(dtype.get<std::string>(), f, name);
+    fields.push_back(f);
+  } else if (dtype.is_array()) {
+    for (const json& d : dtype) fields.push_back(structured_field(d, name));
+  } else {
+    throw DataError(name + ": dtype is neither a type string nor a list of fields");
+  }
+  std::size_t offset = 0;
+  for (ZarrField& f : fields) {
+    f.offset = offset;
+    offset += f.size * f.count;
+    if (offset > kMaxItem) throw DataError(name + ": records larger than 1 MiB are not supported");
+  }
+  itemsize = offset;
+  return fields;
+}
+
+// Whether the chunks are blosc-compressed (else stored raw); any other compressor is refused.
+bool blosc_compressed(const json& comp, const std::string& name) {
+  if (comp.is_null()) return false;
+  if (comp.is_object() && comp.contains("id") && comp["id"] == "blosc") return true;
+  const bool named = comp.is_object() && comp.contains("id") && comp["id"].is_string();
+  throw DataError(name + ": compressor '" + (named ? comp["id"].get<std::string>() : std::string("?")) +
+                  "' is not supported (blosc or none)");
+}
+
 }  // namespace
 
 ZarrArray ZarrArray::open(const std::string& directory) {
@@ -110,52 +162,10 @@ ZarrArray ZarrArray::from_metadata(const std::string& text, const std::string& n
     if (j.contains("order") && j["order"] != "C" && j["order"] != "F") throw DataError(name + ": order is neither C nor F");
     if (j.contains("filters") && !j["filters"].is_null() && !(j["filters"].is_array() && j["filters"].empty()))
       throw DataError(name + ": filters are not supported");
-    const json& dtype = j.at("dtype");
-    if (dtype.is_string()) {
-      ZarrField f;
-      f.name = "";
-      parse_typestr(dtype.get<std::string>(), f, name);
-      a.fields_.push_back(f);
-    } else if (dtype.is_array()) {
-      for (const json& d : dtype) {
-        if (!d.is_array() || d.size() < 2 || d.size() > 3 || !d[0].is_string() || !d[1].is_string())
-          throw DataError(name + ": a structured dtype entry is not [name, type] or [name, type, shape]");
-        ZarrField f;
-        f.name = d[0].get<std::string>();
-        parse_typestr(d[1].get<std::string>(), f, name + ": field " + f.name);
-        if (d.size() == 3) {
-          if (!d[2].is_array()) throw DataError(name + ": field " + f.name + ": shape is not an array");
-          for (const json& s : d[2]) {
-            const std::size_t v = checked_size(s, name + ": field " + f.name + " shape");
-            if (v > kMaxItem) throw DataError(name + ": field " + f.name + ": shape too large");
-            f.count *= v;
-            if (f.count > kMaxItem) throw DataError(name + ": field " + f.name + ": shape too large");
-          }
-        }
-        a.fields_.push_back(f);
-      }
-    } else {
-      throw DataError(name + ": dtype is neither a type string nor a list of fields");
-    }
-    std::size_t offset = 0;
-    for (ZarrField& f : a.fields_) {
-      f.offset = offset;
-      offset += f.size * f.count;
-      if (offset > kMaxItem) throw DataError(name + ": records larger than 1 MiB are not supported");
-    }
-    a.itemsize_ = offset;
+    a.fields_ = fields_of(j.at("dtype"), name, a.itemsize_);
     if (a.itemsize_ == 0) throw DataError(name + ": empty dtype");
     if (a.chunk_ > kMaxChunkBytes / a.itemsize_) throw DataError(name + ": chunks larger than 2 GiB are not supported");
-    const json& comp = j.at("compressor");
-    if (comp.is_null()) {
-      a.blosc_ = false;
-    } else if (comp.is_object() && comp.contains("id") && comp["id"] == "blosc") {
-      a.blosc_ = true;
-    } else {
-      const bool named = comp.is_object() && comp.contains("id") && comp["id"].is_string();
-      throw DataError(name + ": compressor '" + (named ? comp["id"].get<std::string>() : std::string("?")) +
-                      "' is not supported (blosc or none)");
-    }
+    a.blosc_ = blosc_compressed(j.at("compressor"), name);
     a.fill_.assign(a.itemsize_, 0);
     if (j.contains("fill_value") && j["fill_value"].is_string()) {
       const std::vector<std::uint8_t> fill = base64(j["fill_value"].get<std::string>(), name);

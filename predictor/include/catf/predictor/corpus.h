@@ -101,6 +101,11 @@ class Corpus {
  private:
   struct Part;  // one file's features, with each sample's recording and local frame
   Part load(std::size_t file);
+  // load's steps: the cache key, a cache entry read, the features built, the samples' splits.
+  std::string cache_key(std::size_t file) const;
+  bool read_cached(const std::string& cache, const std::string& key, Part& part) const;
+  void build_part(std::size_t file, Part& part) const;
+  void assign_samples(std::size_t file, Part& part) const;
   int stride_of(std::size_t file) const { return files_[file].stride > 0 ? files_[file].stride : options_.stride; }
 
   std::vector<RecordingFile> files_;
