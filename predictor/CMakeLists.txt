@@ -42,6 +42,12 @@ foreach(source ${CATF_PREDICTOR_SOURCES})
   endif()
 endforeach()
 
+# The networks' files compile as one translation unit (a unity group): one file each, they paid
+# for libtorch's templates 17 times over (64 s -> 276 s a build on the 2-core VM), and CI builds
+# the predictor twice. Their anonymous namespaces hold distinct names so that they can share one.
+set_source_files_properties(${CATF_PREDICTOR_NN_SOURCES} PROPERTIES UNITY_GROUP nn)
+set_target_properties(catf_predictor PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+
 install(TARGETS catf_predictor EXPORT catfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/catf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
