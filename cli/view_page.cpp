@@ -118,8 +118,9 @@ Json truth_json(const feasibility::GroundTruth& truth, const FrameOf& frame_for)
 }
 
 // The page with `data` in place of its marker ("</" escaped: it would end the script early).
+// Invalid UTF-8 (an agent type from a foreign file) is replaced, as catf's JSON writer does.
 std::string fill_page(const Json& data) {
-  std::string page = kViewerPage, text = data.dump();
+  std::string page = kViewerPage, text = data.dump(-1, ' ', false, Json::error_handler_t::replace);
   for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 2)) text.replace(at, 2, "<\\/");
   const std::string marker = "/*CATF_DATA*/";
   return page.replace(page.find(marker), marker.size(), text);

@@ -50,6 +50,12 @@ add_dependencies(catf_feasibility_tests obstacles_octomap)
 # The predictor suite tests the networks directly: the internal headers and libtorch.
 get_property(CATF_TORCH_LIBRARIES GLOBAL PROPERTY CATF_TORCH_LIBRARIES)
 target_link_libraries(catf_predictor_tests PRIVATE ${CATF_TORCH_LIBRARIES})
+# The networks' tests, one file a concept as predictor/src/nn/ is, compile as one translation
+# unit: each would parse <torch/torch.h> again (about 20 s apiece), and CI builds them twice.
+file(GLOB CATF_NN_TEST_SOURCES CONFIGURE_DEPENDS predictor/test_nn_*.cpp)
+set_source_files_properties(${CATF_NN_TEST_SOURCES} predictor/test_config.cpp predictor/test_coverage.cpp
+  predictor/test_losses.cpp predictor/test_predictor.cpp PROPERTIES UNITY_GROUP nn_tests)
+set_target_properties(catf_predictor_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 
 # The command-line tool, driven as a user would.
 file(GLOB CATF_CLI_TEST_SOURCES CONFIGURE_DEPENDS cli/*.cpp)

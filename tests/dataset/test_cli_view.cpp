@@ -38,6 +38,22 @@ long body_attribute(const std::string& dom, const std::string& name) {
   return std::stol(m[1]);
 }
 
+TEST(CliView, AnAgentTypeOfInvalidUtf8IsReplacedNotAnError) {
+  const auto dir = catf::test::temp_dir("view_utf8");
+  const std::string town = (dir / "town").string();
+  ASSERT_EQ(run_catf("generate --out " + town + " --duration 10 --vehicles 3").status, 0);
+  // Every agent's type (INTERACTION's agent_type column) becomes the bytes "car\xff".
+  std::string text = read_text(town + "/tracks.csv");
+  for (std::size_t at = text.find(",car,"); at != std::string::npos; at = text.find(",car,", at + 6)) text.replace(at, 5, ",car\xff,");
+  const std::string tracks = (dir / "bad_type.csv").string();
+  std::ofstream(tracks) << text;
+  const std::string page = (dir / "view.html").string();
+  const catf::test::CliRun view = run_catf("view --map " + town + "/map.geojson --tracks " + tracks + " --out " + page);
+  ASSERT_EQ(view.status, 0) << view.err;
+  EXPECT_NE(read_text(page).find("car\xef\xbf\xbd"), std::string::npos);  // U+FFFD
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliView, APageOfTheTownDrawsItsAgentsOfflineInChromium) {
   const auto dir = catf::test::temp_dir("view");
   const std::string town = (dir / "town").string();
