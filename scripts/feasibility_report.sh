@@ -28,8 +28,8 @@ run() {  # run NAME "MANIFESTS" EVAL-ARGS...
     python3 scripts/feasibility_sets.py "$catf" "$tmp/pred.csv" "$name${filter:+, filtered}" $manifests >> "$out"
   done
 }
-train="$m/DR_USA_Intersection_GL.txt $m/DR_USA_Intersection_MA.txt $m/DR_USA_Roundabout_EP.txt $m/DR_USA_Roundabout_FT.txt"
-train="$train $m/DR_USA_Intersection_EP0.txt $m/NGSIM_US101_train.txt"
+source scripts/eval_line.sh
+train=$(training_data | sed 's/--data //g')  # the training locations' manifests, once defined
 run "Waymo scenes (held out)" "$m/waymo_heldout.txt" --split all
 run "INTERACTION + NGSIM test split (every 4th sample)" "$train" --split test --stride 40
 run "DR_USA_Intersection_EP1 (location held out, every 4th sample)" "$m/DR_USA_Intersection_EP1.txt" --split all --stride 40
