@@ -70,9 +70,7 @@ cp::Features random_features(const cp::FeatureSpec& spec, std::size_t n) {
 // A model file (kind "model=NAME|FILE": a bundled model's name or a path) or an untrained preset.
 cp::Predictor make_model(const std::string& preset, const std::string& kind, int history) {
   if (kind.rfind("model=", 0) == 0) {
-    const std::string name = kind.substr(6);
-    return cp::Predictor::load(name.find('/') == std::string::npos && name.find('.') == std::string::npos
-                                   ? cp::bundled_model_path(name) : name);
+    return cp::Predictor::load(cp::model_path(kind.substr(6)));
   }
   cp::ModelConfig c = cp::make_config(cp::parse_kind(kind), preset);
   c.history = history;

@@ -23,12 +23,13 @@ std::map<std::string, dataset::Recording> case_recordings(const predictor::Corpu
 
 }  // namespace
 
-void benchmark_json(json::Writer& out, const LoadedData& data, const predictor::Features& f,
+void benchmark_json(json::Writer& out, const predictor::SampleSource& data, const predictor::Features& f,
                     const feasibility::Predictions& p) {
   bool any = false;  // reading the files again only when a scene looks like a case
   for (const std::string& s : f.scene_id) any = any || !feasibility::case_of_scene(s).empty();
-  if (!any || !data.corpus) return;
-  const std::map<std::string, dataset::Recording> cases = case_recordings(*data.corpus);
+  const auto* corpus = dynamic_cast<const predictor::Corpus*>(&data);  // towns hold no cases
+  if (!any || !corpus) return;
+  const std::map<std::string, dataset::Recording> cases = case_recordings(*corpus);
   const std::size_t ks[] = {1, 3, 6};
   double misses[3] = {0, 0, 0}, n = 0;
   std::vector<std::size_t> top;

@@ -14,7 +14,7 @@ namespace catf::cli {
 // recordings read again for the truth's yaw and speed at the last frame evaluated), written into
 // the object open in `out`; nothing when there are none. `predictions` are those of `features`,
 // in order.
-void benchmark_json(json::Writer& out, const LoadedData& data, const predictor::Features& features,
+void benchmark_json(json::Writer& out, const predictor::SampleSource& data, const predictor::Features& features,
                     const feasibility::Predictions& predictions);
 
 }  // namespace catf::cli

@@ -37,9 +37,9 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   } catch (const predictor::PredictorError& e) {
     throw UsageError(e.what());
   }
-  LoadedData data = load_data(args, predictor::FeatureSpec::of(info.config, true));
-  const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
-  if (features.count == 0) data.no_samples(args.get("--split", "val"));
+  const std::unique_ptr<predictor::SampleSource> data = load_data(args, predictor::FeatureSpec::of(info.config, true));
+  const predictor::Features features = data->features(split, static_cast<std::size_t>(max_samples));
+  if (features.count == 0) data->no_samples(args.get("--split", "val"));
   const std::vector<double> q = predictor::calibrate_ranks(path, features, args.get("--out"), 256, args.all("--set"));
   const auto list = [](const std::vector<double>& values) {
     std::string out;
@@ -57,7 +57,7 @@ int cmd_calibrate(const std::vector<std::string>& argv) {
   }
   std::printf("%s: outputs chosen by coverage, rank confidences %s (from %zu samples of the %s split, %s)\n",
               args.get("--out").c_str(), list(q).c_str(), features.count, args.get("--split", "val").c_str(),
-              data.description.c_str());
+              data->description().c_str());
   if (!calibrated.stay_probabilities.empty())
     std::printf("stopped agents stay, by speed bin: %s\n", list(calibrated.stay_probabilities).c_str());
   if (calibrated.confidences == "calibrated")

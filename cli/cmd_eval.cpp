@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "benchmark_cases.h"
+#include "catf/predictor/evaluate.h"
 #include "catf/predictor/predictor.h"
 #include "cmd_feasibility_common.h"
 #include "commands.h"
@@ -43,16 +44,17 @@ int cmd_eval(const std::vector<std::string>& argv) {
   // --gaps: samples whose history or future has missing frames count too (onboard perception's
   // tracks): t present, at least half of the future; metrics over the steps there are.
   if (args.has("--gaps")) spec.partial_history = spec.partial_future = true;
-  LoadedData data = load_data(args, spec);
-  const predictor::Features features = data.features(split, static_cast<std::size_t>(max_samples));
-  if (features.count == 0) data.no_samples(args.get("--split", "test"));
-  feasibility::CheckOptions checks;
-  checks.unmapped = unmapped_flag(args);
-  const Evaluated e =
-      evaluate_features(model, features, data.indexes(), args.has("--filter") ? &filter : nullptr, checks);
+  const std::unique_ptr<predictor::SampleSource> data = load_data(args, spec);
+  const predictor::Features features = data->features(split, static_cast<std::size_t>(max_samples));
+  if (features.count == 0) data->no_samples(args.get("--split", "test"));
+  predictor::EvaluateOptions options;
+  options.checks.unmapped = unmapped_flag(args);
+  if (args.has("--filter")) options.filter = &filter;
+  const predictor::Evaluation e = predictor::evaluate(model, features, data->indexes(), options);
+  const predictor::Metrics& m = e.metrics;
 
-  const std::string warning =
-      feasibility::plausibility_warning(e.plausible, "the samples of " + data.description, "their maps", "positions at t");
+  const std::string warning = feasibility::plausibility_warning(m.plausible, "the samples of " + data->description(),
+                                                                "their maps", "positions at t");
   if (!warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   // The samples' predictions and truth, for other tools (catf metrics reads them back).
   if (args.has("--pred-out")) feasibility::write_predictions(e.predictions, args.get("--pred-out"));
@@ -61,24 +63,25 @@ int cmd_eval(const std::vector<std::string>& argv) {
   if (args.has("--json")) {
     json::Writer out;
     out.begin_object();
-    metrics_json(out, e);
-    benchmark_json(out, data, features, e.predictions);
+    m.report_json(out);
+    benchmark_json(out, *data, features, e.predictions);
     out.field("model", model_name).field("split", args.get("--split", "test")).field("filter", args.has("--filter"));
     print_json(out.field_fixed("predict_s", e.predict_s, 3).end_object());
     return 0;
   }
-  std::printf("%zu samples of the %s split (%s), model %s%s\n", e.samples, args.get("--split", "test").c_str(),
-              data.description.c_str(), model_name.c_str(), args.has("--filter") ? ", filtered" : "");
+  std::printf("%zu samples of the %s split (%s), model %s%s\n", m.samples, args.get("--split", "test").c_str(),
+              data->description().c_str(), model_name.c_str(), args.has("--filter") ? ", filtered" : "");
   std::printf("   K   minADE_K   minFDE_K   r_o,K\n");
-  for (const feasibility::MetricsAtK& m : e.after.at_k)
-    std::printf("  %2zu   %8.3f   %8.3f   %.4f\n", m.displacement.k, m.displacement.min_ade, m.displacement.min_fde,
-                m.offroad.rate);
-  std::printf("  NLL %.3f\n", e.after.neg_multi_log_likelihood);
-  if (!e.after.at_k.empty() && e.after.at_k.back().offroad.outside_waypoints)
+  const feasibility::Evaluation& after = m.evaluation;
+  for (const feasibility::MetricsAtK& k : after.at_k)
+    std::printf("  %2zu   %8.3f   %8.3f   %.4f\n", k.displacement.k, k.displacement.min_ade, k.displacement.min_fde,
+                k.offroad.rate);
+  std::printf("  NLL %.3f\n", after.neg_multi_log_likelihood);
+  const bool exclude = options.checks.unmapped == feasibility::Unmapped::Exclude;
+  if (!after.at_k.empty() && after.at_k.back().offroad.outside_waypoints)
     std::printf("  %.2f %% of the waypoints lie outside the map's extent (%s; --unmapped %s)\n",
-                100.0 * e.after.at_k.back().offroad.outside_map_rate,
-                checks.unmapped == feasibility::Unmapped::Exclude ? "left out of r_o" : "counted as off-road",
-                checks.unmapped == feasibility::Unmapped::Exclude ? "exclude" : "count");
+                100.0 * after.at_k.back().offroad.outside_map_rate, exclude ? "left out of r_o" : "counted as off-road",
+                exclude ? "exclude" : "count");
   return 0;
 }
 

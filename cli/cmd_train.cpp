@@ -215,7 +215,7 @@ predictor::ModelConfig model_config(const Args& args, predictor::TrainOptions& o
 // What training reads: the features, and per map its index and (with the off-road loss) its
 // signed distance field, owned here. Moving it keeps the maps' addresses: they live on the heap.
 struct TrainingInputs {
-  LoadedData loaded;
+  std::unique_ptr<predictor::SampleSource> loaded;
   std::vector<std::unique_ptr<feasibility::SignedDistanceField>> sdfs;
   predictor::TrainData data;
   double prepare_s = 0.0;
@@ -226,11 +226,11 @@ TrainingInputs load_training_inputs(const Args& args, const predictor::ModelConf
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
   TrainingInputs in{load_data(args, predictor::FeatureSpec::of(config, true)), {}, {}, 0.0};
-  in.data.description = in.loaded.description;
-  in.data.train = in.loaded.features(dataset::Split::Train, static_cast<std::size_t>(max_samples), &in.data.train_visits);
-  in.data.val = in.loaded.features(dataset::Split::Val);
-  if (config.offroad_loss) in.sdfs = in.loaded.sdfs(config.unknown_outside_map);
-  const std::vector<const map::GridIndex*> indexes = in.loaded.indexes();
+  in.data.description = in.loaded->description();
+  in.data.train = in.loaded->features(dataset::Split::Train, static_cast<std::size_t>(max_samples), &in.data.train_visits);
+  in.data.val = in.loaded->features(dataset::Split::Val);
+  if (config.offroad_loss) in.sdfs = in.loaded->sdfs(config.unknown_outside_map);
+  const std::vector<const map::GridIndex*> indexes = in.loaded->indexes();
   for (std::size_t m = 0; m < indexes.size(); ++m)
     in.data.maps.push_back({indexes[m], in.sdfs.empty() ? nullptr : in.sdfs[m].get()});
   in.prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -344,7 +344,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   TrainingInputs in = load_training_inputs(args, config);
   const bool quiet = args.has("--quiet") || options.distributed.rank > 0;  // rank 0 reports
   if (!quiet) print_data_line(config, in, threads, options.distributed);
-  if (in.data.train.count < 2) in.loaded.no_samples("train");
+  if (in.data.train.count < 2) in.loaded->no_samples("train");
 
   ProgressPrinter progress(quiet, static_cast<std::size_t>(config.hypotheses()));
   options.progress = [&progress](const predictor::TrainProgress& p) { progress(p); };

@@ -1,18 +1,11 @@
-
 #include "data_flags.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <sstream>
 
-#include "catf/dataset/stats.h"
+#include "catf/common/json.h"
 #include "catf/dataset/town.h"
-#include "catf/feasibility/feasibility.h"
-#include "catf/feasibility/interpret.h"
-#include "cmd_feasibility_common.h"
 #include "map_source.h"
 #include "tracks_flag.h"
 
@@ -34,7 +27,10 @@ std::set<std::string> split_names(const std::string& text) {
   return out;
 }
 
-std::vector<TownSource> make_towns(const Args& args, std::string& description) {
+// --towns, --town-seed, --town-duration, --town-size, --town-vehicles, --stride, --types and
+// --split-seed: synthetic towns.
+std::unique_ptr<predictor::SampleSource> town_flags(const Args& args, const predictor::FeatureSpec& spec,
+                                                    const predictor::DataOptions& sampling) {
   const long towns = args.integer("--towns", 1);
   if (towns < 1 || towns > 64) throw UsageError("--towns must be 1..64");
   dataset::TownOptions town;
@@ -49,22 +45,7 @@ std::vector<TownSource> make_towns(const Args& args, std::string& description) {
   const long vehicles = args.integer("--town-vehicles", town.vehicles);
   if (vehicles < 1 || vehicles > 100000) throw UsageError("--town-vehicles must be 1..100000");
   town.vehicles = static_cast<int>(vehicles);
-  description = "synthetic towns seed " + std::to_string(town.seed) + ".." + std::to_string(town.seed + towns - 1) +
-                ", " + std::to_string(size) + "x" + std::to_string(size) + ", " + std::to_string(town.duration_s) +
-                " s, " + std::to_string(town.vehicles) + " vehicles";
-  std::vector<TownSource> out;
-  for (long k = 0; k < towns; ++k) {
-    dataset::TownOptions o = town;
-    o.seed = town.seed + static_cast<std::uint64_t>(k);
-    dataset::Town t = dataset::generate_town(o);
-    TownSource s;
-    s.name = "town_seed" + std::to_string(o.seed);
-    s.index = std::make_unique<map::GridIndex>(map::GridIndex::build(t.map));
-    s.map = std::move(t.map);
-    s.recordings.push_back(std::move(t.tracks));
-    out.push_back(std::move(s));
-  }
-  return out;
+  return predictor::town_samples(town, static_cast<int>(towns), spec, sampling);
 }
 
 std::vector<predictor::RecordingFile> recording_files(const Args& args) {
@@ -89,16 +70,10 @@ std::string cache_dir(const Args& args) {
     if (args.has("--cache")) throw UsageError("give at most one of --cache and --no-cache");
     return "";
   }
-  if (args.has("--cache")) return args.get("--cache");
-  if (const char* d = std::getenv("CATF_CACHE_DIR"); d && *d) return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return std::string(d) + "/catf";
-  if (const char* d = std::getenv("HOME"); d && *d) return std::string(d) + "/.cache/catf";
-  return "";
+  return args.has("--cache") ? args.get("--cache") : predictor::default_cache_dir();
 }
 
-LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
-  LoadedData data;
-  data.spec = spec;
+std::unique_ptr<predictor::SampleSource> load_data(const Args& args, const predictor::FeatureSpec& spec) {
   const long stride = args.integer("--stride", 10);
   if (stride < 1) throw UsageError("--stride must be at least 1");
   const long split_seed = args.integer("--split-seed", 0);
@@ -107,11 +82,11 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
   if (files.empty()) {
     for (const char* f : {"--tracks-format", "--cache", "--no-cache"})
       if (args.has(f)) throw UsageError(std::string(f) + " applies to recordings (--data or --map/--tracks)");
-    data.towns = make_towns(args, data.description);
-    data.town_options.stride = static_cast<int>(stride);
-    data.town_options.types = split_names(args.get("--types", ""));
-    data.town_options.split.seed = static_cast<std::uint64_t>(split_seed);
-    return data;
+    predictor::DataOptions sampling;
+    sampling.stride = static_cast<int>(stride);
+    sampling.types = split_names(args.get("--types", ""));
+    sampling.split.seed = static_cast<std::uint64_t>(split_seed);
+    return town_flags(args, spec, sampling);
   }
   for (const char* f : {"--towns", "--town-seed", "--town-duration", "--town-size", "--town-vehicles"})
     if (args.has(f)) throw UsageError(std::string(f) + " is for synthetic towns, not with --data or --map/--tracks");
@@ -124,41 +99,9 @@ LoadedData load_data(const Args& args, const predictor::FeatureSpec& spec) {
   o.cache_dir = cache_dir(args);
   o.warn = [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); };
   if (args.has("--progress")) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  for (const std::string& m : args.all("--data"))
-    data.description += (data.description.empty() ? "" : "; ") + std::string("manifest ") + m;
-  for (const std::string& m : args.all("--map"))
-    data.description += (data.description.empty() ? "" : "; ") + std::string("map ") + m;
-  data.description += ", " + std::to_string(files.size()) + " recording file" + (files.size() == 1 ? "" : "s");
-  data.corpus = std::make_unique<predictor::Corpus>(std::move(files), spec, std::move(o));
-  return data;
-}
-
-predictor::Features LoadedData::features(dataset::Split split, std::size_t max_samples,
-                                         std::vector<std::size_t>* visits) {
-  if (corpus) return corpus->features(split, max_samples, visits);
-  if (visits) visits->clear();
-  std::vector<predictor::DataSource> refs;
-  for (const TownSource& t : towns) refs.push_back({t.name, &t.map, t.index.get(), &t.recordings});
-  predictor::DataOptions o = town_options;
-  o.max_samples = max_samples;
-  return predictor::split_features(refs, spec, split, o);
-}
-
-std::int64_t LoadedData::longest_track() const {
-  if (corpus) return corpus->longest_track();
-  std::int64_t best = 0;
-  for (const TownSource& t : towns) best = std::max(best, dataset::longest_observed_run(t.recordings));
-  return best;
-}
-
-void LoadedData::no_samples(const std::string& split) const {
-  const int needs = spec.history + 1 + spec.future;
-  throw predictor::PredictorError("the " + split + " split has no samples: a sample needs " + std::to_string(needs) +
-                                  " consecutive frames of one agent (" + std::to_string(spec.history) +
-                                  " of history, the present, " + std::to_string(spec.future) +
-                                  " of future); the longest track has " + std::to_string(longest_track()) +
-                                  (split == "all" ? "" : "; --split all takes every sample") +
-                                  "; --history and --future shorten what a sample needs");
+  for (const std::string& m : args.all("--data")) o.label += (o.label.empty() ? "" : "; ") + std::string("manifest ") + m;
+  for (const std::string& m : args.all("--map")) o.label += (o.label.empty() ? "" : "; ") + std::string("map ") + m;
+  return std::make_unique<predictor::Corpus>(std::move(files), spec, std::move(o));
 }
 
 int seconds_flag(const Args& args, const std::string& flag, int fallback, double dt) {
@@ -171,28 +114,11 @@ int seconds_flag(const Args& args, const std::string& flag, int fallback, double
   return static_cast<int>(frames);
 }
 
-std::vector<const map::GridIndex*> LoadedData::indexes() const {
-  std::vector<const map::GridIndex*> out;
-  if (corpus)
-    for (const predictor::CorpusMap& m : corpus->maps()) out.push_back(m.index.get());
-  for (const TownSource& t : towns) out.push_back(t.index.get());
-  return out;
-}
-
-std::vector<std::unique_ptr<feasibility::SignedDistanceField>> LoadedData::sdfs(bool free_outside_map) const {
-  std::vector<std::unique_ptr<feasibility::SignedDistanceField>> out;
-  for (const map::GridIndex* index : indexes())
-    out.push_back(std::make_unique<feasibility::SignedDistanceField>(predictor::build_sdf(*index, 0.0, 0, free_outside_map)));
-  return out;
-}
-
 std::string model_path(const std::string& name) {
-  std::error_code ec;
-  if (name.find('/') != std::string::npos || std::filesystem::exists(name, ec)) return name;
   try {
-    return predictor::bundled_model_path(name);  // a bare name: a bundled model
+    return predictor::model_path(name);
   } catch (const predictor::PredictorError& e) {
-    throw UsageError(std::string("no model '") + name + "': not a file, and " + e.what());
+    throw UsageError(e.what());
   }
 }
 
@@ -208,82 +134,6 @@ dataset::Split split_flag(const Args& args, const std::string& fallback) {
 predictor::Predictor load_model_flag(const Args& args) {
   const std::string name = args.get("--model", predictor::kDefaultModel);
   return name == "cv" ? predictor::Predictor::constant_velocity() : predictor::Predictor::load(model_path(name));
-}
-
-Evaluated evaluate_features(const predictor::Predictor& model, const predictor::Features& features,
-                            const std::vector<const map::GridIndex*>& indexes, const feasibility::FilterOptions* filter,
-                            const feasibility::CheckOptions& checks) {
-  Evaluated out;
-  const auto start = std::chrono::steady_clock::now();
-  // The first H steps of each hypothesis, H the features' horizon (--future may shorten it).
-  out.predictions = feasibility::first_steps(predictor::to_predictions(model.predict(features)),
-                                             static_cast<std::size_t>(features.spec.future));
-  out.predict_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out.truth = predictor::to_ground_truth(features);
-  out.samples = features.count;
-  // One agent appears in many samples: key each sample by its frame too, so they match one to one.
-  // A benchmark case's agent is sampled once, at frame 10: its key is the case's scene, as a
-  // submission names it (so catf metrics matches a submission to this truth).
-  for (std::size_t i = 0; i < features.count; ++i) {
-    const std::string& scene = features.scene_id[i];
-    const bool is_case = features.frame_id[i] == feasibility::kCasePresentFrame && !feasibility::case_of_scene(scene).empty();
-    const std::string key = is_case ? scene.substr(scene.rfind('/') + 1) : scene + "@" + std::to_string(features.frame_id[i]);
-    out.predictions.agents[i].scene_id = key;
-    out.truth.agents[i].scene_id = key;
-  }
-  std::vector<std::uint16_t> agent_map = features.map_id;
-  agent_map.resize(features.count, 0);
-  const std::vector<std::uint8_t> flags = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
-  out.before = feasibility::evaluate(flags, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
-  out.after = out.before;
-  // The samples' states at t and own places, for the filter and the kinematic rates; no
-  // stationary agents (the features hold 1 s of history, not the 10 s that makes a stopped car
-  // an obstacle).
-  const std::vector<feasibility::AgentAtT> agents_at_t = predictor::agents_at_t(features);
-  if (filter) {
-    feasibility::FilterContext context;
-    context.maps = indexes;
-    context.agent_map = agent_map;
-    context.agents = agents_at_t;
-    out.predictions = feasibility::filter_with_checks(out.predictions, flags, context, *filter);
-    const std::vector<std::uint8_t> after = feasibility::check_waypoints(indexes, agent_map, out.predictions, checks);
-    out.after = feasibility::evaluate(after, out.predictions, out.truth, {1, 3, 6}, checks.unmapped);
-  }
-  out.agents = predictor::agent_metrics(features, out.predictions, indexes);
-  {
-    const std::vector<std::uint8_t> none(out.predictions.waypoints.size(), 0);  // the road is evaluate's
-    const std::vector<std::uint8_t> h =
-        feasibility::check_hypotheses(out.predictions, none, agents_at_t, {}, {});
-    out.kinematics = feasibility::feasibility_report(out.predictions, none, h, {1, 3, 6});
-  }
-  std::vector<std::vector<map::Point>> at_t(indexes.size());  // the samples' positions, by map
-  for (std::size_t i = 0; i < features.count; ++i)
-    if (agent_map[i] < indexes.size()) at_t[agent_map[i]].push_back({features.pose[3 * i], features.pose[3 * i + 1]});
-  for (std::size_t m = 0; m < indexes.size(); ++m)
-    if (indexes[m] && !at_t[m].empty()) out.plausible += feasibility::plausibility(*indexes[m], at_t[m]);
-  return out;
-}
-
-void metrics_json(json::Writer& out, const Evaluated& e) {
-  feasibility::evaluation_json(out, e.after, e.samples);
-  const std::pair<const char*, const predictor::GroupMetrics*> groups[] = {
-      {"moving", &e.agents.moving}, {"parked", &e.agents.parked}, {"parked_off_map", &e.agents.parked_off_map},
-      {"moving_off_map", &e.agents.moving_off_map}};
-  for (const auto& [name, g] : groups) {
-    const std::string n = name;
-    out.field(n + "_samples", g->samples);
-    const std::pair<const char*, double> values[] = {
-        {"minADE_1", g->min_ade_1}, {"minADE_6", g->min_ade_6}, {"minFDE_1", g->min_fde_1}, {"minFDE_6", g->min_fde_6},
-        {"offroad_rate_3", g->offroad_rate_3}, {"stay_rate", g->stay_rate}, {"drift_m", g->drift_m}};
-    for (const auto& [key, v] : values) out.field(n + "_" + key, v);
-  }
-  out.field("confidence_ece", e.agents.confidence_ece).key("confidence_reliability").begin_array();
-  for (const predictor::ReliabilityBin& r : e.agents.reliability)
-    out.begin_object().field("samples", r.samples).field("confidence", r.confidence).field("closest", r.closest).end_object();
-  out.end_array();
-  for (const feasibility::FeasibilityRate& r : e.kinematics.rates)
-    out.field("kinematic_rate_" + std::to_string(r.k), r.kinematic_rate);
-  feasibility::plausibility_json(out, e.plausible);
 }
 
 }  // namespace catf::cli

@@ -57,7 +57,7 @@ catf_python_module(catf_python_bench _bench src/bench.cpp src/arrays.cpp)
 target_link_libraries(catf_python_bench PRIVATE catf::map)
 add_dependencies(catf_python catf_python_bench)
 
-catf_python_module(catf_python_predictor _predictor src/predictor.cpp)
+catf_python_module(catf_python_predictor _predictor src/predictor.cpp src/evaluate.cpp)
 target_link_libraries(catf_python_predictor PRIVATE catf::predictor)
 add_dependencies(catf_python catf_python_predictor)  # building the package builds both modules
 

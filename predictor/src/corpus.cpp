@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -93,6 +94,10 @@ std::vector<dataset::Split> deal_files(const std::vector<RecordingFile>& files, 
   return dataset::plan_splits(named, {}, by_scene).scene;
 }
 
+std::string describe(const std::string& label, std::size_t files) {
+  return (label.empty() ? "" : label + ", ") + std::to_string(files) + " recording file" + (files == 1 ? "" : "s");
+}
+
 }  // namespace
 
 struct Corpus::Part {
@@ -100,8 +105,15 @@ struct Corpus::Part {
   std::vector<dataset::Split> split;  // per sample
 };
 
+std::string default_cache_dir() {
+  if (const char* d = std::getenv("CATF_CACHE_DIR"); d && *d) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return std::string(d) + "/catf";
+  if (const char* d = std::getenv("HOME"); d && *d) return std::string(d) + "/.cache/catf";
+  return "";
+}
+
 Corpus::Corpus(std::vector<RecordingFile> files, const FeatureSpec& spec, CorpusOptions options)
-    : files_(std::move(files)), spec_(spec), options_(std::move(options)) {
+    : SampleSource(spec, describe(options.label, files.size())), files_(std::move(files)), options_(std::move(options)) {
   if (files_.empty()) throw Error("no recordings given");
   std::map<std::string, std::uint16_t> by_path;
   for (const RecordingFile& f : files_) {
@@ -269,6 +281,12 @@ Corpus::Part Corpus::load(std::size_t i) {
     options_.progress(line);
   }
   return part;
+}
+
+std::vector<const map::GridIndex*> Corpus::indexes() const {
+  std::vector<const map::GridIndex*> out;
+  for (const CorpusMap& m : maps_) out.push_back(m.index.get());
+  return out;
 }
 
 Features Corpus::features(dataset::Split split, std::size_t max_samples, std::vector<std::size_t>* visits) {

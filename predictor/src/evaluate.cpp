@@ -1,13 +1,13 @@
 #include "catf/predictor/evaluate.h"
 
-#include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
+#include <unordered_set>
 
-#include "catf/feasibility/feasibility.h"
+#include "catf/feasibility/interpret.h"
 #include "catf/feasibility/losses.h"
-#include "catf/feasibility/metrics.h"
+#include "catf/feasibility/report.h"
 
 namespace catf::predictor {
 
@@ -19,52 +19,25 @@ double at(const std::vector<std::size_t>& ks, const std::vector<double>& v, std:
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-}  // namespace
-
-double Metrics::ade(std::size_t k) const { return at(ks, min_ade, k); }
-double Metrics::fde(std::size_t k) const { return at(ks, min_fde, k); }
-double Metrics::offroad(std::size_t k) const { return at(ks, offroad_rate, k); }
-
-void Metrics::json(catf::json::Writer& out) const {
-  out.begin_object();
-  feasibility::evaluation_json(out, evaluation, samples);
-  out.field("offroad_exact", offroad_exact).field("offroad_count", offroad_count).end_object();
-}
-
-std::string Metrics::json() const {
-  catf::json::Writer out;
-  json(out);
-  return out.take();
-}
-
-Metrics evaluate(const std::vector<AgentForecast>& forecasts, const Features& truth,
-                 const std::vector<const map::GridIndex*>& maps, const std::vector<std::size_t>& ks) {
-  if (forecasts.size() != truth.count) throw PredictorError("evaluate: forecasts and features differ in count");
-  if (truth.spec.future <= 0) throw PredictorError("evaluate: the features have no future");
-  // The feasibility part's evaluation, each agent on its own map; samples keyed by their frame
-  // too, since one agent appears at many frames.
-  feasibility::Predictions p = to_predictions(forecasts);
-  feasibility::GroundTruth g = to_ground_truth(truth);
-  for (std::size_t i = 0; i < truth.count; ++i) {
-    const std::string key = truth.scene_id[i] + "@" + std::to_string(truth.frame_id[i]) + "#" + std::to_string(i);
+// One agent appears in many samples: each sample is named by its frame too (RECORDING@FRAME),
+// so that predictions and truth match one to one. A benchmark case's agent is sampled once, at
+// frame 10: it is named by its case's scene, as a submission names it. A name that repeats (a
+// recording listed twice) gets "#ROW" so that every sample still has its own.
+void name_samples(const Features& f, feasibility::Predictions& p, feasibility::GroundTruth& g) {
+  std::unordered_set<std::string> seen;
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const std::string& scene = f.scene_id[i];
+    const bool is_case = f.frame_id[i] == feasibility::kCasePresentFrame && !feasibility::case_of_scene(scene).empty();
+    std::string key = is_case ? scene.substr(scene.rfind('/') + 1) : scene + "@" + std::to_string(f.frame_id[i]);
+    if (!seen.insert(key + '\x1f' + f.agent_id[i]).second) key += "#" + std::to_string(i);
     p.agents[i].scene_id = key;
     g.agents[i].scene_id = key;
   }
-  std::vector<std::uint16_t> agent_map = truth.map_id;
-  agent_map.resize(truth.count, 0);
-  for (std::uint16_t m : agent_map)
-    if (m >= maps.size() || !maps[m]) throw PredictorError("evaluate: no grid index for map " + std::to_string(m));
-  Metrics m;
-  m.ks = ks;
-  m.samples = truth.count;
-  m.evaluation = feasibility::evaluate(feasibility::check_waypoints(maps, agent_map, p), p, g, ks);
-  for (const feasibility::MetricsAtK& at : m.evaluation.at_k) {
-    m.min_ade.push_back(at.displacement.min_ade);
-    m.min_fde.push_back(at.displacement.min_fde);
-    m.offroad_rate.push_back(at.offroad.rate);
-  }
-  m.nll = m.evaluation.neg_multi_log_likelihood;
-  // Eq. 7 over every hypothesis, from the exact index (not a metric of the paper's table).
+}
+
+// Eq. 7 over every hypothesis, from the exact index (not a metric of the paper's table).
+void offroad_loss(const feasibility::Predictions& p, const std::vector<std::uint16_t>& agent_map,
+                  const std::vector<const map::GridIndex*>& maps, Metrics& m) {
   std::size_t trajectories = 0;
   for (std::size_t i = 0; i < p.agents.size(); ++i) {
     const feasibility::AgentPrediction& a = p.agents[i];
@@ -80,7 +53,78 @@ Metrics evaluate(const std::vector<AgentForecast>& forecasts, const Features& tr
     m.offroad_exact /= static_cast<double>(trajectories);
     m.offroad_count /= static_cast<double>(trajectories);
   }
-  return m;
+}
+
+// The report by agent, after the filter; no stationary agents in the kinematic check (the
+// features hold 1 s of history, not the 10 s that makes a stopped car an obstacle).
+void by_agent(const Features& f, const Evaluation& e, const std::vector<std::uint16_t>& agent_map,
+              const std::vector<const map::GridIndex*>& maps, const std::vector<feasibility::AgentAtT>& at_t,
+              Metrics& m) {
+  m.agents = agent_metrics(f, e.predictions, maps);
+  const std::vector<std::uint8_t> none(e.predictions.waypoints.size(), 0);  // the road is evaluate's
+  const std::vector<std::uint8_t> h = feasibility::check_hypotheses(e.predictions, none, at_t, {}, {});
+  m.kinematics = feasibility::feasibility_report(e.predictions, none, h, {1, 3, 6});
+  std::vector<std::vector<map::Point>> positions(maps.size());  // the samples' positions, by map
+  for (std::size_t i = 0; i < f.count; ++i) positions[agent_map[i]].push_back({f.pose[3 * i], f.pose[3 * i + 1]});
+  for (std::size_t k = 0; k < maps.size(); ++k)
+    if (!positions[k].empty()) m.plausible += feasibility::plausibility(*maps[k], positions[k]);
+}
+
+}  // namespace
+
+double Metrics::ade(std::size_t k) const { return at(ks, min_ade, k); }
+double Metrics::fde(std::size_t k) const { return at(ks, min_fde, k); }
+double Metrics::offroad(std::size_t k) const { return at(ks, offroad_rate, k); }
+
+Evaluation evaluate(const std::vector<AgentForecast>& forecasts, const Features& features,
+                    const std::vector<const map::GridIndex*>& maps, const EvaluateOptions& options) {
+  if (forecasts.size() != features.count) throw PredictorError("evaluate: forecasts and features differ in count");
+  if (features.spec.future <= 0) throw PredictorError("evaluate: the features have no future");
+  std::vector<std::uint16_t> agent_map = features.map_id;
+  agent_map.resize(features.count, 0);
+  for (std::uint16_t m : agent_map)
+    if (m >= maps.size() || !maps[m]) throw PredictorError("evaluate: no grid index for map " + std::to_string(m));
+  Evaluation e;
+  // The first H steps of each hypothesis, H the features' horizon (--future may shorten it).
+  e.predictions = feasibility::first_steps(to_predictions(forecasts), static_cast<std::size_t>(features.spec.future));
+  e.truth = to_ground_truth(features);
+  name_samples(features, e.predictions, e.truth);
+  Metrics& m = e.metrics;
+  m.ks = options.ks;
+  m.samples = features.count;
+  const std::vector<std::uint8_t> flags = feasibility::check_waypoints(maps, agent_map, e.predictions, options.checks);
+  m.before = feasibility::evaluate(flags, e.predictions, e.truth, m.ks, options.checks.unmapped);
+  m.evaluation = m.before;
+  const std::vector<feasibility::AgentAtT> at_t =
+      options.filter || options.by_agent ? agents_at_t(features) : std::vector<feasibility::AgentAtT>{};
+  if (options.filter) {
+    feasibility::FilterContext context;
+    context.maps = maps;
+    context.agent_map = agent_map;
+    context.agents = at_t;
+    e.predictions = feasibility::filter_with_checks(e.predictions, flags, context, *options.filter);
+    const std::vector<std::uint8_t> after = feasibility::check_waypoints(maps, agent_map, e.predictions, options.checks);
+    m.evaluation = feasibility::evaluate(after, e.predictions, e.truth, m.ks, options.checks.unmapped);
+  }
+  for (const feasibility::MetricsAtK& k : m.evaluation.at_k) {
+    m.min_ade.push_back(k.displacement.min_ade);
+    m.min_fde.push_back(k.displacement.min_fde);
+    m.offroad_rate.push_back(k.offroad.rate);
+  }
+  m.nll = m.evaluation.neg_multi_log_likelihood;
+  offroad_loss(e.predictions, agent_map, maps, m);
+  if (options.by_agent) by_agent(features, e, agent_map, maps, at_t, m);
+  return e;
+}
+
+Evaluation evaluate(const Predictor& model, const Features& features, const std::vector<const map::GridIndex*>& maps,
+                    const EvaluateOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<AgentForecast> forecasts = model.predict(features);
+  const double predict_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  Evaluation e = evaluate(forecasts, features, maps, options);
+  e.predict_s = predict_s;
+  return e;
 }
 
 }  // namespace catf::predictor

@@ -64,6 +64,16 @@ std::string bundled_model_path(const std::string& name) {
   throw PredictorError("no bundled model '" + name + "' (looked in " + looked + "; CATF_MODEL_DIR sets where)");
 }
 
+std::string model_path(const std::string& name) {
+  std::error_code ec;
+  if (name.find('/') != std::string::npos || std::filesystem::exists(name, ec)) return name;
+  try {
+    return bundled_model_path(name);  // a bare name: a bundled model
+  } catch (const PredictorError& e) {
+    throw PredictorError("no model '" + name + "': not a file, and " + e.what());
+  }
+}
+
 Predictor Predictor::load_default() { return load(bundled_model_path(kDefaultModel)); }
 
 Predictor Predictor::load(const std::string& path) {

@@ -420,7 +420,10 @@ class Run {
     std::vector<std::size_t> ks;
     for (std::size_t k : {std::size_t{1}, std::size_t{3}, std::size_t{6}, K})
       if (k <= K && std::find(ks.begin(), ks.end(), k) == ks.end()) ks.push_back(k);
-    return evaluate(fc, *val_, indexes_, ks);
+    EvaluateOptions options;
+    options.ks = ks;
+    options.by_agent = false;  // every epoch: the paper's metrics only
+    return evaluate(fc, *val_, indexes_, options).metrics;
   }
 
   // Coverage-ranked outputs: their rank confidences measured on this validation, for the model

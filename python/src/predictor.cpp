@@ -15,6 +15,7 @@
 #include "catf/predictor/predictor.h"
 #include "named_tuple.h"
 #include "tracks.h"
+#include "evaluate.h"
 #include "guards.h"
 
 namespace py = pybind11;
@@ -213,10 +214,10 @@ void bind_session(py::module_& m) {
 }
 
 void bind_predictor(py::module_& m) {
-  py::class_<Predictor>(m, "Predictor",
+  py::class_<Predictor> cls(m, "Predictor",
                         "A trained CATF model (or the constant-velocity baseline) predicting K "
-                        "trajectories with confidences per agent (libtorch, CPU).")
-      .def_static(
+                        "trajectories with confidences per agent (libtorch, CPU).");
+  cls.def_static(
           "load",
           [](const std::optional<std::string>& path) {
             if (path) checked_path(*path);
@@ -256,6 +257,7 @@ void bind_predictor(py::module_& m) {
         return "<catf.Predictor " + std::string(predictor::kind_name(p.config().kind)) + " '" + p.info().path +
                "': K=" + std::to_string(p.config().hypotheses()) + ", T=" + std::to_string(p.config().future) + ">";
       });
+  bind_evaluate(cls);
 }
 
 // PredictorError becomes catf.PredictorError (created by catf._catf, which translates the rest).

@@ -313,7 +313,7 @@ TEST(PredictorConstantVelocity, RepeatsTheLastDisplacementAndScoresZeroOnConstan
   EXPECT_EQ(fc[0].hypotheses(), 1u);
   EXPECT_EQ(fc[0].steps, 50u);
   EXPECT_DOUBLE_EQ(fc[0].confidences[0], 1.0);
-  const cp::Metrics m = cp::evaluate(fc, f, {&index});
+  const cp::Metrics m = cp::evaluate(fc, f, {&index}).metrics;
   EXPECT_EQ(m.samples, f.count);
   EXPECT_LT(m.ade(1), 1e-4);
   EXPECT_LT(m.fde(1), 1e-4);
@@ -364,7 +364,12 @@ TEST(PredictorEvaluate, MinOverTheMostConfident) {
   box.outer = {{-10, -2}, {10, -2}, {10, 2}, {-10, 2}};
   catf::map::add_polygon(map, box);
   const catf::map::GridIndex index = catf::map::GridIndex::build(map);
-  const cp::Metrics m = cp::evaluate(fc, f, {&index}, {1, 2});
+  cp::EvaluateOptions options;
+  options.ks = {1, 2};
+  const cp::Evaluation e = cp::evaluate(fc, f, {&index}, options);
+  const cp::Metrics& m = e.metrics;
+  EXPECT_EQ(e.predictions.agents[0].scene_id, "s@0");  // each sample by its frame, as --pred-out names it
+  EXPECT_EQ(e.truth.agents[1].scene_id, "s@1");
   EXPECT_EQ(m.samples, 2u);
   EXPECT_NEAR(m.ade(1), 0.5, 1e-12);  // (1 + 0) / 2
   EXPECT_NEAR(m.ade(2), 0.0, 1e-12);

@@ -185,3 +185,29 @@ def test_feasibility_of_a_forecast_is_the_clis(model, town, tmp_path):
         catf.feasibility(index, f.trajectories, f.confidences, limits={"car": {"max_speed": -1}})
     with pytest.raises(ValueError, match="agent_ids"):
         catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks)
+
+
+def test_evaluate_is_catf_eval(model, town, tmp_path):
+    """Predictor.evaluate runs catf eval's evaluation: the same keys and, on one thread, the same
+    values, with and without the filter."""
+    map_path, tracks_path = town
+    manifest = tmp_path / "town.txt"
+    manifest.write_text(f"{map_path} {tracks_path} stride=5\n")
+    for flags, kwargs in (((), {}), (("--filter", "--lambda", "5"), {"filter": True, "lam": 5.0})):
+        cli = catf_json("eval", "--data", manifest, "--split", "all", "--no-cache", "--threads", 1, *flags)
+        ours = model.evaluate(str(manifest), split="all", cache="", **kwargs)
+        assert set(ours) == set(cli) and ours["samples"] > 0
+        assert ours["filter"] == bool(flags) and ours["split"] == "all" and ours["model"].endswith("catf_cpu.catf")
+        for key in cli:
+            if key not in ("predict_s", "model"):
+                assert ours[key] == cli[key], key
+    assert model.evaluate([str(manifest)], split="all", cache="", max_samples=3)["samples"] == 3
+
+
+def test_evaluate_errors(model, tmp_path):
+    with pytest.raises(ValueError, match="split must be"):
+        model.evaluate("x.txt", split="dev")
+    with pytest.raises(TypeError, match="manifest"):
+        model.evaluate([1])
+    with pytest.raises(catf.Error, match="nowhere.txt"):
+        model.evaluate(str(tmp_path / "nowhere.txt"))

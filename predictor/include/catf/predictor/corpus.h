@@ -28,6 +28,7 @@
 #include "catf/map/grid_index.h"
 #include "catf/map/load.h"
 #include "catf/predictor/features.h"
+#include "catf/predictor/sample_source.h"
 
 namespace catf::predictor {
 
@@ -50,6 +51,10 @@ struct RecordingFile {
 // the manifest and the line.
 std::vector<RecordingFile> read_manifest(const std::string& path);
 
+// The feature cache's default directory: $CATF_CACHE_DIR, else $XDG_CACHE_HOME/catf, else
+// ~/.cache/catf; empty when none of them is set.
+std::string default_cache_dir();
+
 struct CorpusOptions {
   map::LoadOptions map_options;
   dataset::TrackFormat track_format = dataset::TrackFormat::Auto;
@@ -61,6 +66,9 @@ struct CorpusOptions {
   // A line now and then: which recording, how many samples, cached or built, samples/s.
   std::function<void(const std::string&)> progress;
   std::function<void(const std::string&)> warn;  // map warnings, tracks off their map
+  // What the files are, for description(): "LABEL, N recording files" ("N recording files" alone
+  // when empty).
+  std::string label;
 };
 
 struct CorpusMap {
@@ -69,7 +77,7 @@ struct CorpusMap {
   std::unique_ptr<map::GridIndex> index;
 };
 
-class Corpus {
+class Corpus final : public SampleSource {
  public:
   // Loads every distinct map (throws catf::Error naming the file on a bad one); the recordings
   // are read when their features are first needed.
@@ -79,7 +87,9 @@ class Corpus {
   // max_samples (0: all), evenly strided through the split, the same on every run. Every sample
   // once: a file's weight=W is represented by reference, in `visits` when given (Split::Train):
   // row indexes of the result, each file's rows W times over, in file order.
-  Features features(dataset::Split split, std::size_t max_samples = 0, std::vector<std::size_t>* visits = nullptr);
+  Features features(dataset::Split split, std::size_t max_samples = 0,
+                    std::vector<std::size_t>* visits = nullptr) override;
+  std::vector<const map::GridIndex*> indexes() const override;
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }
@@ -96,7 +106,7 @@ class Corpus {
   std::size_t cache_hits() const { return hits_; }
   std::size_t cache_misses() const { return misses_; }
   // The most consecutive frames any track of the files read so far is observed in.
-  std::int64_t longest_track() const { return longest_; }
+  std::int64_t longest_track() const override { return longest_; }
 
  private:
   struct Part;  // one file's features, with each sample's recording and local frame
@@ -109,7 +119,6 @@ class Corpus {
   int stride_of(std::size_t file) const { return files_[file].stride > 0 ? files_[file].stride : options_.stride; }
 
   std::vector<RecordingFile> files_;
-  FeatureSpec spec_;
   CorpusOptions options_;
   std::vector<CorpusMap> maps_;
   std::vector<std::uint16_t> file_map_;

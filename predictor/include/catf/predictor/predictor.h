@@ -94,6 +94,9 @@ class Predictor {
 // (PREFIX/lib/.. ) or a build tree's data/models. Throws PredictorError saying where it looked.
 std::string bundled_model_path(const std::string& name);
 inline constexpr const char* kDefaultModel = "catf_cpu";
+// A model named as the commands' --model names it: a path when NAME is a file or has a '/',
+// else the bundled model NAME. Throws PredictorError saying both where neither is found.
+std::string model_path(const std::string& name);
 
 // A model file's checksum (FNV-1a 64 of everything before it, checked by every reader).
 std::uint64_t model_checksum(const std::string& path);
