@@ -22,9 +22,10 @@ namespace catf::map {
 // One function of about 120 lines, over the library's 80 (issue 39), kept whole as the hot loop
 // that rule leaves alone: its steps are already named (the six stage lambdas, a short loop each,
 // and the pipeline's driver at the end), and as lambdas of one instantiation they share the point
-// getter, the answers and the locator by reference and inline into the driver's switch. A split
-// into member functions has not been measured (docs/benchmarks.md has no such run); measure it
-// with map_bench, in-process A/B, before splitting.
+// getter, the answers and the locator by reference and inline into the driver's switch. Split
+// into one member function per stage it measured slower: 0.967x (0.960-0.981) on uniform points
+// of the 29 km2 tiled Argoverse map and 0.947x (0.90-1.06) on the 102 km2 city, five alternating
+// runs of map_bench each, the 2-core EPYC VM, 2026-12-24 (docs/benchmarks.md).
 template <typename Get>
 void GridIndex::Impl::query_batch(std::size_t n, Get get, std::uint8_t* out) const {
   double x, y;
