@@ -67,16 +67,10 @@ ArrayTruth array_truth(const ArrayPredictions& p, const py::handle& truth, const
 feasibility::Evaluation evaluate(const map::GridIndex* index, const ArrayPredictions& p, const ArrayTruth& t,
                                  const std::vector<std::size_t>& ks, const feasibility::CheckOptions& options) {
   if (index) return feasibility::evaluate(*index, p.view(), t.view(), ks, options);
-  // Without a map: the displacement metrics and the NLL, as evaluate computes them.
+  // Without a map: the same evaluation with no waypoint flagged (its off-road numbers are not
+  // reported).
   const feasibility::PredictionsView pv = p.view();
-  const feasibility::GroundTruthView tv = t.view();
-  const std::vector<std::size_t> match = feasibility::match_truth(pv, tv);
-  feasibility::Evaluation e;
-  e.agents = p.agents;
-  e.hypotheses = pv.hypothesis_count();
-  for (std::size_t k : ks) e.at_k.push_back({{}, feasibility::displacement_metrics(pv, tv, match, k)});
-  e.neg_multi_log_likelihood = feasibility::mean_neg_multi_log_likelihood(pv, tv, match);
-  return e;
+  return feasibility::evaluate(std::vector<std::uint8_t>(pv.waypoints.size(), 0), pv, t.view(), ks, options.unmapped);
 }
 
 // catf metrics --json's keys, but for the file names (map, pred, truth): catf eval's names for

@@ -81,3 +81,13 @@ def test_bool_avail_from_raw_bytes(demo_predictions, truth):
     raw = np.frombuffer((avail.astype(np.uint8) * 7).tobytes(), dtype=bool).reshape(avail.shape)
     assert (raw == avail).all()
     assert catf.metrics(trajectories, confidences, gt, raw) == catf.metrics(trajectories, confidences, gt, avail)
+
+
+def test_without_a_map_the_same_displacements_and_no_offroad_keys(demo_index, demo_predictions, truth):
+    trajectories, confidences, _ = demo_predictions
+    gt, avail = truth
+    mapped = catf.metrics(trajectories, confidences, gt, avail, index=demo_index)
+    mapless = catf.metrics(trajectories, confidences, gt, avail)
+    assert not any(k.startswith(("offroad_", "outside_map", "kinematic_", "collision_")) for k in mapless)
+    for key in ("minADE_1", "minADE_6", "minFDE_3", "nll", "agents", "hypotheses"):
+        assert mapless[key] == mapped[key], key
