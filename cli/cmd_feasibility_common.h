@@ -47,7 +47,7 @@ Checks check_options(const Args& args);
 
 // The filter's flags: --lambda, --keep, --kinematic-weight, --collision-weight, --tolerance (valued) and --hard.
 inline const std::set<std::string> kFilterFlags = {"--lambda", "--keep", "--kinematic-weight", "--collision-weight",
-                                                   "--tolerance"};
+                                                   "--tolerance", "--protect-first"};
 // Reads them (usage errors for bad values). `needs` (e.g. "--filter"): when not empty and not
 // given, any of them is a usage error naming it.
 feasibility::FilterOptions filter_options_flag(const Args& args, const std::string& needs = "");

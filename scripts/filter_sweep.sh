@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The filter's weights on validation (never on held-out data): catf eval of the default model on
-# the training locations' validation split and the Waymo calibration scenes, without the filter
+# the training locations' validation split, the Waymo calibration scenes and 4,000 samples of a
+# synthetic town (seed 7: neither the model's training nor catf demo's town), without the filter
 # and with each setting, one JSON line per (set, setting) appended to OUT (default
-# docs/experiments/filter_validation.jsonl). Settings: "LAMBDA KINEMATIC TOLERANCE" triples.
+# docs/experiments/filter_validation.jsonl). Settings: "LAMBDA KINEMATIC TOLERANCE [PROTECT]"
+# (PROTECT: --protect-first, default 0).
 #   bash scripts/filter_sweep.sh [OUT] ["10 0 0" "10 3 1" ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,15 +17,19 @@ m=data/manifests
 source scripts/eval_line.sh
 train=$(training_data)
 mkdir -p "$(dirname "$out")"
-for set in "val" "waymo"; do
+for set in "val" "waymo" "town"; do
   if [ "$set" = val ]; then data="$train --split val"; name="INTERACTION + NGSIM validation split"
-  else data="--data $m/waymo_calibration.txt --split val"; name="Waymo calibration scenes"; fi
+  elif [ "$set" = waymo ]; then data="--data $m/waymo_calibration.txt --split val"; name="Waymo calibration scenes"
+  else data="--town-seed 7 --split all --max-samples 4000"; name="synthetic town seed 7"; fi
   # shellcheck disable=SC2086
   eval_line "$out" "$name" catf_cpu --threads 2 $data
   for s in "${settings[@]}"; do
-    read -r lambda kinematic tolerance <<< "$s"
+    read -r lambda kinematic tolerance protect <<< "$s"
+    protect=${protect:-0}
+    label="filter lambda $lambda kinematic $kinematic tolerance $tolerance"
+    [ "$protect" = 0 ] || label="$label protect-first $protect"
     # shellcheck disable=SC2086
-    eval_line "$out" "$name, filter lambda $lambda kinematic $kinematic tolerance $tolerance" catf_cpu --threads 2 $data \
-      --filter --lambda "$lambda" --kinematic-weight "$kinematic" --tolerance "$tolerance"
+    eval_line "$out" "$name, $label" catf_cpu --threads 2 $data \
+      --filter --lambda "$lambda" --kinematic-weight "$kinematic" --tolerance "$tolerance" --protect-first "$protect"
   done
 done

@@ -25,6 +25,16 @@ void check_lambda(const FilterOptions& options) {
   if (!std::isfinite(options.kinematic) || options.kinematic < 0.0 || !std::isfinite(options.collision) ||
       options.collision < 0.0)
     throw FeasibilityError("filter: the kinematic and collision weights must be finite numbers >= 0");
+  if (!std::isfinite(options.protect_first) || options.protect_first < 0.0)
+    throw FeasibilityError("filter: protect_first must be a finite number >= 0");
+}
+
+// The index of the most confident hypothesis (the first of equals); 0 without hypotheses.
+std::size_t most_confident_index(const AgentPrediction& agent) {
+  std::size_t top = 0;
+  for (std::size_t k = 1; k < agent.hypotheses(); ++k)
+    if (agent.confidences[k] > agent.confidences[top]) top = k;
+  return top;
 }
 
 // The log-space penalty of the other checks for a hypothesis with these HypothesisFlag bits.
@@ -67,6 +77,9 @@ void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const
   rep.infeasible_hypotheses += infeasible;
   const bool all_infeasible = n > 0 && infeasible == n;
   rep.agents_all_infeasible += all_infeasible;
+  // A protected first hypothesis counts as on the road (options.protect_first).
+  const std::size_t old_top = most_confident_index(agent);
+  if (n > 0 && fraction[old_top] < options.protect_first && penalty[old_top] == 0.0) fraction[old_top] = 0.0;
 
   std::vector<std::size_t>& kept = out.kept_;
   kept.clear();
@@ -100,12 +113,7 @@ void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const
   }
   renormalise(out.confidences);
   // The most confident hypothesis changed if the new first is not the old first.
-  if (n > 0 && !out.order.empty()) {
-    std::size_t old_top = 0;
-    for (std::size_t k = 1; k < n; ++k)
-      if (agent.confidences[k] > agent.confidences[old_top]) old_top = k;
-    rep.agents_reordered += out.order[0] != old_top;
-  }
+  if (n > 0 && !out.order.empty()) rep.agents_reordered += out.order[0] != old_top;
   rep.hypotheses_out += out.order.size();
 }
 

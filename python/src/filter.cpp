@@ -26,12 +26,15 @@ py::dict report_dict(const feasibility::FilterReport& r) {
 }
 
 py::object filter(const map::GridIndex& index, const py::object& trajectories, const py::object& confidences,
-                  double lam, bool hard, std::optional<std::size_t> keep, unsigned threads, double tolerance) {
+                  double lam, bool hard, std::optional<std::size_t> keep, unsigned threads, double tolerance,
+                  double protect_first) {
   feasibility::FilterOptions options;
   if (!std::isfinite(lam) || lam < 0.0) throw py::value_error("lam must be a finite number >= 0");
   if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
+  if (!std::isfinite(protect_first) || protect_first < 0.0) throw py::value_error("protect_first must be a finite number >= 0");
   options.lambda = lam;
   options.tolerance = tolerance;
+  options.protect_first = protect_first;
   options.hard = hard;
   if (keep && *keep < 1) throw py::value_error("keep must be a positive integer or None");
   options.keep = keep.value_or(0);
@@ -75,13 +78,14 @@ void bind_filter(py::module_& m) {
                   "hypotheses' order (N, K) padded with -1, and the report of counts.");
   m.def("filter", &filter, py::arg("index"), py::arg("trajectories"), py::arg("confidences"), py::arg("lam") = 10.0,
         py::arg("hard") = false, py::arg("keep") = py::none(), py::kw_only(), py::arg("threads") = 1,
-        py::arg("tolerance") = 1.5,
-        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1, tolerance=1.5) -> Filtered
+        py::arg("tolerance") = 0.0, py::arg("protect_first") = 0.8,
+        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1, tolerance=0.0, protect_first=0.8) -> Filtered
 
 Reweights each agent's hypotheses by how much of each leaves the road, as `catf filter` does
 (without --tracks): c'_k proportional to c_k * exp(-lam * f_k), f_k the fraction of hypothesis
 k's waypoints that are not drivable and not within `tolerance` metres of the road; hard=True drops the hypotheses with any such waypoint (unless all of the
-agent's have one); keep=n keeps the n most confident after reweighting. The kept confidences sum
+agent's have one); keep=n keeps the n most confident after reweighting; the most confident
+hypothesis keeps its place while less than `protect_first` of its waypoints are off (--protect-first). The kept confidences sum
 to 1 per agent.
 
 trajectories: (N, K, T, 2) map-frame metres; confidences: (N, K), finite and >= 0 (see

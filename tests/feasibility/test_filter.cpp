@@ -143,6 +143,34 @@ TEST_F(Filter, WritesTheFormatItRead) {
   EXPECT_EQ(back.hypothesis(0, 0)[0], (catf::map::Point{6, 5}));
 }
 
+TEST_F(Filter, AProtectedFirstHypothesisKeepsItsPlaceUntilEnoughOfItIsOff) {
+  // b's first hypothesis (0.6) is all off the road; a's second (0.3) half off. Protected below
+  // a fraction of 1.0 nothing of b's is demoted; a's others are reweighted as before.
+  FilterOptions options;
+  options.lambda = 2.0;
+  options.protect_first = 1.0;
+  FilterReport report;
+  Predictions out = filter_predictions(pred, flags, options, &report);
+  const double v0 = 0.6 * std::exp(-2.0), v1 = 0.4;
+  EXPECT_NEAR(out.agents[1].confidences[1], v0 / (v0 + v1), 1e-15);  // all off: 1.0 is not below 1.0
+  EXPECT_EQ(report.agents_reordered, 1u);
+  options.protect_first = 1.5;  // above 1: never demoted for the road
+  out = filter_predictions(pred, flags, options, &report);
+  EXPECT_NEAR(out.agents[1].confidences[0], 0.6, 1e-15);
+  EXPECT_EQ(out.hypothesis(1, 0)[0], (catf::map::Point{-5, 5}));
+  const double w0 = 0.5, w1 = 0.3 * std::exp(-1.0), w2 = 0.2 * std::exp(-2.0), sum = w0 + w1 + w2;
+  EXPECT_NEAR(out.agents[0].confidences[1], w1 / sum, 1e-15);  // the others as without protection
+  // Hard: a protected first hypothesis is kept with the feasible ones, an unprotected one dropped.
+  options.hard = true;
+  out = filter_predictions(pred, flags, options, &report);
+  EXPECT_EQ(out.agents[1].hypotheses(), 2u);
+  options.protect_first = 0.0;
+  out = filter_predictions(pred, flags, options, &report);
+  EXPECT_EQ(out.agents[1].hypotheses(), 1u);
+  options.protect_first = -1.0;
+  EXPECT_THROW(filter_predictions(pred, flags, options, &report), catf::feasibility::FeasibilityError);
+}
+
 TEST_F(Filter, RejectsBadArguments) {
   FilterOptions bad;
   bad.lambda = -1.0;

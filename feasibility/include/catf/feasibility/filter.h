@@ -21,7 +21,13 @@ struct FilterOptions {
   // (docs/feasibility.md, "The filter", says how they were chosen on validation.)
   double kinematic = 3.0, collision = 0.0;
   // filter_with_checks: off-road waypoints within this many metres of the road count as on it.
-  double tolerance = 1.5;
+  double tolerance = 0.0;
+  // The most confident hypothesis is the predictor's best single guess: it keeps its confidence
+  // (and so its place) while less than this fraction of its waypoints count as off the road
+  // and no other check flags it; the others are reweighted as usual. 0: judged as the others
+  // are; above 1: never demoted for the road. The defaults (0.8, with no tolerance) were chosen
+  // on validation (docs/feasibility.md, "The filter").
+  double protect_first = 0.8;
   // Drop the hypotheses with an infeasible waypoint, unless all of the agent's have one (then all
   // are kept and only reweighted). If the kept ones all have confidence 0, they share it equally.
   bool hard = false;
