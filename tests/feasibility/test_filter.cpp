@@ -116,12 +116,16 @@ TEST_F(Filter, OffroadRateAtThreeFallsOnMixedPredictions) {
   const Predictions mixed = parse_predictions(text, "mixed.csv");
   const auto f = catf::feasibility::check_waypoints(index, mixed);
   const double before = catf::feasibility::offroad_rate(mixed, f, 3).rate;
+  // By default the first hypothesis, half of it off the road (under protect_first), keeps its
+  // place: the other two of the top three are replaced by ones that stay.
   const Predictions soft = filter_predictions(mixed, f, FilterOptions{});
   const double after = catf::feasibility::offroad_rate(index, soft, 3).rate;
   EXPECT_GT(before, 0.4);
-  EXPECT_EQ(after, 0.0);
-  EXPECT_LT(after, before);
+  EXPECT_NEAR(after, 0.5 / 3.0, 1e-12);
   EXPECT_EQ(soft.hypothesis_count(), mixed.hypothesis_count());
+  FilterOptions judged;  // the first judged as the others: none of the three leaves the road
+  judged.protect_first = 0.0;
+  EXPECT_EQ(catf::feasibility::offroad_rate(index, filter_predictions(mixed, f, judged), 3).rate, 0.0);
 }
 
 TEST_F(Filter, WritesTheFormatItRead) {
