@@ -50,6 +50,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   predictor::EvaluateOptions options;
   options.checks.unmapped = unmapped_flag(args);
   if (args.has("--filter")) options.filter = &filter;
+  options.source = data.get();  // the stationary agents as obstacles, from the recordings
   const predictor::Evaluation e = predictor::evaluate(model, features, data->indexes(), options);
   const predictor::Metrics& m = e.metrics;
 

@@ -289,6 +289,14 @@ std::vector<const map::GridIndex*> Corpus::indexes() const {
   return out;
 }
 
+void Corpus::visit_recordings(const std::function<bool(const std::string& scene)>& wanted,
+                              const RecordingVisitor& visit) const {
+  dataset::TrackReadOptions read;
+  read.format = options_.track_format;
+  for (std::size_t i = 0; i < files_.size(); ++i)
+    if (wanted(file_name_[i])) visit(file_map_[i], file_name_[i], dataset::read_tracks(files_[i].tracks, read));
+}
+
 Features Corpus::features(dataset::Split split, std::size_t max_samples, std::vector<std::size_t>* visits) {
   std::vector<std::size_t> chosen;
   for (std::size_t i = 0; i < files_.size(); ++i)

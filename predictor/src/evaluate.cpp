@@ -8,6 +8,7 @@
 #include "catf/feasibility/interpret.h"
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/report.h"
+#include "obstacles.h"
 
 namespace catf::predictor {
 
@@ -55,14 +56,15 @@ void offroad_loss(const feasibility::Predictions& p, const std::vector<std::uint
   }
 }
 
-// The report by agent, after the filter; no stationary agents in the kinematic check (the
-// features hold 1 s of history, not the 10 s that makes a stopped car an obstacle).
+// The report by agent, after the filter; collisions with `scenes`' stationary agents (none
+// without a source: the features hold 1 s of history, not the 10 s that makes a stopped car an
+// obstacle).
 void by_agent(const Features& f, const Evaluation& e, const std::vector<std::uint16_t>& agent_map,
               const std::vector<const map::GridIndex*>& maps, const std::vector<feasibility::AgentAtT>& at_t,
-              Metrics& m) {
+              const std::vector<feasibility::StationaryAgents>& scenes, Metrics& m) {
   m.agents = agent_metrics(f, e.predictions, maps);
   const std::vector<std::uint8_t> none(e.predictions.waypoints.size(), 0);  // the road is evaluate's
-  const std::vector<std::uint8_t> h = feasibility::check_hypotheses(e.predictions, none, at_t, {}, {});
+  const std::vector<std::uint8_t> h = feasibility::check_hypotheses(e.predictions, none, at_t, scenes, {});
   m.kinematics = feasibility::feasibility_report(e.predictions, none, h, {1, 3, 6});
   std::vector<std::vector<map::Point>> positions(maps.size());  // the samples' positions, by map
   for (std::size_t i = 0; i < f.count; ++i) positions[agent_map[i]].push_back({f.pose[3 * i], f.pose[3 * i + 1]});
@@ -95,13 +97,17 @@ Evaluation evaluate(const std::vector<AgentForecast>& forecasts, const Features&
   const std::vector<std::uint8_t> flags = feasibility::check_waypoints(maps, agent_map, e.predictions, options.checks);
   m.before = feasibility::evaluate(flags, e.predictions, e.truth, m.ks, options.checks.unmapped);
   m.evaluation = m.before;
-  const std::vector<feasibility::AgentAtT> at_t =
-      options.filter || options.by_agent ? agents_at_t(features) : std::vector<feasibility::AgentAtT>{};
+  const bool checks = options.filter || options.by_agent;
+  std::vector<feasibility::AgentAtT> at_t = checks ? agents_at_t(features) : std::vector<feasibility::AgentAtT>{};
+  std::vector<feasibility::StationaryAgents> scenes;
+  if (checks && options.source) scenes = internal::stationary_scenes(*options.source, e.predictions, maps, at_t);
+  m.collisions_checked = options.source != nullptr;
   if (options.filter) {
     feasibility::FilterContext context;
     context.maps = maps;
     context.agent_map = agent_map;
     context.agents = at_t;
+    context.scenes = scenes;
     e.predictions = feasibility::filter_with_checks(e.predictions, flags, context, *options.filter);
     const std::vector<std::uint8_t> after = feasibility::check_waypoints(maps, agent_map, e.predictions, options.checks);
     m.evaluation = feasibility::evaluate(after, e.predictions, e.truth, m.ks, options.checks.unmapped);
@@ -113,7 +119,7 @@ Evaluation evaluate(const std::vector<AgentForecast>& forecasts, const Features&
   }
   m.nll = m.evaluation.neg_multi_log_likelihood;
   offroad_loss(e.predictions, agent_map, maps, m);
-  if (options.by_agent) by_agent(features, e, agent_map, maps, at_t, m);
+  if (options.by_agent) by_agent(features, e, agent_map, maps, at_t, scenes, m);
   return e;
 }
 

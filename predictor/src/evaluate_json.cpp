@@ -35,6 +35,10 @@ void Metrics::report_json(catf::json::Writer& out) const {
   out.end_array();
   for (const feasibility::FeasibilityRate& r : kinematics.rates)
     out.field("kinematic_rate_" + std::to_string(r.k), r.kinematic_rate);
+  for (const feasibility::FeasibilityRate& r : kinematics.rates) {
+    out.key("collision_rate_" + std::to_string(r.k));
+    collisions_checked ? out.value(r.collision_rate) : out.null();
+  }
   feasibility::plausibility_json(out, plausible);
 }
 

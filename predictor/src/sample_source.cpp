@@ -59,6 +59,12 @@ class TownSamples final : public SampleSource {
     return out;
   }
 
+  void visit_recordings(const std::function<bool(const std::string& scene)>& wanted,
+                        const RecordingVisitor& visit) const override {
+    for (std::size_t k = 0; k < towns_.size(); ++k)
+      if (wanted(towns_[k].name)) visit(static_cast<std::uint16_t>(k), towns_[k].name, towns_[k].recordings);
+  }
+
   std::int64_t longest_track() const override {
     std::int64_t best = 0;
     for (const Town& t : towns_) best = std::max(best, dataset::longest_observed_run(t.recordings));

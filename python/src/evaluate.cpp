@@ -80,6 +80,7 @@ std::string evaluate_json(const Predictor& model, const std::vector<std::string>
   predictor::EvaluateOptions options;
   options.checks.unmapped = r.unmapped;
   if (r.filter) options.filter = &*r.filter;
+  options.source = &corpus;
   const predictor::Evaluation e = predictor::evaluate(model, features, corpus.indexes(), options);
   json::Writer out;
   out.begin_object();

@@ -43,6 +43,27 @@ TEST(CliEval, DefaultModelBeatsConstantVelocityAndTheFilterHelps) {
   EXPECT_FALSE(std::isnan(json_value(gaps.out, "moving_off_map_samples"))) << gaps.out;
 }
 
+TEST(CliEval, KinematicAndCollisionRatesAreCatfFeasibilitys) {
+  // eval reads each sample's recording again: its rates are catf feasibility's on the same
+  // predictions with the same tracks, and the filter lowers the collisions (weight 1).
+  const std::filesystem::path dir = catf::test::temp_dir("eval_collisions");
+  const std::string map = (dir / "town" / "map.geojson").string(), tracks = (dir / "town" / "tracks.csv").string();
+  const std::string pred = (dir / "pred.csv").string();
+  ASSERT_EQ(catf::test::run_catf("generate --seed 3 --duration 90 --out " + (dir / "town").string()).status, 0);
+  const std::string data = "--map " + map + " --tracks " + tracks + " --split all --max-samples 400 --no-cache --json";
+  const catf::test::CliRun eval = catf::test::run_catf("eval " + data + " --pred-out " + pred);
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  const catf::test::CliRun check = catf::test::run_catf("feasibility --map " + map + " --pred " + pred + " --tracks " + tracks + " --json");
+  ASSERT_EQ(check.status, 0) << check.err;
+  for (const char* key : {"kinematic_rate_1", "kinematic_rate_3", "collision_rate_1", "collision_rate_3", "collision_rate_6"})
+    EXPECT_DOUBLE_EQ(json_value(eval.out, key), json_value(check.out, key)) << key << "\n" << eval.out << "\n" << check.out;
+  EXPECT_GT(json_value(eval.out, "collision_rate_3"), 0.0) << eval.out;  // parked cars in the town's streets
+  const catf::test::CliRun filtered = catf::test::run_catf("eval --filter " + data);
+  ASSERT_EQ(filtered.status, 0) << filtered.err;
+  EXPECT_LT(json_value(filtered.out, "collision_rate_3"), json_value(eval.out, "collision_rate_3")) << filtered.out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
   const std::filesystem::path dir = catf::test::temp_dir("calibrate");
   const std::string out = (dir / "calibrated.catf").string();

@@ -19,7 +19,7 @@ struct FilterOptions {
   // when hypothesis k breaks a kinematic limit and `collision` when it hits a stationary agent
   // (0: the check is ignored). With `hard`, such a hypothesis counts as infeasible.
   // (docs/feasibility.md, "The filter", says how they were chosen on validation.)
-  double kinematic = 3.0, collision = 0.0;
+  double kinematic = 3.0, collision = 1.0;
   // filter_with_checks: off-road waypoints within this many metres of the road count as on it.
   double tolerance = 0.0;
   // The most confident hypothesis is the predictor's best single guess: it keeps its confidence

@@ -90,6 +90,8 @@ class Corpus final : public SampleSource {
   Features features(dataset::Split split, std::size_t max_samples = 0,
                     std::vector<std::size_t>* visits = nullptr) override;
   std::vector<const map::GridIndex*> indexes() const override;
+  void visit_recordings(const std::function<bool(const std::string& scene)>& wanted,
+                        const RecordingVisitor& visit) const override;
 
   const std::vector<CorpusMap>& maps() const { return maps_; }
   const std::vector<RecordingFile>& files() const { return files_; }

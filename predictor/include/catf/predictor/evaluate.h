@@ -19,6 +19,7 @@
 #include "catf/predictor/agent_metrics.h"
 #include "catf/predictor/features.h"
 #include "catf/predictor/predictor.h"
+#include "catf/predictor/sample_source.h"
 
 namespace catf::predictor {
 
@@ -29,6 +30,10 @@ struct EvaluateOptions {
   // The report by agent (AgentMetrics, kinematic rates, the positions' plausibility); training's
   // validation, run every epoch, leaves it out.
   bool by_agent = true;
+  // Where the features came from: with it, the agents that stand still at t in its recordings
+  // (for 10 s, or off the road) are obstacles for the collision checks, the report's and the
+  // filter's (where its collision weight asks). Its recordings are read again for that.
+  const SampleSource* source = nullptr;
 };
 
 struct Metrics {
@@ -46,7 +51,8 @@ struct Metrics {
   // the fraction of the K = 1, 3, 6 most confident hypotheses that break a kinematic limit from
   // each sample's state at t; the samples' positions at t against their maps.
   AgentMetrics agents;
-  feasibility::FeasibilityReport kinematics;
+  feasibility::FeasibilityReport kinematics;  // and, with EvaluateOptions::source, collision rates
+  bool collisions_checked = false;
   feasibility::Plausibility plausible;
 
   double ade(std::size_t k) const;  // the value at k (NaN when k was not asked for)
@@ -59,7 +65,8 @@ struct Metrics {
   // catf eval --json's fields, written into the object open in `out`: "samples":..,"minADE_1":..,
   // .., "nll":.. (evaluation_json), the groups' "{moving,parked,parked_off_map,moving_off_map}_
   // {samples,minADE_1,minADE_6,minFDE_1,minFDE_6,offroad_rate_3,stay_rate,drift_m}",
-  // "confidence_ece", "confidence_reliability", "kinematic_rate_K" and the plausibility's shares.
+  // "confidence_ece", "confidence_reliability", "kinematic_rate_K", "collision_rate_K" (null
+  // unless collisions_checked) and the plausibility's shares.
   void report_json(catf::json::Writer& out) const;
 };
 

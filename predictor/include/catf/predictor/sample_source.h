@@ -6,12 +6,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "catf/dataset/split.h"
 #include "catf/dataset/town.h"
+#include "catf/dataset/tracks.h"
 #include "catf/feasibility/losses.h"
 #include "catf/map/grid_index.h"
 #include "catf/predictor/data.h"
@@ -34,6 +36,13 @@ class SampleSource {
   virtual std::vector<const map::GridIndex*> indexes() const = 0;
   // The most consecutive frames any track read so far is observed in.
   virtual std::int64_t longest_track() const = 0;
+  // The recordings of each file (or town) that `wanted` asks for by the scene id its samples
+  // carry before "@FRAME", read again, with its map id: for the checks that need whole tracks
+  // (the agents that have stood still for 10 s as obstacles, where a sample holds 1 s).
+  using RecordingVisitor =
+      std::function<void(std::uint16_t map_id, const std::string& scene, const std::vector<dataset::Recording>&)>;
+  virtual void visit_recordings(const std::function<bool(const std::string& scene)>& wanted,
+                                const RecordingVisitor& visit) const = 0;
 
   const FeatureSpec& spec() const { return spec_; }
   // What the samples are, for logs and model files.
