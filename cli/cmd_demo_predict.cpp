@@ -87,9 +87,11 @@ int cmd_demo(const std::vector<std::string>& argv) {
   const feasibility::Predictions baseline = predictor::to_predictions(cv.predict(features));
   const std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, raw);
   feasibility::FilterReport report;
-  feasibility::FilterContext filter_context;  // as catf predict --filter: own places from the features
+  feasibility::FilterContext filter_context;  // as catf predict --filter: the tracks at t, parked cars as obstacles
   filter_context.maps = {&index};
-  filter_context.agents = predictor::agents_at_t(features);
+  predictor::AgentsAndObstacles at_t = predictor::agents_with_obstacles(features, recordings, &index);
+  filter_context.agents = std::move(at_t.agents);
+  filter_context.scenes = std::move(at_t.scenes);
   const feasibility::Predictions filtered = feasibility::filter_with_checks(raw, flags, filter_context, {}, &report);
   const feasibility::Evaluation e_cv = feasibility::evaluate(index, baseline, truth, {1, 3, 6});
   const feasibility::Evaluation e_raw = feasibility::evaluate(index, raw, truth, {1, 3, 6});
@@ -103,7 +105,7 @@ int cmd_demo(const std::vector<std::string>& argv) {
   print_row("constant velocity", e_cv);
   print_row("model", e_raw);
   print_row("model + feasibility filter", e_filtered);
-  std::printf("\noff-road rate r_o,3: %.4f before the filter, %.4f after; %zu of %zu hypotheses had an off-road waypoint, "
+  std::printf("\noff-road rate r_o,3: %.4f before the filter, %.4f after; %zu of %zu hypotheses were infeasible (off the road, or hitting a standing car), "
               "%zu agents changed their most likely hypothesis\n",
               e_raw.at_k[1].offroad.rate, e_filtered.at_k[1].offroad.rate, report.infeasible_hypotheses,
               report.hypotheses_in, report.agents_reordered);

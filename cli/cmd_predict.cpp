@@ -100,9 +100,11 @@ int cmd_predict(const std::vector<std::string>& argv) {
   feasibility::FilterReport report;
   if (args.has("--filter")) {
     const std::vector<std::uint8_t> flags = feasibility::check_waypoints(opened.index, predictions);
-    feasibility::FilterContext context;
+    feasibility::FilterContext context;  // the tracks at t, the agents standing still as obstacles
     context.maps = {&opened.index};
-    context.agents = predictor::agents_at_t(features);
+    predictor::AgentsAndObstacles at_t = predictor::agents_with_obstacles(features, recordings, &opened.index);
+    context.agents = std::move(at_t.agents);
+    context.scenes = std::move(at_t.scenes);
     predictions = feasibility::filter_with_checks(predictions, flags, context, filter, &report);
     after1 = feasibility::offroad_rate(opened.index, predictions, 1).rate;
     after3 = feasibility::offroad_rate(opened.index, predictions, k3).rate;

@@ -4,8 +4,9 @@
 #include <string>
 
 #include "catf/dataset/feasibility_inputs.h"
+#include "catf/predictor/predictor.h"
 
-namespace catf::predictor::internal {
+namespace catf::predictor {
 
 namespace {
 
@@ -15,7 +16,42 @@ std::string recording_of(const std::string& scene) {
   return at == std::string::npos ? scene : scene.substr(0, at);
 }
 
+// catf feasibility's view (dataset::feasibility_inputs) of the agents `named` (scene ids
+// RECORDING@FRAME, the file's frame), rows[i] the agent of named[i] in `agents`: each one a
+// track matches replaces its entry there, its scene appended to `scenes`.
+void merge_tracks(const std::vector<std::size_t>& rows, const std::vector<feasibility::AgentPrediction>& named,
+                  const std::vector<dataset::Recording>& recordings, const map::GridIndex* index,
+                  std::vector<feasibility::AgentAtT>& agents, std::vector<feasibility::StationaryAgents>& scenes) {
+  if (rows.empty()) return;
+  const feasibility::PredictionsView view(named, feasibility::Span<map::Point>(), "samples");
+  const dataset::FeasibilityInputs in = dataset::feasibility_inputs(view, recordings, std::nullopt, index);
+  const std::size_t first = scenes.size();
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (in.agents[i].known) {
+      agents[rows[i]] = in.agents[i];
+      agents[rows[i]].scene += first;
+    }
+  scenes.insert(scenes.end(), in.scenes.begin(), in.scenes.end());
+}
+
 }  // namespace
+
+AgentsAndObstacles agents_with_obstacles(const Features& features, const std::vector<dataset::Recording>& recordings,
+                                         const map::GridIndex* index) {
+  AgentsAndObstacles out{agents_at_t(features), std::vector<feasibility::StationaryAgents>(1)};  // scene 0: none
+  std::vector<std::size_t> rows(features.count);
+  std::vector<feasibility::AgentPrediction> named(features.count);
+  for (std::size_t i = 0; i < features.count; ++i) {
+    rows[i] = i;
+    named[i].scene_id = features.scene_id[i] + "@" + std::to_string(features.frame_id[i]);
+    named[i].agent_id = features.agent_id[i];
+    out.agents[i].scene = 0;
+  }
+  merge_tracks(rows, named, recordings, index, out.agents, out.scenes);
+  return out;
+}
+
+namespace internal {
 
 std::vector<feasibility::StationaryAgents> stationary_scenes(const SampleSource& source,
                                                              const feasibility::Predictions& predictions,
@@ -28,41 +64,33 @@ std::vector<feasibility::StationaryAgents> stationary_scenes(const SampleSource&
     agents[a].scene = 0;
     agents[a].skip.clear();
   }
+  const auto inside = [](const std::string& key, const std::string& prefix) { return key.rfind(prefix, 0) == 0; };
   const auto wanted = [&](const std::string& scene) {
-    if (by_recording.count(scene)) return true;
     const auto it = by_recording.lower_bound(scene + "/");
-    return it != by_recording.end() && it->first.rfind(scene + "/", 0) == 0;
+    return by_recording.count(scene) || (it != by_recording.end() && inside(it->first, scene + "/"));
   };
   source.visit_recordings(wanted, [&](std::uint16_t map_id, const std::string& scene,
                                       const std::vector<dataset::Recording>& recordings) {
     // This file's agents: named SCENE@FRAME, or SCENE/RECORDING@FRAME in a file of several
     // recordings, which feasibility_inputs knows by RECORDING.
     std::vector<std::size_t> rows;
-    std::vector<feasibility::AgentPrediction> subset;
+    std::vector<feasibility::AgentPrediction> named;
     const auto take = [&](const std::vector<std::size_t>& agents_of, std::size_t strip) {
       for (std::size_t a : agents_of) {
         rows.push_back(a);
-        subset.push_back(predictions.agents[a]);
-        subset.back().scene_id = subset.back().scene_id.substr(strip);
+        named.push_back(predictions.agents[a]);
+        named.back().scene_id = named.back().scene_id.substr(strip);
       }
     };
     if (const auto it = by_recording.find(scene); it != by_recording.end()) take(it->second, 0);
     const std::string inner = scene + "/";
-    for (auto it = by_recording.lower_bound(inner); it != by_recording.end() && it->first.rfind(inner, 0) == 0; ++it)
+    for (auto it = by_recording.lower_bound(inner); it != by_recording.end() && inside(it->first, inner); ++it)
       take(it->second, inner.size());
-    if (rows.empty()) return;
-    const feasibility::PredictionsView view(subset, predictions.waypoints, predictions.source);
-    const dataset::FeasibilityInputs in =
-        dataset::feasibility_inputs(view, recordings, std::nullopt, map_id < maps.size() ? maps[map_id] : nullptr);
-    const std::size_t first = scenes.size();
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      if (in.agents[i].known) {
-        agents[rows[i]] = in.agents[i];
-        agents[rows[i]].scene += first;
-      }
-    scenes.insert(scenes.end(), in.scenes.begin(), in.scenes.end());
+    merge_tracks(rows, named, recordings, map_id < maps.size() ? maps[map_id] : nullptr, agents, scenes);
   });
   return scenes;
 }
 
-}  // namespace catf::predictor::internal
+}  // namespace internal
+
+}  // namespace catf::predictor

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # scripts/filter_sweep.py on 60 samples of the shared EP1 recordings with the bundled model: its
-# unfiltered row equals `catf eval`, its lambda=10 row `catf eval --filter` (so predicting once,
+# unfiltered row equals `catf eval`, its lambda=10 row `catf eval --filter --collision-weight 0`
+# (catf filter has no tracks there, so no obstacles; so predicting once,
 # then `catf filter` and `catf metrics`, scores as eval does), and filter_effect's lines are there
 # (skips, exit 77, without the shared data).
 #   filter_sweep_quick.sh BUILD_DIR SOURCE_DIR
@@ -15,7 +16,7 @@ trap 'rm -rf "$out"' EXIT
 model=data/models/catf_cpu.catf
 eval_json() { "$build/bin/catf" eval --data $manifest --model $model --split all --max-samples 60 --threads 1 --json "$@" 2>/dev/null | tail -1; }
 eval_json > "$out/plain.json"
-eval_json --filter > "$out/filter.json"
+eval_json --filter --collision-weight 0 > "$out/filter.json"  # catf filter without --tracks: no obstacles
 python3 scripts/filter_sweep.py $model "$out/sweep.jsonl" $manifest --catf "$build/bin/catf" --max-samples 60 \
   --lambdas 1,10 2> "$out/log" > /dev/null || { cat "$out/log"; exit 1; }
 python3 - "$out" <<'PY'

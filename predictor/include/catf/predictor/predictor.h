@@ -16,9 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "catf/dataset/tracks.h"
 #include "catf/feasibility/predictions.h"
 #include "catf/feasibility/report.h"
 #include "catf/map/geometry.h"
+#include "catf/map/grid_index.h"
 #include "catf/predictor/config.h"
 #include "catf/predictor/error.h"
 #include "catf/predictor/features.h"
@@ -142,6 +144,17 @@ feasibility::GroundTruth to_ground_truth(const Features& features);
 // no extents or types: a mid-size
 // car's footprint (4.5 x 1.8 m) and limits. No stationary agents (collisions are not checked).
 std::vector<feasibility::AgentAtT> agents_at_t(const Features& features);
+// agents_at_t, where `recordings` (the features' own, read again) have the agent at its sample's
+// frame replaced by what catf feasibility sees from the track (its box's extents and type, its
+// own place) with the agents stationary at t (for 10 s, or off `index`'s road) as obstacles:
+// scenes[agent.scene], scene 0 empty for the agents no track matched. For the filter's collision
+// test (catf predict --filter).
+struct AgentsAndObstacles {
+  std::vector<feasibility::AgentAtT> agents;
+  std::vector<feasibility::StationaryAgents> scenes;
+};
+AgentsAndObstacles agents_with_obstacles(const Features& features, const std::vector<dataset::Recording>& recordings,
+                                         const map::GridIndex* index);
 
 
 }  // namespace catf::predictor
