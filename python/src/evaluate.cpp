@@ -26,7 +26,7 @@ constexpr const char* kEvaluateDoc = R"(evaluate(data, *, split='test', max_samp
 catf eval --json for this model: the paper's metrics over every sample of a split of the
 recordings that `data` (a manifest's path, or a list of them, as --data takes) lists, each on its
 own map. The keys are catf eval's: samples, minADE_K, minFDE_K, offroad_rate_K, nll, the moving /
-parked / parked_off_map groups, confidence_ece, kinematic_rate_K, ... (docs/cli.md, "catf eval"),
+parked / parked_off_map groups, confidence_ece, kinematic_rate_K, collision_rate_K, ... (docs/cli.md, "catf eval"),
 and model, split, filter and predict_s. split: 'test', 'val', 'train' or 'all'. gaps: samples
 whose tracks have missing frames count too (--gaps). filter: the hypotheses reweighted first
 (--filter, with --lambda lam, --hard, --keep). cache: the feature cache's directory (None: as the
