@@ -101,7 +101,7 @@ Evaluation evaluate(const std::vector<AgentForecast>& forecasts, const Features&
   std::vector<feasibility::AgentAtT> at_t = checks ? agents_at_t(features) : std::vector<feasibility::AgentAtT>{};
   std::vector<feasibility::StationaryAgents> scenes;
   if (checks && options.source) scenes = internal::stationary_scenes(*options.source, e.predictions, maps, at_t);
-  m.collisions_checked = options.source != nullptr;
+  m.collisions_checked = scenes.size() > 1;  // some agent matched a track (scene 0 is none)
   if (options.filter) {
     feasibility::FilterContext context;
     context.maps = maps;

@@ -107,7 +107,7 @@ TEST(PredictorEvaluate, ReportsByAgentOnlyWhenAsked) {
   m.report_json(out);
   const std::string json = out.end_object().take();
   for (const char* key : {"\"minADE_1\":", "\"parked_samples\":2", "\"moving_minADE_1\":", "\"confidence_ece\":",
-                          "\"kinematic_rate_3\":"})
+                          "\"kinematic_rate_3\":", "\"collision_rate_3\":null"})  // no source: collisions unchecked
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   cp::EvaluateOptions quick;
   quick.by_agent = false;

@@ -52,7 +52,7 @@ struct Metrics {
   // each sample's state at t; the samples' positions at t against their maps.
   AgentMetrics agents;
   feasibility::FeasibilityReport kinematics;  // and, with EvaluateOptions::source, collision rates
-  bool collisions_checked = false;
+  bool collisions_checked = false;            // a source was given and some agent matched a track
   feasibility::Plausibility plausible;
 
   double ade(std::size_t k) const;  // the value at k (NaN when k was not asked for)
