@@ -48,18 +48,18 @@ std::unique_ptr<predictor::SampleSource> town_flags(const Args& args, const pred
   return predictor::town_samples(town, static_cast<int>(towns), spec, sampling);
 }
 
-std::vector<predictor::RecordingFile> recording_files(const Args& args) {
-  std::vector<predictor::RecordingFile> files;
-  for (const std::string& manifest : args.all("--data")) {
-    std::vector<predictor::RecordingFile> listed = predictor::read_manifest(manifest);
-    files.insert(files.end(), listed.begin(), listed.end());
-  }
+// The recordings of --data and the --map/--tracks pairs, and what they are into `label`.
+std::vector<predictor::RecordingFile> recording_files(const Args& args, std::string& label) {
+  std::vector<predictor::RecordingFile> files = predictor::read_manifests(args.all("--data"), label);
   const std::vector<std::string>& maps = args.all("--map");
   const std::vector<std::string>& tracks = args.all("--tracks");
   if (maps.size() != tracks.size())
     throw UsageError("give --map and --tracks in pairs (" + std::to_string(maps.size()) + " --map, " +
                      std::to_string(tracks.size()) + " --tracks)");
-  for (std::size_t i = 0; i < maps.size(); ++i) files.push_back({maps[i], tracks[i], tracks[i]});
+  for (std::size_t i = 0; i < maps.size(); ++i) {
+    files.push_back({maps[i], tracks[i], tracks[i]});
+    label += (label.empty() ? "" : "; ") + std::string("map ") + maps[i];
+  }
   return files;
 }
 
@@ -78,7 +78,8 @@ std::unique_ptr<predictor::SampleSource> load_data(const Args& args, const predi
   if (stride < 1) throw UsageError("--stride must be at least 1");
   const long split_seed = args.integer("--split-seed", 0);
   if (split_seed < 0) throw UsageError("--split-seed must be >= 0");
-  std::vector<predictor::RecordingFile> files = recording_files(args);
+  std::string label;
+  std::vector<predictor::RecordingFile> files = recording_files(args, label);
   if (files.empty()) {
     for (const char* f : {"--tracks-format", "--cache", "--no-cache"})
       if (args.has(f)) throw UsageError(std::string(f) + " applies to recordings (--data or --map/--tracks)");
@@ -99,8 +100,7 @@ std::unique_ptr<predictor::SampleSource> load_data(const Args& args, const predi
   o.cache_dir = cache_dir(args);
   o.warn = [](const std::string& w) { std::fprintf(stderr, "warning: %s\n", w.c_str()); };
   if (args.has("--progress")) o.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  for (const std::string& m : args.all("--data")) o.label += (o.label.empty() ? "" : "; ") + std::string("manifest ") + m;
-  for (const std::string& m : args.all("--map")) o.label += (o.label.empty() ? "" : "; ") + std::string("map ") + m;
+  o.label = std::move(label);
   return std::make_unique<predictor::Corpus>(std::move(files), spec, std::move(o));
 }
 

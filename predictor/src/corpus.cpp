@@ -75,6 +75,16 @@ std::vector<RecordingFile> read_manifest(const std::string& path) {
   return files;
 }
 
+std::vector<RecordingFile> read_manifests(const std::vector<std::string>& paths, std::string& label) {
+  std::vector<RecordingFile> files;
+  for (const std::string& path : paths) {
+    std::vector<RecordingFile> listed = read_manifest(path);
+    files.insert(files.end(), listed.begin(), listed.end());
+    label += (label.empty() ? "" : "; ") + std::string("manifest ") + path;
+  }
+  return files;
+}
+
 namespace {
 
 std::string file_hash(const std::string& path, const char* what) {
@@ -182,12 +192,15 @@ bool Corpus::read_cached(const std::string& cache, const std::string& key, Part&
   return false;
 }
 
-// The file's recordings read, their samples enumerated and their features built.
-void Corpus::build_part(std::size_t i, Part& part) const {
-  const RecordingFile& file = files_[i];
+std::vector<dataset::Recording> Corpus::read_recordings(std::size_t i) const {
   dataset::TrackReadOptions read;
   read.format = options_.track_format;
-  const std::vector<dataset::Recording> recordings = dataset::read_tracks(file.tracks, read);
+  return dataset::read_tracks(files_[i].tracks, read);
+}
+
+// The file's recordings read, their samples enumerated and their features built.
+void Corpus::build_part(std::size_t i, Part& part) const {
+  const std::vector<dataset::Recording> recordings = read_recordings(i);
   const map::GridIndex& index = *maps_[file_map_[i]].index;
   const dataset::OutsideCount out = dataset::positions_outside(recordings, index.stats().map_extent);
   part.data.positions = out.total;
@@ -291,10 +304,8 @@ std::vector<const map::GridIndex*> Corpus::indexes() const {
 
 void Corpus::visit_recordings(const std::function<bool(const std::string& scene)>& wanted,
                               const RecordingVisitor& visit) const {
-  dataset::TrackReadOptions read;
-  read.format = options_.track_format;
   for (std::size_t i = 0; i < files_.size(); ++i)
-    if (wanted(file_name_[i])) visit(file_map_[i], file_name_[i], dataset::read_tracks(files_[i].tracks, read));
+    if (wanted(file_name_[i])) visit(file_map_[i], file_name_[i], read_recordings(i));
 }
 
 Features Corpus::features(dataset::Split split, std::size_t max_samples, std::vector<std::size_t>* visits) {

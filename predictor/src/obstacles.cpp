@@ -1,6 +1,7 @@
 #include "obstacles.h"
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include "catf/dataset/feasibility_inputs.h"
@@ -9,12 +10,6 @@
 namespace catf::predictor {
 
 namespace {
-
-// The recording part of a sample's name: before its "@FRAME".
-std::string recording_of(const std::string& scene) {
-  const std::size_t at = scene.rfind('@');
-  return at == std::string::npos ? scene : scene.substr(0, at);
-}
 
 // catf feasibility's view (dataset::feasibility_inputs) of the agents `named` (scene ids
 // RECORDING@FRAME, the file's frame), rows[i] the agent of named[i] in `agents`: each one a
@@ -45,7 +40,6 @@ AgentsAndObstacles agents_with_obstacles(const Features& features, const std::ve
     rows[i] = i;
     named[i].scene_id = features.scene_id[i] + "@" + std::to_string(features.frame_id[i]);
     named[i].agent_id = features.agent_id[i];
-    out.agents[i].scene = 0;
   }
   merge_tracks(rows, named, recordings, index, out.agents, out.scenes);
   return out;
@@ -58,34 +52,35 @@ std::vector<feasibility::StationaryAgents> stationary_scenes(const SampleSource&
                                                              const std::vector<const map::GridIndex*>& maps,
                                                              std::vector<feasibility::AgentAtT>& agents) {
   std::vector<feasibility::StationaryAgents> scenes(1);  // scene 0: none
+  // The agents by their sample's recording (the name before "@FRAME").
   std::map<std::string, std::vector<std::size_t>> by_recording;
   for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
-    by_recording[recording_of(predictions.agents[a].scene_id)].push_back(a);
-    agents[a].scene = 0;
-    agents[a].skip.clear();
+    const std::string& name = predictions.agents[a].scene_id;
+    const std::optional<dataset::SceneFrame> at = dataset::split_scene_frame(name);
+    by_recording[at ? at->recording : name].push_back(a);
   }
-  const auto inside = [](const std::string& key, const std::string& prefix) { return key.rfind(prefix, 0) == 0; };
-  const auto wanted = [&](const std::string& scene) {
-    const auto it = by_recording.lower_bound(scene + "/");
-    return by_recording.count(scene) || (it != by_recording.end() && inside(it->first, scene + "/"));
+  // A file's agents: named SCENE@FRAME, or SCENE/RECORDING@FRAME in a file of several recordings,
+  // which feasibility_inputs knows by RECORDING: each with how much of its name to strip.
+  using Group = std::pair<const std::vector<std::size_t>*, std::size_t>;
+  const auto groups_of = [&](const std::string& scene) {
+    std::vector<Group> out;
+    if (const auto it = by_recording.find(scene); it != by_recording.end()) out.push_back({&it->second, 0});
+    const std::string inner = scene + "/";
+    for (auto it = by_recording.lower_bound(inner); it != by_recording.end() && it->first.rfind(inner, 0) == 0; ++it)
+      out.push_back({&it->second, inner.size()});
+    return out;
   };
+  const auto wanted = [&](const std::string& scene) { return !groups_of(scene).empty(); };
   source.visit_recordings(wanted, [&](std::uint16_t map_id, const std::string& scene,
                                       const std::vector<dataset::Recording>& recordings) {
-    // This file's agents: named SCENE@FRAME, or SCENE/RECORDING@FRAME in a file of several
-    // recordings, which feasibility_inputs knows by RECORDING.
     std::vector<std::size_t> rows;
     std::vector<feasibility::AgentPrediction> named;
-    const auto take = [&](const std::vector<std::size_t>& agents_of, std::size_t strip) {
-      for (std::size_t a : agents_of) {
+    for (const auto& [agents_of, strip] : groups_of(scene))
+      for (std::size_t a : *agents_of) {
         rows.push_back(a);
         named.push_back(predictions.agents[a]);
         named.back().scene_id = named.back().scene_id.substr(strip);
       }
-    };
-    if (const auto it = by_recording.find(scene); it != by_recording.end()) take(it->second, 0);
-    const std::string inner = scene + "/";
-    for (auto it = by_recording.lower_bound(inner); it != by_recording.end() && inside(it->first, inner); ++it)
-      take(it->second, inner.size());
     merge_tracks(rows, named, recordings, map_id < maps.size() ? maps[map_id] : nullptr, agents, scenes);
   });
   return scenes;

@@ -66,12 +66,7 @@ struct Request {
 // The evaluation as catf eval --json writes it, without the benchmark cases' miss rates.
 std::string evaluate_json(const Predictor& model, const std::vector<std::string>& manifests, Request r,
                           const std::string& split) {
-  std::vector<predictor::RecordingFile> files;
-  for (const std::string& m : manifests) {
-    std::vector<predictor::RecordingFile> listed = predictor::read_manifest(m);
-    files.insert(files.end(), listed.begin(), listed.end());
-    r.corpus.label += (r.corpus.label.empty() ? "" : "; ") + std::string("manifest ") + m;
-  }
+  std::vector<predictor::RecordingFile> files = predictor::read_manifests(manifests, r.corpus.label);
   predictor::FeatureSpec spec = predictor::FeatureSpec::of(model.config(), true);
   if (r.gaps) spec.partial_history = spec.partial_future = true;
   predictor::Corpus corpus(std::move(files), spec, std::move(r.corpus));

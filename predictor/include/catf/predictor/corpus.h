@@ -50,6 +50,9 @@ struct RecordingFile {
 // calibration set of another kind of traffic beside a model's own validation split). Errors name
 // the manifest and the line.
 std::vector<RecordingFile> read_manifest(const std::string& path);
+// Every manifest's recordings, in order; `label` (CorpusOptions::label) gains "manifest PATH" for
+// each, "; "-separated.
+std::vector<RecordingFile> read_manifests(const std::vector<std::string>& paths, std::string& label);
 
 // The feature cache's default directory: $CATF_CACHE_DIR, else $XDG_CACHE_HOME/catf, else
 // ~/.cache/catf; empty when none of them is set.
@@ -117,6 +120,7 @@ class Corpus final : public SampleSource {
   std::string cache_key(std::size_t file) const;
   bool read_cached(const std::string& cache, const std::string& key, Part& part) const;
   void build_part(std::size_t file, Part& part) const;
+  std::vector<dataset::Recording> read_recordings(std::size_t file) const;  // the file's tracks
   void assign_samples(std::size_t file, Part& part) const;
   int stride_of(std::size_t file) const { return files_[file].stride > 0 ? files_[file].stride : options_.stride; }
 
