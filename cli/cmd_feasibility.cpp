@@ -43,7 +43,7 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
   valued.insert(kPredFlags.begin(), kPredFlags.end());
   valued.insert(kCheckFlags.begin(), kCheckFlags.end());
   valued.insert({"--tracks", "--tracks-format", "--frame", "--limit", "--window", "--turn-speed", "--stationary-speed",
-                "--stationary-for"});
+                "--stationary-for", "--queue-lateral"});
   std::set<std::string> switches = kMapSwitches;
   switches.insert(kPredSwitches.begin(), kPredSwitches.end());
   switches.insert("--json");
@@ -55,9 +55,10 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
   dataset::ObstacleOptions stationary;
   stationary.stationary_speed = args.number("--stationary-speed", stationary.stationary_speed);
   stationary.stationary_for = args.number("--stationary-for", stationary.stationary_for);
+  stationary.queue_lateral = args.number("--queue-lateral", stationary.queue_lateral);
   if (!(options.kinematics.window > 0.0) || options.kinematics.turn_speed < 0.0 || stationary.stationary_speed < 0.0 ||
-      stationary.stationary_for < 0.0)
-    throw UsageError("--window must be > 0; --turn-speed, --stationary-speed and --stationary-for >= 0");
+      stationary.stationary_for < 0.0 || stationary.queue_lateral < 0.0)
+    throw UsageError("--window must be > 0; --turn-speed, --stationary-speed, --stationary-for and --queue-lateral >= 0");
   apply_limit_flags(args, options);
   const feasibility::Predictions predictions = read_predictions_flag(args);
   const Checks checks = check_options(args);

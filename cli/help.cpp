@@ -101,6 +101,7 @@ std::vector<CommandHelp> make_table() {
                       {"--turn-speed V", "lateral acceleration and curvature judged from this speed, m/s (default 3)"},
                       {"--stationary-speed V", "agents slower at t are obstacles, m/s (default 0.5) ..."},
                       {"--stationary-for S", "... when so for the last S seconds (default 10) or standing off the road"},
+                      {"--queue-lateral M", "a stopped agent skips the obstacles on the road within M m of its axis: its queue (default 1.5, 0 off)"},
                       {"--json", "one line: agents, hypotheses, offroad_rate_K, kinematic_rate_K, collision_rate_K (K = 1, 3, 6), counts"}}}),
                "catf feasibility --map map.osm --pred pred.csv --tracks tracks.csv --frame 100 --json", false});
   t.push_back({"metrics", "minADE_K, minFDE_K, r_o,K and NLL of predictions against the truth",

@@ -88,6 +88,24 @@ feasibility::StationaryAgents stationary_at(const Recording& rec, std::int64_t f
   return feasibility::StationaryAgents(std::move(boxes), std::move(ids));
 }
 
+// The obstacles an agent's collision test skips (AgentAtT::skip): its own box, those its box at t
+// overlaps, and when it stands itself, the queue's: those on the road in line with it.
+std::vector<std::uint32_t> skipped_obstacles(const feasibility::StationaryAgents& scene, const std::string& id,
+                                             const AgentState& s, const map::GridIndex* index,
+                                             const ObstacleOptions& o) {
+  const feasibility::OrientedBox box = box_of(s);
+  std::vector<std::uint32_t> skip = scene.overlapping(box);
+  if (const long self = scene.find(id); self >= 0) skip.push_back(static_cast<std::uint32_t>(self));
+  if (o.queue_lateral > 0.0 && std::hypot(s.vx, s.vy) < o.stationary_speed)
+    for (const std::uint32_t k : scene.in_line_with(box, o.queue_lateral)) {
+      const map::Point& c = scene.boxes()[k].centre;
+      if (!index || index->drivable(c.x, c.y)) skip.push_back(k);
+    }
+  std::sort(skip.begin(), skip.end());
+  skip.erase(std::unique(skip.begin(), skip.end()), skip.end());
+  return skip;
+}
+
 }  // namespace
 
 FeasibilityInputs feasibility_inputs(const feasibility::PredictionsView& predictions,
@@ -128,10 +146,7 @@ FeasibilityInputs feasibility_inputs(const feasibility::PredictionsView& predict
     for (std::int64_t f = frame - recent; f <= frame; ++f)
       if (const AgentState* h = tr.at(f)) at.own_place.push_back(box_of(*h));
     at.scene = scene->second;
-    at.skip = in.scenes[at.scene].overlapping(box);
-    const long self = in.scenes[at.scene].find(p.agent_id);
-    if (self >= 0 && std::find(at.skip.begin(), at.skip.end(), static_cast<std::uint32_t>(self)) == at.skip.end())
-      at.skip.push_back(static_cast<std::uint32_t>(self));
+    at.skip = skipped_obstacles(in.scenes[at.scene], p.agent_id, *s, index, obstacles);
     ++in.agents_with_track;
   }
   return in;

@@ -108,6 +108,18 @@ std::vector<std::uint32_t> StationaryAgents::overlapping(const OrientedBox& box)
   return out;
 }
 
+std::vector<std::uint32_t> StationaryAgents::in_line_with(const OrientedBox& box, double lateral) const {
+  std::vector<std::uint32_t> out;
+  const double c = std::cos(box.heading), s = std::sin(box.heading);
+  const double cos45 = std::sqrt(0.5);
+  for (std::uint32_t k = 0; k < rects_.size(); ++k) {
+    const Rect& r = rects_[k];
+    const double dx = r.x - box.centre.x, dy = r.y - box.centre.y;
+    if (std::abs(-s * dx + c * dy) <= lateral && std::abs(r.c * c + r.s * s) >= cos45) out.push_back(k);
+  }
+  return out;
+}
+
 bool StationaryAgents::collides(double x, double y, double c, double s, double hl, double hw,
                                 const std::vector<std::uint32_t>& skip) const {
   if (rects_.empty() || !std::isfinite(x) || !std::isfinite(y)) return false;

@@ -41,7 +41,8 @@ void apply_limits(const py::dict& limits, feasibility::FeasibilityOptions& o) {
 py::dict feasibility_of(const map::GridIndex& index, const py::object& trajectories, const py::object& confidences,
                         const py::object& tracks, const std::optional<std::vector<std::string>>& agent_ids,
                         const std::optional<std::vector<std::string>>& scene_ids, std::optional<std::int64_t> frame,
-                        const py::dict& limits, double stationary_for, const std::string& unmapped) {
+                        const py::dict& limits, double stationary_for, double queue_lateral,
+                        const std::string& unmapped) {
   ArrayPredictions p = array_predictions(trajectories, confidences);
   for (const auto* ids : {&agent_ids, &scene_ids})
     if (*ids && (*ids)->size() != p.agents)
@@ -56,7 +57,9 @@ py::dict feasibility_of(const map::GridIndex& index, const py::object& trajector
   apply_limits(limits, options);
   dataset::ObstacleOptions obstacles;
   obstacles.stationary_for = stationary_for;
+  obstacles.queue_lateral = queue_lateral;
   if (!(stationary_for >= 0.0)) throw py::value_error("stationary_for must be >= 0");
+  if (!(queue_lateral >= 0.0)) throw py::value_error("queue_lateral must be >= 0");
   const Tracks* t = tracks.is_none() ? nullptr : &tracks.cast<const Tracks&>();
   if (t && !agent_ids) throw py::value_error("tracks= needs agent_ids= (the track id of each agent)");
   feasibility::FeasibilityReport r;
@@ -84,8 +87,8 @@ void bind_feasibility(py::module_& m) {
   m.def("feasibility", &feasibility_of, py::arg("index"), py::arg("trajectories"), py::arg("confidences"),
         py::kw_only(), py::arg("tracks") = py::none(), py::arg("agent_ids") = py::none(),
         py::arg("scene_ids") = py::none(), py::arg("frame") = py::none(), py::arg("limits") = py::dict(),
-        py::arg("stationary_for") = 10.0, py::arg("unmapped") = "count",
-        R"(feasibility(index, trajectories, confidences, *, tracks=None, agent_ids=None, scene_ids=None, frame=None, limits={}, stationary_for=10.0, unmapped="count") -> dict
+        py::arg("stationary_for") = 10.0, py::arg("queue_lateral") = 1.5, py::arg("unmapped") = "count",
+        R"(feasibility(index, trajectories, confidences, *, tracks=None, agent_ids=None, scene_ids=None, frame=None, limits={}, stationary_for=10.0, queue_lateral=1.5, unmapped="count") -> dict
 
 The road, kinematic and collision checks of `catf feasibility --json`, with its keys: agents,
 hypotheses, waypoints, the waypoint counts, and for K = 1, 3, 6 offroad_rate_K (eq. 12),
@@ -97,7 +100,9 @@ the recording, with agent_ids (N track ids) and scene_ids (N scene ids: a scene'
 frame=, the file's frame number of t, or "RECORDING@FRAME" as catf eval --pred-out writes);
 without tracks only the road is checked. A Forecast's agent_ids, scene_ids and frame_ids[0]
 fit. limits: {"car": {"max_lateral": 9.0}, ...} over the defaults (docs/feasibility.md).
-stationary_for: seconds an agent must have stood still to be an obstacle (off the road: always).)");
+stationary_for: seconds an agent must have stood still to be an obstacle (off the road: always).
+queue_lateral: an agent stopped at t skips the obstacles on the road within this many metres of
+its axis, its queue's cars (0: off).)");
 }
 
 }  // namespace catf::python

@@ -101,6 +101,58 @@ TEST(FeasibilityInputs, PredictionsMeetTheirTracksAndParkedCarsAreObstacles) {
   EXPECT_EQ(other.agents_with_track, 0u);
 }
 
+// A queue's cars are no obstacles for each other, and everything else still is. All stand still
+// for the whole 15 s: "lead" at (60, 0), "follower" 8 m behind it, "beside" in the next lane,
+// "lot" on the follower's axis beyond the road's end (off the road: a parked car); "mover"
+// drives along y = 0 at 10 m/s, at x = 39 at t (frame 120).
+TEST(FeasibilityInputs, AQueuesCarsAreNoObstaclesForEachOther) {
+  std::string csv = kHead;
+  auto row = [&](const char* id, int f, double x, double y, double vx) {
+    csv += std::string(id) + "," + std::to_string(f) + "," + std::to_string(f * 100) + ",car," + std::to_string(x) + "," +
+           std::to_string(y) + "," + std::to_string(vx) + ",0,0,4.5,1.8\n";
+  };
+  for (int f = 1; f <= 150; ++f) {
+    row("lead", f, 60.0, 0.0, 0.0);
+    row("follower", f, 52.0, 0.0, 0.0);
+    row("beside", f, 52.0, 3.5, 0.0);
+    row("lot", f, 230.0, 0.0, 0.0);
+    row("mover", f, -80.0 + 1.0 * (f - 1), 0.0, 10.0);
+  }
+  const std::vector<cd::Recording> recs = cd::parse_interaction_csv(csv, "/data/LOC/vehicle_tracks_009.csv");
+  catf::map::DrivableMap road;
+  catf::map::Polygon lane;
+  lane.outer = {{-10, -5}, {200, -5}, {200, 8}, {-10, 8}};
+  catf::map::add_polygon(road, lane);
+  const catf::map::GridIndex index = catf::map::GridIndex::build(road);
+  auto line = [](double x0, double y0, double x1, double y1) {
+    std::vector<catf::map::Point> w;
+    for (int t = 1; t <= 50; ++t) w.push_back({x0 + (x1 - x0) * t / 50.0, y0 + (y1 - y0) * t / 50.0});
+    return w;
+  };
+  auto collides = [&](const char* agent, const std::vector<catf::map::Point>& w, const cd::ObstacleOptions& o) {
+    const cf::Predictions p = one_hypothesis("LOC/vehicle_tracks_009@120", agent, w);
+    const cd::FeasibilityInputs in = cd::feasibility_inputs(p, recs, std::nullopt, &index, o);
+    EXPECT_EQ(in.stationary_agents, 4u);
+    const std::vector<std::uint8_t> none(p.waypoints.size(), 0);
+    return (cf::check_hypotheses(p, none, in.agents, in.scenes, cf::FeasibilityOptions{})[0] & cf::kHypothesisCollides) != 0;
+  };
+  const cd::ObstacleOptions queues, off = [] {
+    cd::ObstacleOptions o;
+    o.queue_lateral = 0.0;
+    return o;
+  }();
+  EXPECT_FALSE(collides("follower", line(52, 0, 75, 0), queues)) << "moving up into the lead's place";
+  EXPECT_TRUE(collides("follower", line(52, 0, 75, 0), off));
+  EXPECT_TRUE(collides("mover", line(39, 0, 75, 0), queues)) << "a moving car drives into the standing queue";
+  EXPECT_TRUE(collides("follower", line(52, 0, 52, 3.5), queues)) << "into the car beside it";
+  EXPECT_TRUE(collides("follower", line(80, 0, 240, 0), queues)) << "through the car parked off the road";
+  // The queue's test: in line means on the axis, ahead or behind, and heading along it.
+  const cf::StationaryAgents scene({{{0, 0}, 0.0, 4.5, 1.8}, {{8, 1.0}, 0.1, 4.5, 1.8}, {{-9, -1.2}, 3.1, 4.5, 1.8},
+                                    {{8, 2.0}, 0.0, 4.5, 1.8}, {{5, 0}, 1.57, 4.5, 1.8}},
+                                   {"me", "ahead", "behind, flipped", "next lane", "across"});
+  EXPECT_EQ(scene.in_line_with(scene.boxes()[0], 1.5), (std::vector<std::uint32_t>{0, 1, 2}));
+}
+
 // Every recorded future (5 s, every 10th frame) of one shared recording per kind, given as a
 // one-hypothesis prediction: at most 0.5 % fail the kinematic check or hit a stationary agent.
 TEST(FeasibilityInputs, RecordedFuturesPassTheKinematicAndCollisionChecks) {

@@ -174,6 +174,15 @@ def test_feasibility_of_a_forecast_is_the_clis(model, town, tmp_path):
     assert r["agents"] == cli["agents"] == len(f.agent_ids) and r["agents_with_track"] == r["agents"]
     for key in ("offroad_rate_1", "kinematic_rate_3", "collision_rate_6", "stationary_agents", "offroad_waypoints"):
         assert r[key] == pytest.approx(cli[key], abs=1e-12), key
+    # Without the queue rule a stopped car's queue counts too: the same as the CLI's, never fewer.
+    no_queue = catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks, agent_ids=f.agent_ids,
+                                scene_ids=f.scene_ids, frame=FRAME, queue_lateral=0.0)
+    cli0 = catf_json("feasibility", "--map", map_path, "--pred", out, "--tracks", tracks_path, "--frame", FRAME,
+                     "--queue-lateral", "0", "--json")
+    assert no_queue["collision_rate_6"] == pytest.approx(cli0["collision_rate_6"], abs=1e-12)
+    assert no_queue["collision_rate_6"] >= r["collision_rate_6"]
+    with pytest.raises(ValueError, match="queue_lateral"):
+        catf.feasibility(index, f.trajectories, f.confidences, queue_lateral=-1.0)
     # Limits by class, and the errors.
     strict = catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks, agent_ids=f.agent_ids,
                               scene_ids=f.scene_ids, frame=FRAME,
