@@ -2,7 +2,8 @@
 // index), the kinematics and the stationary agents, against the road test alone in the same run.
 // Hypotheses: constant-velocity rollouts of the recording's agents at every 10th frame, each
 // turned by 6 yaw rates (-0.3..0.3 rad/s), so that some turn off the road, some break the
-// lateral limit and some run into parked cars. One JSON line.
+// lateral limit and some run into parked cars. Then the whole filter (filter_with_checks, its
+// defaults) with and without snapping the waypoints near the road onto it. One JSON line.
 //
 //   feasibility_bench [--map M --tracks T] [--repeats 5]
 #include <chrono>
@@ -15,6 +16,7 @@
 
 #include "catf/dataset/feasibility_inputs.h"
 #include "catf/dataset/readers.h"
+#include "catf/feasibility/filter.h"
 #include "catf/feasibility/report.h"
 #include "catf/map/grid_index.h"
 #include "catf/map/load.h"
@@ -92,14 +94,34 @@ int main(int argc, char** argv) {
       full_s = std::min(full_s, seconds_since(t0));
       report = cf::feasibility_report(p, flags, h, {6});
     }
+    cf::FilterContext context;
+    context.maps = {&index};
+    context.agents = in.agents;
+    context.scenes = in.scenes;
+    cf::FilterOptions snapping, plain;
+    plain.snap = 0.0;
+    double filter_s = 1e9, plain_s = 1e9;
+    for (int r = 0; r < repeats; ++r) {
+      auto t0 = std::chrono::steady_clock::now();
+      cf::filter_with_checks(p, flags, context, snapping);
+      filter_s = std::min(filter_s, seconds_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      cf::filter_with_checks(p, flags, context, plain);
+      plain_s = std::min(plain_s, seconds_since(t0));
+    }
+    cf::Predictions moved = p;
+    std::vector<std::uint8_t> moved_flags = flags;
+    const std::size_t snapped = cf::snap_to_road(context, p, snapping.snap, moved_flags, moved.waypoints.data());
     const double n = static_cast<double>(p.hypothesis_count());
     std::printf("{\"bench\":\"feasibility\",\"map\":\"%s\",\"hypotheses\":%zu,\"steps\":50,\"stationary_agents\":%zu,"
                 "\"threads\":1,\"hypotheses_per_s\":%.0f,\"road_only_hypotheses_per_s\":%.0f,\"full_vs_road_time\":%.2f,"
                 "\"offroad_hypothesis_rate\":%.4f,\"kinematic_rate\":%.4f,\"collision_rate\":%.4f,"
-                "\"target_hypotheses_per_s\":1000000,\"meets_target\":%s}\n",
+                "\"target_hypotheses_per_s\":1000000,\"meets_target\":%s,\"filter_hypotheses_per_s\":%.0f,"
+                "\"filter_no_snap_hypotheses_per_s\":%.0f,\"snapped_waypoints\":%zu}\n",
                 std::filesystem::path(map_path).filename().c_str(), p.hypothesis_count(), in.stationary_agents,
                 n / full_s, n / road_s, full_s / road_s, report.rates[0].offroad_hypotheses,
-                report.rates[0].kinematic_rate, report.rates[0].collision_rate, n / full_s >= 1e6 ? "true" : "false");
+                report.rates[0].kinematic_rate, report.rates[0].collision_rate, n / full_s >= 1e6 ? "true" : "false",
+                n / filter_s, n / plain_s, snapped);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "feasibility_bench: %s\n", e.what());
     return 1;

@@ -82,7 +82,7 @@ feasibility::FilterOptions filter_options_flag(const Args& args, const std::stri
   if (!needs.empty() && !args.has(needs))
     for (const std::string& f : {std::string("--hard"), std::string("--lambda"), std::string("--keep"),
                                  std::string("--kinematic-weight"), std::string("--collision-weight"),
-                                 std::string("--tolerance"), std::string("--protect-first")})
+                                 std::string("--tolerance"), std::string("--protect-first"), std::string("--snap")})
       if (args.has(f)) throw UsageError(f + " needs " + needs);
   feasibility::FilterOptions o;
   o.lambda = args.number("--lambda", o.lambda);
@@ -90,9 +90,11 @@ feasibility::FilterOptions filter_options_flag(const Args& args, const std::stri
   o.collision = args.number("--collision-weight", o.collision);
   o.tolerance = args.number("--tolerance", o.tolerance);
   o.protect_first = args.number("--protect-first", o.protect_first);
+  o.snap = args.number("--snap", o.snap);
   if (!(o.lambda >= 0.0) || !(o.kinematic >= 0.0) || !(o.collision >= 0.0) || !(o.tolerance >= 0.0) ||
-      o.tolerance > 100.0 || !(o.protect_first >= 0.0) || !std::isfinite(o.protect_first))
-    throw UsageError("--lambda, --kinematic-weight, --collision-weight and --protect-first must be >= 0, --tolerance 0..100");
+      o.tolerance > 100.0 || !(o.protect_first >= 0.0) || !std::isfinite(o.protect_first) || !(o.snap >= 0.0) ||
+      o.snap > 100.0)
+    throw UsageError("--lambda, --kinematic-weight, --collision-weight and --protect-first must be >= 0, --tolerance and --snap 0..100");
   o.hard = args.has("--hard");
   o.keep = count_flag(args, "--keep", 0);  // when given, at least 1
   return o;

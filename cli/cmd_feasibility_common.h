@@ -45,9 +45,10 @@ struct Checks {
 };
 Checks check_options(const Args& args);
 
-// The filter's flags: --lambda, --keep, --kinematic-weight, --collision-weight, --tolerance (valued) and --hard.
+// The filter's flags: --lambda, --keep, --kinematic-weight, --collision-weight, --tolerance,
+// --protect-first, --snap (valued) and --hard.
 inline const std::set<std::string> kFilterFlags = {"--lambda", "--keep", "--kinematic-weight", "--collision-weight",
-                                                   "--tolerance", "--protect-first"};
+                                                   "--tolerance", "--protect-first", "--snap"};
 // Reads them (usage errors for bad values). `needs` (e.g. "--filter"): when not empty and not
 // given, any of them is a usage error naming it.
 feasibility::FilterOptions filter_options_flag(const Args& args, const std::string& needs = "");

@@ -58,6 +58,7 @@ const Flags kData = {
 const Flags kFilter = {
     {"--lambda L", "the filter's weight exp(-L x off-road fraction) (default 10)"},
     {"--tolerance M", "off-road waypoints within M metres of the road count as on it (default 0)"},
+    {"--snap M", "off-road waypoints within M metres of the road move onto it, for agents on the road at t (default 3; 0: none)"},
     {"--kinematic-weight W", "a hypothesis breaking a kinematic limit loses exp(-W) (default 3; needs the agents' states)"},
     {"--collision-weight W", "one hitting a stationary agent loses exp(-W) (default 1; needs the tracks: catf filter --tracks, catf eval)"},
     {"--protect-first F", "the most confident hypothesis keeps its place while under F of its waypoints are off the road (default 0.8; 0: judged as the others)"},

@@ -4,7 +4,7 @@
 # synthetic town (seed 7: neither the model's training nor catf demo's town), without the filter
 # and with each setting, one JSON line per (set, setting) appended to OUT (default
 # docs/experiments/filter_validation.jsonl). Settings: "LAMBDA KINEMATIC TOLERANCE [PROTECT
-# [COLLISION]]" (--protect-first, default 0; --collision-weight, default 0).
+# [COLLISION [SNAP]]]" (--protect-first, default 0; --collision-weight, default 0; --snap, default 0).
 #   bash scripts/filter_sweep.sh [OUT] ["10 0 0" "10 3 1" ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,15 +24,17 @@ for set in "val" "waymo" "town"; do
   # shellcheck disable=SC2086
   eval_line "$out" "$name" catf_cpu --threads 2 $data
   for s in "${settings[@]}"; do
-    read -r lambda kinematic tolerance protect collision <<< "$s"
+    read -r lambda kinematic tolerance protect collision snap <<< "$s"
     protect=${protect:-0}
     collision=${collision:-0}
+    snap=${snap:-0}
     label="filter lambda $lambda kinematic $kinematic tolerance $tolerance"
     [ "$protect" = 0 ] || label="$label protect-first $protect"
     [ "$collision" = 0 ] || label="$label collision $collision"
+    [ "$snap" = 0 ] || label="$label snap $snap"
     # shellcheck disable=SC2086
     eval_line "$out" "$name, $label" catf_cpu --threads 2 $data \
       --filter --lambda "$lambda" --kinematic-weight "$kinematic" --tolerance "$tolerance" --protect-first "$protect" \
-      --collision-weight "$collision"
+      --collision-weight "$collision" --snap "$snap"
   done
 done

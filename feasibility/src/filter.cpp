@@ -27,6 +27,8 @@ void check_lambda(const FilterOptions& options) {
     throw FeasibilityError("filter: the kinematic and collision weights must be finite numbers >= 0");
   if (!std::isfinite(options.protect_first) || options.protect_first < 0.0)
     throw FeasibilityError("filter: protect_first must be a finite number >= 0");
+  if (!std::isfinite(options.snap) || options.snap < 0.0)
+    throw FeasibilityError("filter: snap must be a finite number of metres >= 0");
 }
 
 // The index of the most confident hypothesis (the first of equals); 0 without hypotheses.
@@ -185,15 +187,46 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
   return cleared;
 }
 
+namespace {
+
+// Puts back hypothesis h's own waypoints and flags where snapping made it break a kinematic limit
+// or hit a standing agent (its flags in `snapped_checks` then become the original's).
+void unsnap_worse(const Predictions& original, const std::vector<std::uint8_t>& original_flags,
+                  const std::vector<std::uint8_t>& original_checks, Predictions& snapped,
+                  std::vector<std::uint8_t>& snapped_flags, std::vector<std::uint8_t>& snapped_checks) {
+  constexpr std::uint8_t kWorse = kHypothesisKinematic | kHypothesisCollides;
+  std::size_t h = 0;
+  for (const AgentPrediction& p : original.agents)
+    for (std::size_t k = 0; k < p.hypotheses(); ++k, ++h) {
+      if (!(snapped_checks[h] & kWorse & ~original_checks[h])) continue;
+      const std::size_t begin = p.offset + k * p.steps;
+      std::copy_n(original.waypoints.begin() + begin, p.steps, snapped.waypoints.begin() + begin);
+      std::copy_n(original_flags.begin() + begin, p.steps, snapped_flags.begin() + begin);
+      snapped_checks[h] = original_checks[h];
+    }
+}
+
+}  // namespace
+
 Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
                                const FilterContext& context, const FilterOptions& options, FilterReport* report) {
   clear_near_road(context, predictions, options.tolerance, flags);
   if (!context.agents.empty()) clear_own_place(predictions, context.agents, flags);
-  if (context.agents.empty() || (options.kinematic == 0.0 && options.collision == 0.0))
-    return filter_predictions(predictions, flags, options, report);
-  const std::vector<std::uint8_t> hypotheses =
-      check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
-  return filter_predictions(predictions, flags, options, report, &hypotheses);
+  const bool checks = !context.agents.empty() && (options.kinematic > 0.0 || options.collision > 0.0);
+  if (!(options.snap > 0.0)) {
+    if (!checks) return filter_predictions(predictions, flags, options, report);
+    const std::vector<std::uint8_t> hypotheses =
+        check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
+    return filter_predictions(predictions, flags, options, report, &hypotheses);
+  }
+  Predictions snapped = predictions;
+  std::vector<std::uint8_t> snapped_flags = flags;
+  snap_to_road(context, snapped, options.snap, snapped_flags, snapped.waypoints.data());
+  if (!checks) return filter_predictions(snapped, snapped_flags, options, report);
+  const std::vector<std::uint8_t> before = check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
+  std::vector<std::uint8_t> after = check_hypotheses(snapped, snapped_flags, context.agents, context.scenes, context.checks);
+  unsnap_worse(predictions, flags, before, snapped, snapped_flags, after);
+  return filter_predictions(snapped, snapped_flags, options, report, &after);
 }
 
 }  // namespace catf::feasibility

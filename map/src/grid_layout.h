@@ -74,6 +74,20 @@ constexpr std::int32_t kSimpleBaseLimit = std::int32_t{1} << 27;
 // The answer of the run at w for q = (x, y) in its cell, whose t is (tx, y) (grid_query.cpp).
 bool run_answer(const std::uint32_t* w, const Point* vertices, double tx, double x, double y);
 
+// Calls f(chain word) for each chain of the run at w, in its order.
+template <typename F>
+void for_each_chain(const std::uint32_t* w, F f) {
+  if (*w & kSimpleRun) {
+    f(w[1]);
+    return;
+  }
+  for (std::uint32_t p = *w++; p > 0; --p)
+    for (std::uint32_t k = *w++ & kRingCountMask; k > 0; --k) {
+      ++w;  // the ring's base winding number
+      for (std::uint32_t c = *w++ >> 1; c > 0; --c) f(*w++);
+    }
+}
+
 // The word of a run's first chain.
 inline std::size_t first_chain(const std::uint32_t* words, std::size_t run) {
   return run + ((words[run] & kSimpleRun) ? 1 : 4);

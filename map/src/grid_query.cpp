@@ -90,18 +90,9 @@ std::size_t GridIndex::Impl::memory_bytes() const {
 
 std::size_t GridIndex::Impl::count_edge_refs() const {
   std::size_t refs = 0;
-  for (std::size_t r = 0; r < run_starts.size; ++r) {
-    const std::uint32_t* w = &words[run_starts[r].word];
-    if (*w & detail::kSimpleRun) {
-      refs += (w[1] >> detail::kChainShift) + 1;
-      continue;
-    }
-    for (std::uint32_t p = *w++; p > 0; --p)
-      for (std::uint32_t k = *w++ & detail::kRingCountMask; k > 0; --k) {
-        ++w;
-        for (std::uint32_t c = *w++ >> 1; c > 0; --c) refs += (*w++ >> detail::kChainShift) + 1;
-      }
-  }
+  for (std::size_t r = 0; r < run_starts.size; ++r)
+    detail::for_each_chain(&words[run_starts[r].word],
+                           [&](std::uint32_t chain) { refs += (chain >> detail::kChainShift) + 1; });
   return refs;
 }
 

@@ -28,6 +28,7 @@ from ._catf import (  # noqa: F401
     offroad_rate,
     read_predictions,
     read_tracks,
+    snap_to_road,
 )
 
 for _type in (DataError, Error, FeasibilityError, Filtered, GridIndex, Map, MapError, Polygon, PredictorError, Tracks):
@@ -55,5 +56,5 @@ def __dir__():
 __all__ = [
     "DataError", "Error", "FeasibilityError", "Filtered", "Forecast", "GridIndex", "Map", "MapError",
     "Polygon", "Predictor", "PredictorError", "Tracks", "feasibility", "filter", "load_map", "metrics",
-    "offroad_rate", "read_predictions", "read_tracks", "set_threads", "allocator_tuned",
+    "offroad_rate", "read_predictions", "read_tracks", "set_threads", "allocator_tuned", "snap_to_road",
 ]

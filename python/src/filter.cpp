@@ -1,5 +1,6 @@
 // catf.filter: the hypothesis filter (catf::feasibility::filter_agent, as `catf filter` runs it)
 // on predictions held in numpy; new confidences aligned with the input, and the new order.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -25,14 +26,42 @@ py::dict report_dict(const feasibility::FilterReport& r) {
   return d;
 }
 
+void check_snap(double snap) {
+  if (!(snap >= 0.0) || snap > 100.0) throw py::value_error("snap must be 0..100 metres");
+}
+
+// The trajectories with the waypoints near the road moved onto it, as the filter moves them.
+py::array_t<double> snap_to_road(const map::GridIndex& index, const py::object& trajectories,
+                                 const py::object& confidences, double snap, unsigned threads) {
+  check_snap(snap);
+  const ArrayPredictions p = array_predictions(trajectories, confidences);
+  py::array_t<double> out({static_cast<py::ssize_t>(p.agents), static_cast<py::ssize_t>(p.hypotheses),
+                           static_cast<py::ssize_t>(p.steps), py::ssize_t{2}});
+  auto* points = reinterpret_cast<map::Point*>(out.mutable_data());
+  {
+    py::gil_scoped_release release;
+    const feasibility::PredictionsView view = p.view();
+    std::copy(view.waypoints.begin(), view.waypoints.end(), points);
+    feasibility::CheckOptions check;
+    check.threads = threads;
+    std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, view, check);
+    feasibility::FilterContext context;
+    context.maps = {&index};
+    feasibility::snap_to_road(context, view, snap, flags, points);
+  }
+  return out;
+}
+
 py::object filter(const map::GridIndex& index, const py::object& trajectories, const py::object& confidences,
                   double lam, bool hard, std::optional<std::size_t> keep, unsigned threads, double tolerance,
-                  double protect_first) {
+                  double protect_first, double snap) {
   feasibility::FilterOptions options;
   if (!std::isfinite(lam) || lam < 0.0) throw py::value_error("lam must be a finite number >= 0");
   if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
   if (!std::isfinite(protect_first) || protect_first < 0.0) throw py::value_error("protect_first must be a finite number >= 0");
+  check_snap(snap);
   options.lambda = lam;
+  options.snap = snap;
   options.tolerance = tolerance;
   options.protect_first = protect_first;
   options.hard = hard;
@@ -54,6 +83,9 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
     feasibility::FilterContext context;
     context.maps = {&index};
     feasibility::clear_near_road(context, p.view(), options.tolerance, flags);
+    // The waypoints that snapping moves count as on the road (catf.snap_to_road gives where to).
+    std::vector<map::Point> moved(options.snap > 0.0 ? p.view().waypoints.size() : 0);
+    feasibility::snap_to_road(context, p.view(), options.snap, flags, moved.data());
     std::fill(c, c + n * K, 0.0);
     std::fill(o, o + n * K, -1);
     feasibility::AgentFilter kept;
@@ -78,15 +110,17 @@ void bind_filter(py::module_& m) {
                   "hypotheses' order (N, K) padded with -1, and the report of counts.");
   m.def("filter", &filter, py::arg("index"), py::arg("trajectories"), py::arg("confidences"), py::arg("lam") = 10.0,
         py::arg("hard") = false, py::arg("keep") = py::none(), py::kw_only(), py::arg("threads") = 1,
-        py::arg("tolerance") = 0.0, py::arg("protect_first") = 0.8,
-        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1, tolerance=0.0, protect_first=0.8) -> Filtered
+        py::arg("tolerance") = 0.0, py::arg("protect_first") = 0.8, py::arg("snap") = 3.0,
+        R"(filter(index, trajectories, confidences, lam=10.0, hard=False, keep=None, *, threads=1, tolerance=0.0, protect_first=0.8, snap=3.0) -> Filtered
 
 Reweights each agent's hypotheses by how much of each leaves the road, as `catf filter` does
 (without --tracks): c'_k proportional to c_k * exp(-lam * f_k), f_k the fraction of hypothesis
 k's waypoints that are not drivable and not within `tolerance` metres of the road; hard=True drops the hypotheses with any such waypoint (unless all of the
 agent's have one); keep=n keeps the n most confident after reweighting; the most confident
 hypothesis keeps its place while less than `protect_first` of its waypoints are off (--protect-first). The kept confidences sum
-to 1 per agent.
+to 1 per agent. The waypoints off the road within `snap` metres of it, of the agents whose most
+confident hypothesis starts on the road, count as on it (--snap; 0: none): `catf filter` writes
+them moved onto the road, and catf.snap_to_road gives them so.
 
 trajectories: (N, K, T, 2) map-frame metres; confidences: (N, K), finite and >= 0 (see
 offroad_rate). threads: for the map queries (0: every core); the GIL is released.
@@ -96,6 +130,14 @@ confidence of each input hypothesis (0 for those dropped), so trajectories stay 
 order (N, K) int64, each agent's kept hypotheses most confident first (indices into K), padded
 with -1; report, the counts of `catf filter --json` (agents, hypotheses_in, hypotheses_out,
 infeasible_hypotheses, agents_all_infeasible, agents_reordered).)");
+  m.def("snap_to_road", &snap_to_road, py::arg("index"), py::arg("trajectories"), py::arg("confidences"),
+        py::arg("snap") = 3.0, py::kw_only(), py::arg("threads") = 1,
+        R"(snap_to_road(index, trajectories, confidences, snap=3.0, *, threads=1) -> ndarray
+
+The trajectories (a new (N, K, T, 2) array) with each waypoint that is off the road but within
+`snap` metres of it moved to the nearest drivable point, for the agents whose most confident
+hypothesis starts on the road (a car parked off the map stays): the waypoints catf.filter and
+`catf filter --snap` judge and `catf filter` writes. confidences (N, K) say which is most confident.)");
 }
 
 }  // namespace catf::python

@@ -172,6 +172,8 @@ TEST_F(Cli, BadUsageAndBadInput) {
       {"metrics --map " + kDemoMap + " --pred " + pred + " --truth " + pred, "duplicate", 1},
       {"filter --map " + kDemoMap + " --pred " + pred, "--out", 2},
       {"filter --map " + kDemoMap + " --pred " + pred + " --out x.csv --lambda -1", "--lambda", 2},
+      {"filter --map " + kDemoMap + " --pred " + pred + " --out x.csv --snap -1", "--snap", 2},
+      {"offroad-rate --map " + kDemoMap + " --pred " + pred + " --snap 1", "--snap", 2},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);

@@ -250,3 +250,71 @@ TEST(FilterWithChecks, WaypointsNearTheRoadAndKinematicWeights) {
   EXPECT_NEAR(f.waypoints[0].x, 1.2, 1e-12) << "the one that goes on is first";
   EXPECT_NEAR(f.agents[0].confidences[0], 0.4 / (0.4 + 0.6 * std::exp(-3.0)), 1e-12);
 }
+
+TEST(FilterWithChecks, SnapMovesWaypointsNearTheRoadOntoIt) {
+  namespace cf = catf::feasibility;
+  const catf::map::GridIndex index = catf::map::GridIndex::build(catf::test::square_map());
+  // Agent a drifts out over the square's top edge (y = 10) to 10.5 m; agent p stands in a lot
+  // beside the square, at (15, 5).
+  std::string text = "scene_id,agent_id,mode,confidence,step,x,y\n";
+  for (int t = 1; t <= 20; ++t)
+    text += "s,a,0,1," + std::to_string(t) + "," + std::to_string(5.0 + 0.2 * t) + "," + std::to_string(9.5 + 0.05 * t) + "\n";
+  for (int t = 1; t <= 20; ++t) text += "s,p,0,1," + std::to_string(t) + ",15,5\n";
+  const Predictions p = parse_predictions(text, "drift.csv");
+  const std::vector<std::uint8_t> flags = cf::check_waypoints(index, p);
+  cf::FilterContext context;
+  context.maps = {&index};
+  FilterOptions o;
+  o.snap = 0.2;
+  Predictions near = p;
+  std::vector<std::uint8_t> near_flags = flags;
+  EXPECT_EQ(cf::snap_to_road(context, near, o.snap, near_flags, near.waypoints.data()), 4u) << "y 10.05 to 10.2: steps 11 to 14";
+  o.snap = 1.0;
+  const Predictions f = cf::filter_with_checks(p, flags, context, o);
+  for (int t = 1; t <= 20; ++t) {
+    const catf::map::Point& w = f.waypoints[static_cast<std::size_t>(t - 1)];
+    EXPECT_DOUBLE_EQ(w.x, p.waypoints[static_cast<std::size_t>(t - 1)].x) << t;
+    if (t <= 10) EXPECT_DOUBLE_EQ(w.y, p.waypoints[static_cast<std::size_t>(t - 1)].y) << t;
+    else EXPECT_NEAR(w.y, 10.0, 1e-3) << t;
+    EXPECT_TRUE(index.drivable(w.x, w.y)) << t;
+  }
+  for (std::size_t i = 20; i < 40; ++i) EXPECT_EQ(f.waypoints[i].x, 15.0) << "the parked car stays off the road";
+  o.snap = 0.0;
+  EXPECT_DOUBLE_EQ(cf::filter_with_checks(p, flags, context, o).waypoints[19].y, 10.5);
+  o.snap = -1.0;
+  catf::test::expect_error([&] { cf::filter_with_checks(p, flags, context, o); }, {"snap"});
+}
+
+TEST(FilterWithChecks, SnapKeepsAHypothesisThatItWouldMakeBreakALimit) {
+  namespace cf = catf::feasibility;
+  const catf::map::GridIndex index = catf::map::GridIndex::build(catf::test::square_map());
+  // At 10 m/s along y = 5 out over the edge at x = 10: snapped within 3 m, it would stand at the
+  // edge for 0.3 s, then leap 4 m on.
+  std::string text = "scene_id,agent_id,mode,confidence,step,x,y\n";
+  for (int t = 1; t <= 20; ++t) text += "s,a,0,1," + std::to_string(t) + "," + std::to_string(1.0 + t) + ",5\n";
+  const Predictions p = parse_predictions(text, "out.csv");
+  const std::vector<std::uint8_t> flags = cf::check_waypoints(index, p);
+  cf::FilterContext context;
+  context.maps = {&index};
+  cf::AgentAtT a;
+  a.known = true;
+  a.start = {{1.0, 5.0}, 10.0, 0.0, true};
+  context.agents = {a};
+  Predictions snapped = p;
+  std::vector<std::uint8_t> snapped_flags = flags;
+  ASSERT_EQ(cf::snap_to_road(context, snapped, 3.0, snapped_flags, snapped.waypoints.data()), 3u);
+  ASSERT_FALSE(cf::check_hypotheses(p, flags, context.agents, context.scenes, context.checks)[0] & cf::kHypothesisKinematic);
+  ASSERT_TRUE(cf::check_hypotheses(snapped, snapped_flags, context.agents, context.scenes, context.checks)[0] &
+              cf::kHypothesisKinematic)
+      << "the stop and the leap break a limit";
+  FilterOptions o;
+  o.snap = 3.0;
+  EXPECT_DOUBLE_EQ(cf::filter_with_checks(p, flags, context, o).waypoints[11].x, 13.0) << "its own waypoints";
+  o.kinematic = o.collision = 0.0;  // no checks weighed: nothing to compare, so snapped
+  EXPECT_NEAR(cf::filter_with_checks(p, flags, context, o).waypoints[11].x, 10.0, 1e-3);
+  o.kinematic = 3.0;
+  // Known to stand off the road at t: never snapped, whatever its first waypoint.
+  context.agents[0].off_road = true;
+  context.agents[0].start.vx = 0.0;
+  EXPECT_DOUBLE_EQ(cf::filter_with_checks(p, flags, context, o).waypoints[11].x, 13.0);
+}

@@ -70,7 +70,8 @@ TEST(PredictorEvaluate, TheFilterReweightsAndBeforeKeepsTheUnfiltered) {
   const cp::Metrics plain = cp::evaluate(fc, g, {&index}).metrics;
   EXPECT_NEAR(plain.ade(1), 5.0, 1e-9);
   EXPECT_NEAR(plain.offroad(1), 1.0, 1e-12);
-  const catf::feasibility::FilterOptions filter;  // lambda 10: the off-road one falls behind
+  catf::feasibility::FilterOptions filter;  // lambda 10: the off-road one falls behind
+  filter.snap = 0.0;                        // 3 m off the road: the default would move it onto it
   cp::EvaluateOptions options;
   options.filter = &filter;
   const cp::Evaluation e = cp::evaluate(fc, g, {&index}, options);
@@ -80,6 +81,14 @@ TEST(PredictorEvaluate, TheFilterReweightsAndBeforeKeepsTheUnfiltered) {
   EXPECT_DOUBLE_EQ(e.metrics.before.at_k[0].displacement.min_ade, plain.ade(1));
   EXPECT_GT(e.predictions.agents[0].confidences[0], 0.9);  // the kept prediction is the filtered one
   EXPECT_EQ(e.predictions.agents[1].scene_id, "s@8");
+  // Snapped (the default, 3 m), it keeps its place on the road's edge, 2 m from the truth.
+  const catf::feasibility::FilterOptions snapping;
+  options.filter = &snapping;
+  const cp::Evaluation s = cp::evaluate(fc, g, {&index}, options);
+  EXPECT_NEAR(s.metrics.ade(1), 2.0, 1e-3);
+  EXPECT_NEAR(s.metrics.offroad(1), 0.0, 1e-12);
+  EXPECT_NEAR(s.predictions.agents[0].confidences[0], 0.7, 1e-12);
+  EXPECT_NEAR(s.predictions.waypoints[0].y, 2.0, 1e-3);
 }
 
 TEST(PredictorEvaluate, ARepeatedSampleKeepsAName) {

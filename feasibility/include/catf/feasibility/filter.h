@@ -22,6 +22,11 @@ struct FilterOptions {
   double kinematic = 3.0, collision = 1.0;
   // filter_with_checks: off-road waypoints within this many metres of the road count as on it.
   double tolerance = 0.0;
+  // filter_with_checks: off-road waypoints within this many metres of the road move onto it
+  // (snap_to_road) before the hypotheses are judged, unless that makes their hypothesis break a
+  // kinematic limit or hit a standing agent that it did not before. 0: none. The output's
+  // waypoints are the moved ones. (docs/feasibility.md, "The filter": chosen on validation.)
+  double snap = 3.0;
   // The most confident hypothesis is the predictor's best single guess: it keeps its confidence
   // (and so its place) while less than this fraction of its waypoints count as off the road
   // and no other check flags it; the others are reweighted as usual. 0: judged as the others
@@ -88,10 +93,19 @@ struct FilterContext {
 std::size_t clear_near_road(const FilterContext& context, const PredictionsView& predictions, double tolerance,
                             std::vector<std::uint8_t>& flags);
 
+// Moves each off-road waypoint (kOffRoad, not kObstacle) within `distance` metres of the road to
+// the nearest drivable point (GridIndex::nearest_drivable) and clears its road flags, for the
+// agents on the road at t (their known position; else their most confident hypothesis's first
+// waypoint): a car that stands off the mapped road is not pulled onto it. The moved points go to
+// out[i] for waypoint i (out holds predictions.waypoints.size() points, the others untouched; it
+// may be the waypoints' own array). Returns how many moved.
+std::size_t snap_to_road(const FilterContext& context, const PredictionsView& predictions, double distance,
+                         std::vector<std::uint8_t>& flags, Point* out);
+
 // The filter with every check: `flags` (check_waypoints') without the waypoints near the road
 // (options.tolerance), inside the agent's own place or of an agent off the road at t
-// (clear_own_place), and, where the options weigh them, each hypothesis's kinematics and
-// collisions (check_hypotheses). Agents unknown in the context are filtered on the road alone.
+// (clear_own_place), with the waypoints near the road moved onto it (options.snap), and, where
+// the options weigh them, each hypothesis's kinematics and collisions (check_hypotheses). Agents unknown in the context are filtered on the road alone.
 Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
                                const FilterContext& context, const FilterOptions& options,
                                FilterReport* report = nullptr);

@@ -75,6 +75,12 @@ class GridIndex {
   void drivable_parallel(const double* xs, const double* ys, std::size_t n, std::uint8_t* out,
                          unsigned threads = 0) const;
 
+  // The drivable point nearest to (x, y) within `max_distance` metres, into `out` ((x, y) itself
+  // when drivable); false when there is none that near, or for a non-finite point. Found on the
+  // edges of the boundary cells around the point, so its distance is exact to rounding; where
+  // the exact test does not confirm that point, it moves up to 1 mm on, into the road.
+  bool nearest_drivable(double x, double y, double max_distance, Point& out) const;
+
   const GridStats& stats() const;
 
   GridIndex(GridIndex&&) noexcept;

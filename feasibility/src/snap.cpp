@@ -1,0 +1,49 @@
+// snap_to_road and the filter's use of it (catf/feasibility/filter.h).
+#include <cmath>
+
+#include "catf/feasibility/filter.h"
+
+namespace catf::feasibility {
+
+namespace {
+
+// Is agent a on the road at t: its known position, or else its most confident hypothesis's
+// first waypoint (a car parked off the map stays where it is and is not snapped)?
+bool on_road_at_t(const FilterContext& context, const PredictionsView& predictions, std::size_t a,
+                  const map::GridIndex& index) {
+  if (a < context.agents.size() && context.agents[a].known) return !context.agents[a].off_road;
+  const AgentPrediction& p = predictions.agents[a];
+  if (p.hypotheses() == 0 || p.steps == 0) return false;
+  std::size_t top = 0;
+  for (std::size_t k = 1; k < p.hypotheses(); ++k)
+    if (p.confidences[k] > p.confidences[top]) top = k;
+  const Point& w = predictions.waypoints[p.offset + top * p.steps];
+  return index.drivable(w.x, w.y);
+}
+
+}  // namespace
+
+std::size_t snap_to_road(const FilterContext& context, const PredictionsView& view, double distance,
+                         std::vector<std::uint8_t>& flags, Point* out) {
+  if (!(distance > 0.0)) return 0;
+  if (context.maps.empty()) throw FeasibilityError("filter: no map to snap to");
+  std::size_t moved = 0;
+  for (std::size_t a = 0; a < view.agents.size(); ++a) {
+    const std::size_t m = context.agent_map.empty() ? 0 : context.agent_map.at(a);
+    const map::GridIndex* index = m < context.maps.size() ? context.maps[m] : nullptr;
+    if (!index) throw FeasibilityError("filter: no map " + std::to_string(m) + " for agent " + std::to_string(a));
+    if (!on_road_at_t(context, view, a, *index)) continue;
+    const AgentPrediction& p = view.agents[a];
+    for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
+      if (!(flags[i] & kOffRoad) || (flags[i] & kObstacle)) continue;
+      Point on;
+      if (!index->nearest_drivable(view.waypoints[i].x, view.waypoints[i].y, distance, on)) continue;
+      out[i] = on;
+      flags[i] &= static_cast<std::uint8_t>(~(kOffRoad | kOutsideMap));
+      ++moved;
+    }
+  }
+  return moved;
+}
+
+}  // namespace catf::feasibility
