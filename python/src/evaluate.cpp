@@ -21,7 +21,7 @@ namespace {
 
 using predictor::Predictor;
 
-constexpr const char* kEvaluateDoc = R"(evaluate(data, *, split='test', max_samples=0, stride=10, gaps=False, filter=False, lam=10.0, hard=False, keep=0, unmapped='count', cache=None) -> dict
+constexpr const char* kEvaluateDoc = R"(evaluate(data, *, split='test', max_samples=0, stride=10, gaps=False, filter=False, lam=10.0, hard=False, keep=0, snap=3.0, unmapped='count', cache=None) -> dict
 
 catf eval --json for this model: the paper's metrics over every sample of a split of the
 recordings that `data` (a manifest's path, or a list of them, as --data takes) lists, each on its
@@ -29,7 +29,7 @@ own map. The keys are catf eval's: samples, minADE_K, minFDE_K, offroad_rate_K, 
 parked / parked_off_map groups, confidence_ece, kinematic_rate_K, collision_rate_K, ... (docs/cli.md, "catf eval"),
 and model, split, filter and predict_s. split: 'test', 'val', 'train' or 'all'. gaps: samples
 whose tracks have missing frames count too (--gaps). filter: the hypotheses reweighted first
-(--filter, with --lambda lam, --hard, --keep). cache: the feature cache's directory (None: as the
+(--filter, with --lambda lam, --hard, --keep, --snap). cache: the feature cache's directory (None: as the
 commands find it; '' for none). The GIL is released while it runs.)";
 
 dataset::Split split_of(const std::string& name) {
@@ -85,12 +85,14 @@ std::string evaluate_json(const Predictor& model, const std::vector<std::string>
 }
 
 py::dict evaluate(const Predictor& model, const py::object& data, const std::string& split, long max_samples,
-                  long stride, bool gaps, bool filter, double lam, bool hard, long keep, const std::string& unmapped,
+                  long stride, bool gaps, bool filter, double lam, bool hard, long keep, double snap,
+                  const std::string& unmapped,
                   const std::optional<std::string>& cache) {
   if (max_samples < 0) throw py::value_error("max_samples must be >= 0");
   if (stride < 1) throw py::value_error("stride must be at least 1");
   if (keep < 0) throw py::value_error("keep must be >= 0");
   if (!(lam >= 0.0)) throw py::value_error("lam must be >= 0");
+  if (!(snap >= 0.0) || snap > 100.0) throw py::value_error("snap must be 0..100 metres");
   if (unmapped != "count" && unmapped != "exclude") throw py::value_error("unmapped must be 'count' or 'exclude'");
   Request r;
   r.split = split_of(split);
@@ -103,6 +105,7 @@ py::dict evaluate(const Predictor& model, const py::object& data, const std::str
     r.filter->lambda = lam;
     r.filter->hard = hard;
     r.filter->keep = static_cast<std::size_t>(keep);
+    r.filter->snap = snap;
   }
   r.unmapped = feasibility::parse_unmapped(unmapped);
   const std::vector<std::string> manifests = manifests_of(data);
@@ -119,7 +122,8 @@ py::dict evaluate(const Predictor& model, const py::object& data, const std::str
 void bind_evaluate(py::class_<Predictor>& cls) {
   cls.def("evaluate", &evaluate, py::arg("data"), py::kw_only(), py::arg("split") = "test", py::arg("max_samples") = 0,
           py::arg("stride") = 10, py::arg("gaps") = false, py::arg("filter") = false, py::arg("lam") = 10.0,
-          py::arg("hard") = false, py::arg("keep") = 0, py::arg("unmapped") = "count", py::arg("cache") = py::none(),
+          py::arg("hard") = false, py::arg("keep") = 0, py::arg("snap") = 3.0, py::arg("unmapped") = "count",
+          py::arg("cache") = py::none(),
           kEvaluateDoc);
 }
 

@@ -202,7 +202,8 @@ def test_evaluate_is_catf_eval(model, town, tmp_path):
     map_path, tracks_path = town
     manifest = tmp_path / "town.txt"
     manifest.write_text(f"{map_path} {tracks_path} stride=5\n")
-    for flags, kwargs in (((), {}), (("--filter", "--lambda", "5"), {"filter": True, "lam": 5.0})):
+    for flags, kwargs in (((), {}), (("--filter", "--lambda", "5"), {"filter": True, "lam": 5.0}),
+                          (("--filter", "--snap", "0"), {"filter": True, "snap": 0.0})):
         cli = catf_json("eval", "--data", manifest, "--split", "all", "--no-cache", "--threads", 1, *flags)
         ours = model.evaluate(str(manifest), split="all", cache="", **kwargs)
         assert set(ours) == set(cli) and ours["samples"] > 0
@@ -216,6 +217,8 @@ def test_evaluate_is_catf_eval(model, town, tmp_path):
 def test_evaluate_errors(model, tmp_path):
     with pytest.raises(ValueError, match="split must be"):
         model.evaluate("x.txt", split="dev")
+    with pytest.raises(ValueError, match="snap"):
+        model.evaluate("x.txt", filter=True, snap=-1.0)
     with pytest.raises(TypeError, match="manifest"):
         model.evaluate([1])
     with pytest.raises(catf.Error, match="nowhere.txt"):
