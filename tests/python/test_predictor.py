@@ -16,7 +16,7 @@ FRAME = 60
 
 @pytest.fixture(scope="module")
 def model():
-    catf.set_threads(1)  # as catf predict runs (one intra-op thread unless OMP_WAIT_POLICY=PASSIVE)
+    catf.set_threads(1)  # as the catf commands below run (--threads 1): the same results to the bit
     return catf.Predictor.load()
 
 
@@ -35,7 +35,7 @@ def test_predict_equals_catf_predict(model, town, tmp_path):
     m = catf.load_map(str(map_path))
     forecast = model.predict(m, catf.read_tracks(str(tracks_path)), FRAME)
     out = tmp_path / "pred.csv"
-    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out)
+    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out, "--threads", 1)
     written = read_long_csv(out)
     n = len(forecast.agent_ids)
     assert n == cli["agents"] > 0 and forecast.trajectories.shape == (n, 6, 50, 2)
@@ -63,7 +63,7 @@ def test_without_a_frame_each_scene_at_its_busiest(model, town, tmp_path):
     map_path, tracks_path = town
     forecast = model.predict(catf.load_map(str(map_path)), catf.read_tracks(str(tracks_path)))
     out = tmp_path / "pred.csv"
-    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--out", out)
+    cli = catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--out", out, "--threads", 1)
     written = read_long_csv(out)
     assert len(forecast.agent_ids) == cli["agents"] > 0 and set(forecast.agent_ids) == set(written)
     assert list(np.unique(forecast.frame_ids)) == cli["frames"]
@@ -169,7 +169,7 @@ def test_feasibility_of_a_forecast_is_the_clis(model, town, tmp_path):
     r = catf.feasibility(index, f.trajectories, f.confidences, tracks=tracks, agent_ids=f.agent_ids,
                          scene_ids=f.scene_ids, frame=FRAME)
     out = tmp_path / "pred.csv"
-    catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out)
+    catf_json("predict", "--map", map_path, "--tracks", tracks_path, "--frame", FRAME, "--out", out, "--threads", 1)
     cli = catf_json("feasibility", "--map", map_path, "--pred", out, "--tracks", tracks_path, "--frame", FRAME, "--json")
     assert r["agents"] == cli["agents"] == len(f.agent_ids) and r["agents_with_track"] == r["agents"]
     for key in ("offroad_rate_1", "kinematic_rate_3", "collision_rate_6", "stationary_agents", "offroad_waypoints"):
