@@ -5,7 +5,7 @@
 // lateral limit and some run into parked cars. Then the whole filter (filter_with_checks, its
 // defaults) with and without snapping the waypoints near the road onto it. One JSON line.
 //
-//   feasibility_bench [--map M --tracks T] [--repeats 5]
+//   feasibility_bench [--map M --tracks T] [--repeats 5] [--snap 3]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,13 +60,15 @@ int main(int argc, char** argv) {
   std::string map_path = kShared + "/interaction/maps/DR_USA_Intersection_GL.osm";
   std::string tracks_path = kShared + "/interaction/recorded_trackfiles/DR_USA_Intersection_GL/vehicle_tracks_000.csv.gz";
   int repeats = 5;
+  double snap = catf::feasibility::FilterOptions{}.snap;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a];
     if (k == "--map") map_path = argv[a + 1];
     else if (k == "--tracks") tracks_path = argv[a + 1];
     else if (k == "--repeats") repeats = std::atoi(argv[a + 1]);
+    else if (k == "--snap") snap = std::atof(argv[a + 1]);
     else {
-      std::fprintf(stderr, "usage: feasibility_bench [--map M --tracks T] [--repeats 5]\n");
+      std::fprintf(stderr, "usage: feasibility_bench [--map M --tracks T] [--repeats 5] [--snap 3]\n");
       return 2;
     }
   }
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     context.agents = in.agents;
     context.scenes = in.scenes;
     cf::FilterOptions snapping, plain;
+    snapping.snap = snap;
     plain.snap = 0.0;
     double filter_s = 1e9, plain_s = 1e9;
     for (int r = 0; r < repeats; ++r) {
@@ -117,11 +120,11 @@ int main(int argc, char** argv) {
                 "\"threads\":1,\"hypotheses_per_s\":%.0f,\"road_only_hypotheses_per_s\":%.0f,\"full_vs_road_time\":%.2f,"
                 "\"offroad_hypothesis_rate\":%.4f,\"kinematic_rate\":%.4f,\"collision_rate\":%.4f,"
                 "\"target_hypotheses_per_s\":1000000,\"meets_target\":%s,\"filter_hypotheses_per_s\":%.0f,"
-                "\"filter_no_snap_hypotheses_per_s\":%.0f,\"snapped_waypoints\":%zu}\n",
+                "\"filter_no_snap_hypotheses_per_s\":%.0f,\"snap_m\":%g,\"snapped_waypoints\":%zu}\n",
                 std::filesystem::path(map_path).filename().c_str(), p.hypothesis_count(), in.stationary_agents,
                 n / full_s, n / road_s, full_s / road_s, report.rates[0].offroad_hypotheses,
                 report.rates[0].kinematic_rate, report.rates[0].collision_rate, n / full_s >= 1e6 ? "true" : "false",
-                n / filter_s, n / plain_s, snapped);
+                n / filter_s, n / plain_s, snap, snapped);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "feasibility_bench: %s\n", e.what());
     return 1;
