@@ -103,17 +103,20 @@ int main(int argc, char** argv) {
     cf::FilterOptions snapping, plain;
     snapping.snap = snap;
     plain.snap = 0.0;
-    double filter_s = 1e9, plain_s = 1e9;
-    for (int r = 0; r < repeats; ++r) {
-      auto t0 = std::chrono::steady_clock::now();
-      cf::filter_with_checks(p, flags, context, snapping);
-      filter_s = std::min(filter_s, seconds_since(t0));
-      t0 = std::chrono::steady_clock::now();
-      cf::filter_with_checks(p, flags, context, plain);
-      plain_s = std::min(plain_s, seconds_since(t0));
-    }
+    // Each in its own loop: the first run after the other pays for the memory that one freed.
+    auto best_of = [&](const cf::FilterOptions& o) {
+      double best = 1e9;
+      for (int r = 0; r < repeats; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        cf::filter_with_checks(p, flags, context, o);
+        best = std::min(best, seconds_since(t0));
+      }
+      return best;
+    };
+    const double filter_s = best_of(snapping), plain_s = best_of(plain);
     cf::Predictions moved = p;
     std::vector<std::uint8_t> moved_flags = flags;
+    cf::clear_own_place(p, in.agents, moved_flags);  // as the filter does first
     const std::size_t snapped = cf::snap_to_road(context, p, snapping.snap, moved_flags, moved.waypoints.data());
     const double n = static_cast<double>(p.hypothesis_count());
     std::printf("{\"bench\":\"feasibility\",\"map\":\"%s\",\"hypotheses\":%zu,\"steps\":50,\"stationary_agents\":%zu,"

@@ -1,5 +1,6 @@
 // catf feasibility: the road, kinematic and collision checks of anyone's predictions.
 
+#include <cmath>
 #include <cstdio>
 
 #include "catf/dataset/feasibility_inputs.h"
@@ -57,7 +58,7 @@ int cmd_feasibility(const std::vector<std::string>& argv) {
   stationary.stationary_for = args.number("--stationary-for", stationary.stationary_for);
   stationary.queue_lateral = args.number("--queue-lateral", stationary.queue_lateral);
   if (!(options.kinematics.window > 0.0) || options.kinematics.turn_speed < 0.0 || stationary.stationary_speed < 0.0 ||
-      stationary.stationary_for < 0.0 || stationary.queue_lateral < 0.0)
+      stationary.stationary_for < 0.0 || !(stationary.queue_lateral >= 0.0) || !std::isfinite(stationary.queue_lateral))
     throw UsageError("--window must be > 0; --turn-speed, --stationary-speed, --stationary-for and --queue-lateral >= 0");
   apply_limit_flags(args, options);
   const feasibility::Predictions predictions = read_predictions_flag(args);

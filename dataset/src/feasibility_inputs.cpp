@@ -89,7 +89,7 @@ feasibility::StationaryAgents stationary_at(const Recording& rec, std::int64_t f
 }
 
 // The obstacles an agent's collision test skips (AgentAtT::skip): its own box, those its box at t
-// overlaps, and when it stands itself, the queue's: those on the road in line with it.
+// overlaps, and when it stands itself, its queue's on the road.
 std::vector<std::uint32_t> skipped_obstacles(const feasibility::StationaryAgents& scene, const std::string& id,
                                              const AgentState& s, const map::GridIndex* index,
                                              const ObstacleOptions& o) {
@@ -97,7 +97,7 @@ std::vector<std::uint32_t> skipped_obstacles(const feasibility::StationaryAgents
   std::vector<std::uint32_t> skip = scene.overlapping(box);
   if (const long self = scene.find(id); self >= 0) skip.push_back(static_cast<std::uint32_t>(self));
   if (o.queue_lateral > 0.0 && std::hypot(s.vx, s.vy) < o.stationary_speed)
-    for (const std::uint32_t k : scene.in_line_with(box, o.queue_lateral)) {
+    for (const std::uint32_t k : scene.in_line_with(box, o.queue_lateral, o.queue_gap)) {
       const map::Point& c = scene.boxes()[k].centre;
       if (!index || index->drivable(c.x, c.y)) skip.push_back(k);
     }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "catf/feasibility/error.h"
 
@@ -108,15 +110,27 @@ std::vector<std::uint32_t> StationaryAgents::overlapping(const OrientedBox& box)
   return out;
 }
 
-std::vector<std::uint32_t> StationaryAgents::in_line_with(const OrientedBox& box, double lateral) const {
-  std::vector<std::uint32_t> out;
+std::vector<std::uint32_t> StationaryAgents::in_line_with(const OrientedBox& box, double lateral, double gap) const {
   const double c = std::cos(box.heading), s = std::sin(box.heading);
   const double cos45 = std::sqrt(0.5);
+  // The boxes on the axis, by their signed distance along it; then from the agent outwards on
+  // each side while each is within `gap` of the one before.
+  std::vector<std::pair<double, std::uint32_t>> line;
   for (std::uint32_t k = 0; k < rects_.size(); ++k) {
     const Rect& r = rects_[k];
     const double dx = r.x - box.centre.x, dy = r.y - box.centre.y;
-    if (std::abs(-s * dx + c * dy) <= lateral && std::abs(r.c * c + r.s * s) >= cos45) out.push_back(k);
+    if (std::abs(-s * dx + c * dy) <= lateral && std::abs(r.c * c + r.s * s) >= cos45)
+      line.emplace_back(c * dx + s * dy, k);
   }
+  std::sort(line.begin(), line.end());
+  const auto first_ahead = std::lower_bound(line.begin(), line.end(), std::make_pair(0.0, std::uint32_t{0}));
+  std::vector<std::uint32_t> out;
+  double last = 0.0;
+  for (auto it = first_ahead; it != line.end() && it->first - last <= gap; ++it) out.push_back(it->second), last = it->first;
+  last = 0.0;
+  for (auto it = std::make_reverse_iterator(first_ahead); it != line.rend() && last - it->first <= gap; ++it)
+    out.push_back(it->second), last = it->first;
+  std::sort(out.begin(), out.end());
   return out;
 }
 

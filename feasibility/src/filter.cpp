@@ -189,44 +189,68 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
 
 namespace {
 
-// Puts back hypothesis h's own waypoints and flags where snapping made it break a kinematic limit
-// or hit a standing agent (its flags in `snapped_checks` then become the original's).
-void unsnap_worse(const Predictions& original, const std::vector<std::uint8_t>& original_flags,
-                  const std::vector<std::uint8_t>& original_checks, Predictions& snapped,
-                  std::vector<std::uint8_t>& snapped_flags, std::vector<std::uint8_t>& snapped_checks) {
-  constexpr std::uint8_t kWorse = kHypothesisKinematic | kHypothesisCollides;
+// The hypotheses' check flags, or none when the options weigh no check or no agent is known.
+std::vector<std::uint8_t> weighed_checks(const Predictions& p, const std::vector<std::uint8_t>& flags,
+                                         const FilterContext& context, const FilterOptions& options) {
+  if (context.agents.empty() || (options.kinematic == 0.0 && options.collision == 0.0)) return {};
+  return check_hypotheses(p, flags, context.agents, context.scenes, context.checks);
+}
+
+// Does hypothesis k of agent p have a waypoint in `after` with an obstacle bit that `before`
+// lacks?
+bool gained_obstacle(const AgentPrediction& p, std::size_t k, const std::vector<std::uint8_t>& before,
+                     const std::vector<std::uint8_t>& after) {
+  for (std::size_t i = p.offset + k * p.steps; i < p.offset + (k + 1) * p.steps; ++i)
+    if ((after[i] & kObstacle) && !(before[i] & kObstacle)) return true;
+  return false;
+}
+
+// Snaps (snap_to_road) and puts back the own waypoints and flags of each hypothesis that the
+// move made worse: onto an obstacle of the layer, or breaking a check the options weigh that it
+// passed. Returns false when nothing moved (`snapped` and its flags are then unset).
+bool snap_unless_worse(const Predictions& original, const std::vector<std::uint8_t>& original_flags,
+                       const FilterContext& context, const FilterOptions& options, Predictions& snapped,
+                       std::vector<std::uint8_t>& snapped_flags, std::vector<std::uint8_t>& snapped_checks) {
+  snapped = original;
+  snapped_flags = original_flags;
+  if (snap_to_road(context, original, options.snap, snapped_flags, snapped.waypoints.data()) == 0) return false;
+  if (context.checks.road.obstacles) {  // the moved footprints against the layer
+    const std::vector<std::uint8_t> moved =
+        context.agent_map.empty() ? check_waypoints(*context.maps[0], snapped, context.checks.road)
+                                  : check_waypoints(context.maps, context.agent_map, snapped, context.checks.road);
+    for (std::size_t i = 0; i < moved.size(); ++i) snapped_flags[i] |= moved[i] & kObstacle;
+  }
+  const std::vector<std::uint8_t> before = weighed_checks(original, original_flags, context, options);
+  snapped_checks = weighed_checks(snapped, snapped_flags, context, options);
+  const std::uint8_t weighed = static_cast<std::uint8_t>((options.kinematic > 0.0 ? kHypothesisKinematic : 0) |
+                                                         (options.collision > 0.0 ? kHypothesisCollides : 0));
   std::size_t h = 0;
   for (const AgentPrediction& p : original.agents)
     for (std::size_t k = 0; k < p.hypotheses(); ++k, ++h) {
-      if (!(snapped_checks[h] & kWorse & ~original_checks[h])) continue;
+      const bool worse_check = !before.empty() && (snapped_checks[h] & weighed & ~before[h]);
+      if (!worse_check && !gained_obstacle(p, k, original_flags, snapped_flags)) continue;
       const std::size_t begin = p.offset + k * p.steps;
       std::copy_n(original.waypoints.begin() + begin, p.steps, snapped.waypoints.begin() + begin);
       std::copy_n(original_flags.begin() + begin, p.steps, snapped_flags.begin() + begin);
-      snapped_checks[h] = original_checks[h];
+      if (!before.empty()) snapped_checks[h] = before[h];
     }
+  return true;
 }
 
 }  // namespace
 
 Predictions filter_with_checks(const Predictions& predictions, std::vector<std::uint8_t> flags,
                                const FilterContext& context, const FilterOptions& options, FilterReport* report) {
+  check_lambda(options);
   clear_near_road(context, predictions, options.tolerance, flags);
   if (!context.agents.empty()) clear_own_place(predictions, context.agents, flags);
-  const bool checks = !context.agents.empty() && (options.kinematic > 0.0 || options.collision > 0.0);
-  if (!(options.snap > 0.0)) {
-    if (!checks) return filter_predictions(predictions, flags, options, report);
-    const std::vector<std::uint8_t> hypotheses =
-        check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
-    return filter_predictions(predictions, flags, options, report, &hypotheses);
-  }
-  Predictions snapped = predictions;
-  std::vector<std::uint8_t> snapped_flags = flags;
-  snap_to_road(context, snapped, options.snap, snapped_flags, snapped.waypoints.data());
-  if (!checks) return filter_predictions(snapped, snapped_flags, options, report);
-  const std::vector<std::uint8_t> before = check_hypotheses(predictions, flags, context.agents, context.scenes, context.checks);
-  std::vector<std::uint8_t> after = check_hypotheses(snapped, snapped_flags, context.agents, context.scenes, context.checks);
-  unsnap_worse(predictions, flags, before, snapped, snapped_flags, after);
-  return filter_predictions(snapped, snapped_flags, options, report, &after);
+  Predictions snapped;
+  std::vector<std::uint8_t> snapped_flags, snapped_checks;
+  if (options.snap > 0.0 && !context.maps.empty() &&
+      snap_unless_worse(predictions, flags, context, options, snapped, snapped_flags, snapped_checks))
+    return filter_predictions(snapped, snapped_flags, options, report, snapped_checks.empty() ? nullptr : &snapped_checks);
+  const std::vector<std::uint8_t> checks = weighed_checks(predictions, flags, context, options);
+  return filter_predictions(predictions, flags, options, report, checks.empty() ? nullptr : &checks);
 }
 
 }  // namespace catf::feasibility

@@ -94,7 +94,15 @@ bool GridIndex::nearest_drivable(double x, double y, double max_distance, Point&
   for_each_edge(m, [&](const Point& c, double d2) {
     if (d2 <= m * m) candidates.emplace_back(d2, c);
   });
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // An edge that meets several cells gives the same point once per cell: once is enough.
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first < b.first : a.second.x != b.second.x ? a.second.x < b.second.x : a.second.y < b.second.y;
+  });
+  candidates.erase(std::unique(candidates.begin(), candidates.end(),
+                               [](const auto& a, const auto& b) {
+                                 return a.first == b.first && a.second.x == b.second.x && a.second.y == b.second.y;
+                               }),
+                   candidates.end());
   for (const auto& [d2, c] : candidates)
     if (confirmed(c, d2)) return true;
   return false;

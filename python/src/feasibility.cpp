@@ -2,6 +2,7 @@
 // keys of `catf feasibility --json` from the same library calls.
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,7 +60,8 @@ py::dict feasibility_of(const map::GridIndex& index, const py::object& trajector
   obstacles.stationary_for = stationary_for;
   obstacles.queue_lateral = queue_lateral;
   if (!(stationary_for >= 0.0)) throw py::value_error("stationary_for must be >= 0");
-  if (!(queue_lateral >= 0.0)) throw py::value_error("queue_lateral must be >= 0");
+  if (!(queue_lateral >= 0.0) || !std::isfinite(queue_lateral))
+    throw py::value_error("queue_lateral must be a finite number >= 0");
   const Tracks* t = tracks.is_none() ? nullptr : &tracks.cast<const Tracks&>();
   if (t && !agent_ids) throw py::value_error("tracks= needs agent_ids= (the track id of each agent)");
   feasibility::FeasibilityReport r;

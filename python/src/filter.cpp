@@ -32,8 +32,9 @@ void check_snap(double snap) {
 
 // The trajectories with the waypoints near the road moved onto it, as the filter moves them.
 py::array_t<double> snap_to_road(const map::GridIndex& index, const py::object& trajectories,
-                                 const py::object& confidences, double snap, unsigned threads) {
+                                 const py::object& confidences, double snap, unsigned threads, double tolerance) {
   check_snap(snap);
+  if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
   const ArrayPredictions p = array_predictions(trajectories, confidences);
   py::array_t<double> out({static_cast<py::ssize_t>(p.agents), static_cast<py::ssize_t>(p.hypotheses),
                            static_cast<py::ssize_t>(p.steps), py::ssize_t{2}});
@@ -47,6 +48,7 @@ py::array_t<double> snap_to_road(const map::GridIndex& index, const py::object& 
     std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, view, check);
     feasibility::FilterContext context;
     context.maps = {&index};
+    feasibility::clear_near_road(context, view, tolerance, flags);  // as catf.filter: those stay
     feasibility::snap_to_road(context, view, snap, flags, points);
   }
   return out;
@@ -84,8 +86,7 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
     context.maps = {&index};
     feasibility::clear_near_road(context, p.view(), options.tolerance, flags);
     // The waypoints that snapping moves count as on the road (catf.snap_to_road gives where to).
-    std::vector<map::Point> moved(options.snap > 0.0 ? p.view().waypoints.size() : 0);
-    feasibility::snap_to_road(context, p.view(), options.snap, flags, moved.data());
+    feasibility::snap_to_road(context, p.view(), options.snap, flags, nullptr);
     std::fill(c, c + n * K, 0.0);
     std::fill(o, o + n * K, -1);
     feasibility::AgentFilter kept;
@@ -131,13 +132,14 @@ order (N, K) int64, each agent's kept hypotheses most confident first (indices i
 with -1; report, the counts of `catf filter --json` (agents, hypotheses_in, hypotheses_out,
 infeasible_hypotheses, agents_all_infeasible, agents_reordered).)");
   m.def("snap_to_road", &snap_to_road, py::arg("index"), py::arg("trajectories"), py::arg("confidences"),
-        py::arg("snap") = 3.0, py::kw_only(), py::arg("threads") = 1,
-        R"(snap_to_road(index, trajectories, confidences, snap=3.0, *, threads=1) -> ndarray
+        py::arg("snap") = 3.0, py::kw_only(), py::arg("threads") = 1, py::arg("tolerance") = 0.0,
+        R"(snap_to_road(index, trajectories, confidences, snap=3.0, *, threads=1, tolerance=0.0) -> ndarray
 
 The trajectories (a new (N, K, T, 2) array) with each waypoint that is off the road but within
 `snap` metres of it moved to the nearest drivable point, for the agents whose most confident
 hypothesis starts on the road (a car parked off the map stays): the waypoints catf.filter and
-`catf filter --snap` judge and `catf filter` writes. confidences (N, K) say which is most confident.)");
+`catf filter --snap` judge and `catf filter` writes. confidences (N, K) say which is most confident.
+tolerance: as catf.filter's, the waypoints within it of the road stay where they are.)");
 }
 
 }  // namespace catf::python

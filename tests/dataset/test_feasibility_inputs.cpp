@@ -146,11 +146,15 @@ TEST(FeasibilityInputs, AQueuesCarsAreNoObstaclesForEachOther) {
   EXPECT_TRUE(collides("mover", line(39, 0, 75, 0), queues)) << "a moving car drives into the standing queue";
   EXPECT_TRUE(collides("follower", line(52, 0, 52, 3.5), queues)) << "into the car beside it";
   EXPECT_TRUE(collides("follower", line(80, 0, 240, 0), queues)) << "through the car parked off the road";
-  // The queue's test: in line means on the axis, ahead or behind, and heading along it.
+  // The queue's test: in line means on the axis, ahead or behind, heading along it, and no gap
+  // wider than 20 m before it.
   const cf::StationaryAgents scene({{{0, 0}, 0.0, 4.5, 1.8}, {{8, 1.0}, 0.1, 4.5, 1.8}, {{-9, -1.2}, 3.1, 4.5, 1.8},
-                                    {{8, 2.0}, 0.0, 4.5, 1.8}, {{5, 0}, 1.57, 4.5, 1.8}},
-                                   {"me", "ahead", "behind, flipped", "next lane", "across"});
-  EXPECT_EQ(scene.in_line_with(scene.boxes()[0], 1.5), (std::vector<std::uint32_t>{0, 1, 2}));
+                                    {{8, 2.0}, 0.0, 4.5, 1.8}, {{5, 0}, 1.57, 4.5, 1.8}, {{26, 0.5}, 0.0, 4.5, 1.8},
+                                    {{60, 0}, 0.0, 4.5, 1.8}},
+                                   {"me", "ahead", "behind, flipped", "next lane", "across", "two ahead", "far ahead"});
+  EXPECT_EQ(scene.in_line_with(scene.boxes()[0], 1.5, 20.0), (std::vector<std::uint32_t>{0, 1, 2, 5}));
+  EXPECT_EQ(scene.in_line_with(scene.boxes()[0], 1.5, 1e9), (std::vector<std::uint32_t>{0, 1, 2, 5, 6}));
+  EXPECT_EQ(scene.in_line_with(scene.boxes()[0], 1.5, 8.5), (std::vector<std::uint32_t>{0, 1}));
 }
 
 // Every recorded future (5 s, every 10th frame) of one shared recording per kind, given as a

@@ -5,6 +5,7 @@
 
 #include "catf/feasibility/filter.h"
 #include "catf/feasibility/metrics.h"
+#include "catf/feasibility/obstacles.h"
 #include "feasibility_test_support.h"
 
 namespace {
@@ -317,4 +318,34 @@ TEST(FilterWithChecks, SnapKeepsAHypothesisThatItWouldMakeBreakALimit) {
   context.agents[0].off_road = true;
   context.agents[0].start.vx = 0.0;
   EXPECT_DOUBLE_EQ(cf::filter_with_checks(p, flags, context, o).waypoints[11].x, 13.0);
+}
+
+TEST(FilterWithChecks, SnapKeepsAHypothesisThatItWouldPutOntoAnObstacle) {
+  namespace cf = catf::feasibility;
+  const catf::map::GridIndex index = catf::map::GridIndex::build(catf::test::square_map());
+  // A block on the road at its right edge, x 9.5..10, y 4..6 (0.1 m voxels at 1 m height).
+  std::vector<cf::Point3> block;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 20; ++j) block.push_back({9.55 + 0.1 * i, 4.05 + 0.1 * j, 1.05});
+  const std::filesystem::path dir = catf::test::temp_dir("snap_obstacle");
+  const std::string bt = (dir / "block.bt").string();
+  cf::write_point_octree(block, 0.1, bt);
+  const cf::ObstacleLayer layer = cf::ObstacleLayer::load(bt);
+  // Agent a leaves the square at y = 5, into the block's side once snapped; b at y = 8, clear.
+  const Predictions p = parse_predictions(
+      "scene_id,agent_id,mode,confidence,step,x,y\n"
+      "s,a,0,1,1,9,5\ns,a,0,1,2,10.5,5\ns,a,0,1,3,11,5\n"
+      "s,b,0,1,1,9,8\ns,b,0,1,2,10.5,8\ns,b,0,1,3,11,8\n",
+      "block.csv");
+  cf::FilterContext context;
+  context.maps = {&index};
+  context.checks.road.obstacles = &layer;
+  const std::vector<std::uint8_t> flags = cf::check_waypoints(index, p, context.checks.road);
+  ASSERT_TRUE((flags[1] & cf::kOffRoad) && !(flags[1] & cf::kObstacle));
+  const Predictions f = cf::filter_with_checks(p, flags, context, FilterOptions{});
+  EXPECT_DOUBLE_EQ(f.waypoints[2].x, 11.0) << "a keeps its own waypoints";
+  EXPECT_NEAR(f.waypoints[5].x, 10.0, 1e-3) << "b's move onto the road stands";
+  context.checks.road.obstacles = nullptr;
+  EXPECT_NEAR(cf::filter_with_checks(p, flags, context, FilterOptions{}).waypoints[2].x, 10.0, 1e-3);
+  std::filesystem::remove_all(dir);
 }

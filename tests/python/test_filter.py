@@ -55,6 +55,10 @@ def test_snap_moves_waypoints_near_the_road_onto_it(demo_index, demo_predictions
     step = np.hypot(*(moved - trajectories)[changed].T)
     assert step.max() <= 3.0 + 1e-9
     assert np.array_equal(catf.snap_to_road(demo_index, trajectories, confidences, 0.0), trajectories)
+    # With a tolerance, as catf.filter's, the waypoints it finds near the road stay (16 points
+    # around each are tested, so some within it still move).
+    kept = catf.snap_to_road(demo_index, trajectories, confidences, 3.0, tolerance=3.0)
+    assert (kept != trajectories).any(axis=-1).sum() < changed.sum()
     # Judged on the moved waypoints, fewer hypotheses are infeasible.
     snapped = catf.filter(demo_index, trajectories, confidences)
     unsnapped = catf.filter(demo_index, trajectories, confidences, snap=0.0)

@@ -28,14 +28,16 @@ inline constexpr double kOwnPlaceSeconds = 1.0;
 // Which agents at t are obstacles for the others: slower than `stationary_speed` (m/s) and either
 // so for the last `stationary_for` seconds (observed at every frame) or off the map's road.
 // A queue's cars are no obstacles for each other: an agent itself slower than `stationary_speed`
-// at t skips the obstacles on the road in line with it (AgentAtT::skip; within `queue_lateral` m
-// of its axis, StationaryAgents::in_line_with), since they move before or after it does. Without
-// this, a queue that stood `stationary_for` seconds and then moves up collides in the recorded
-// futures (docs/feasibility.md). 0 turns it off.
+// at t skips the obstacles on the road of the queue it stands in (AgentAtT::skip;
+// StationaryAgents::in_line_with: within `queue_lateral` m of its axis, each within `queue_gap`
+// m of the next), since they move before or after it does. Without this, a queue that stood
+// `stationary_for` seconds and then moves up collides in the recorded futures
+// (docs/feasibility.md). queue_lateral 0 turns it off.
 struct ObstacleOptions {
   double stationary_speed = 0.5;
   double stationary_for = 10.0;
   double queue_lateral = 1.5;
+  double queue_gap = 20.0;
 };
 
 // A scene id "RECORDING@FRAME" split at its last '@' (FRAME an integer, the file's frame number),

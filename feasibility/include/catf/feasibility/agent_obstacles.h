@@ -47,10 +47,11 @@ class StationaryAgents {
                 const std::vector<std::uint32_t>& skip) const;
   // The boxes `box` overlaps.
   std::vector<std::uint32_t> overlapping(const OrientedBox& box) const;
-  // The boxes in line with `box`, as the cars of its queue are: centres within `lateral` m of its
-  // length axis (ahead or behind: a tracker's heading may be flipped), headings within 45 degrees
-  // of that axis.
-  std::vector<std::uint32_t> in_line_with(const OrientedBox& box, double lateral) const;
+  // The boxes of the queue `box` stands in: centres within `lateral` m of its length axis (ahead
+  // or behind: a tracker's heading may be flipped), headings within 45 degrees of that axis, and
+  // along it from `box` outwards on each side, each centre within `gap` m of the one before (a
+  // gap wider than that ends the queue). In index order.
+  std::vector<std::uint32_t> in_line_with(const OrientedBox& box, double lateral, double gap) const;
 
  private:
   std::vector<OrientedBox> boxes_;

@@ -23,9 +23,11 @@ struct FilterOptions {
   // filter_with_checks: off-road waypoints within this many metres of the road count as on it.
   double tolerance = 0.0;
   // filter_with_checks: off-road waypoints within this many metres of the road move onto it
-  // (snap_to_road) before the hypotheses are judged, unless that makes their hypothesis break a
-  // kinematic limit or hit a standing agent that it did not before. 0: none. The output's
-  // waypoints are the moved ones. (docs/feasibility.md, "The filter": chosen on validation.)
+  // (snap_to_road; a context without maps moves none) before the hypotheses are judged, unless
+  // that puts their hypothesis onto an obstacle of the layer, or makes it break a kinematic limit
+  // or hit a standing agent that it did not before, where those checks are weighed. 0: none. The
+  // output's waypoints are the moved ones. (docs/feasibility.md, "The filter": chosen on
+  // validation.)
   double snap = 3.0;
   // The most confident hypothesis is the predictor's best single guess: it keeps its confidence
   // (and so its place) while less than this fraction of its waypoints count as off the road
@@ -95,10 +97,11 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
 
 // Moves each off-road waypoint (kOffRoad, not kObstacle) within `distance` metres of the road to
 // the nearest drivable point (GridIndex::nearest_drivable) and clears its road flags, for the
-// agents on the road at t (their known position; else their most confident hypothesis's first
-// waypoint): a car that stands off the mapped road is not pulled onto it. The moved points go to
-// out[i] for waypoint i (out holds predictions.waypoints.size() points, the others untouched; it
-// may be the waypoints' own array). Returns how many moved.
+// agents on the road at t (their known position or origin; else their most confident
+// hypothesis's first waypoint): a car that stands off the mapped road is not pulled onto it. The
+// moved points go to out[i] for waypoint i (out holds predictions.waypoints.size() points, the
+// others untouched; it may be the waypoints' own array, or null for the flags alone). Returns how
+// many moved. Needs context.maps.
 std::size_t snap_to_road(const FilterContext& context, const PredictionsView& predictions, double distance,
                          std::vector<std::uint8_t>& flags, Point* out);
 

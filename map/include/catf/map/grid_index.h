@@ -78,7 +78,9 @@ class GridIndex {
   // The drivable point nearest to (x, y) within `max_distance` metres, into `out` ((x, y) itself
   // when drivable); false when there is none that near, or for a non-finite point. Found on the
   // edges of the boundary cells around the point, so its distance is exact to rounding; where
-  // the exact test does not confirm that point, it moves up to 1 mm on, into the road.
+  // the exact test does not confirm that point, it moves up to 1 mm on, into the road. (Where
+  // only an edge of a polygon without area is that near, few of its points are confirmed: the
+  // next nearest edge's is the answer.) Distances over 1e9 m count as 1e9.
   bool nearest_drivable(double x, double y, double max_distance, Point& out) const;
 
   const GridStats& stats() const;
