@@ -31,14 +31,6 @@ void check_lambda(const FilterOptions& options) {
     throw FeasibilityError("filter: snap must be a finite number of metres >= 0");
 }
 
-// The index of the most confident hypothesis (the first of equals); 0 without hypotheses.
-std::size_t most_confident_index(const AgentPrediction& agent) {
-  std::size_t top = 0;
-  for (std::size_t k = 1; k < agent.hypotheses(); ++k)
-    if (agent.confidences[k] > agent.confidences[top]) top = k;
-  return top;
-}
-
 // The log-space penalty of the other checks for a hypothesis with these HypothesisFlag bits.
 double check_penalty(std::uint8_t bits, const FilterOptions& o) {
   return ((bits & kHypothesisKinematic) ? o.kinematic : 0.0) + ((bits & kHypothesisCollides) ? o.collision : 0.0);
@@ -80,7 +72,7 @@ void filter_agent(const AgentPrediction& agent, const std::uint8_t* flags, const
   const bool all_infeasible = n > 0 && infeasible == n;
   rep.agents_all_infeasible += all_infeasible;
   // A protected first hypothesis counts as on the road (options.protect_first).
-  const std::size_t old_top = most_confident_index(agent);
+  const std::size_t old_top = internal::most_confident_index(agent);
   if (n > 0 && fraction[old_top] < options.protect_first && penalty[old_top] == 0.0) fraction[old_top] = 0.0;
 
   std::vector<std::size_t>& kept = out.kept_;
@@ -173,14 +165,12 @@ std::size_t clear_near_road(const FilterContext& context, const PredictionsView&
   const double ring[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {h, h}, {h, -h}, {-h, h}, {-h, -h}};  // unit directions
   std::size_t cleared = 0;
   for (std::size_t a = 0; a < predictions.agents.size(); ++a) {
-    const std::size_t m = context.agent_map.empty() ? 0 : context.agent_map.at(a);
-    const map::GridIndex* index = m < context.maps.size() ? context.maps[m] : nullptr;
-    if (!index) throw FeasibilityError("filter: no map " + std::to_string(m) + " for agent " + std::to_string(a));
+    const map::GridIndex& index = internal::map_of(context, a);
     cleared += internal::clear_road_where(predictions, a, flags, [&](const Point& w, std::uint8_t f) {
       if (f & kObstacle) return false;  // infeasible anyway: spare the queries
       for (double r : {tolerance, 0.5 * tolerance})
         for (const auto& u : ring)
-          if (index->drivable(w.x + r * u[0], w.y + r * u[1])) return true;
+          if (index.drivable(w.x + r * u[0], w.y + r * u[1])) return true;
       return false;
     });
   }

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "catf/feasibility/filter.h"
+#include "road_flags.h"
 
 namespace catf::feasibility {
 
@@ -16,10 +17,7 @@ bool on_road_at_t(const FilterContext& context, const PredictionsView& predictio
   const AgentPrediction& p = predictions.agents[a];
   if (p.has_origin) return index.drivable(p.origin.x, p.origin.y);
   if (p.hypotheses() == 0 || p.steps == 0) return false;
-  std::size_t top = 0;
-  for (std::size_t k = 1; k < p.hypotheses(); ++k)
-    if (p.confidences[k] > p.confidences[top]) top = k;
-  const Point& w = predictions.waypoints[p.offset + top * p.steps];
+  const Point& w = predictions.waypoints[p.offset + internal::most_confident_index(p) * p.steps];
   return index.drivable(w.x, w.y);
 }
 
@@ -37,15 +35,13 @@ std::size_t snap_to_road(const FilterContext& context, const PredictionsView& vi
                            std::to_string(view.agents.size()) + " agents");
   std::size_t moved = 0;
   for (std::size_t a = 0; a < view.agents.size(); ++a) {
-    const std::size_t m = context.agent_map.empty() ? 0 : context.agent_map.at(a);
-    const map::GridIndex* index = m < context.maps.size() ? context.maps[m] : nullptr;
-    if (!index) throw FeasibilityError("filter: no map " + std::to_string(m) + " for agent " + std::to_string(a));
-    if (!on_road_at_t(context, view, a, *index)) continue;
+    const map::GridIndex& index = internal::map_of(context, a);
+    if (!on_road_at_t(context, view, a, index)) continue;
     const AgentPrediction& p = view.agents[a];
     for (std::size_t i = p.offset; i < p.offset + p.hypotheses() * p.steps; ++i) {
       if (!(flags[i] & kOffRoad) || (flags[i] & kObstacle)) continue;
       Point on;
-      if (!index->nearest_drivable(view.waypoints[i].x, view.waypoints[i].y, distance, on)) continue;
+      if (!index.nearest_drivable(view.waypoints[i].x, view.waypoints[i].y, distance, on)) continue;
       if (out) out[i] = on;
       flags[i] &= static_cast<std::uint8_t>(~(kOffRoad | kOutsideMap));
       ++moved;

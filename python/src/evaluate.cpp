@@ -92,7 +92,7 @@ py::dict evaluate(const Predictor& model, const py::object& data, const std::str
   if (stride < 1) throw py::value_error("stride must be at least 1");
   if (keep < 0) throw py::value_error("keep must be >= 0");
   if (!(lam >= 0.0)) throw py::value_error("lam must be >= 0");
-  if (!(snap >= 0.0) || snap > 100.0) throw py::value_error("snap must be 0..100 metres");
+  checked_metres("snap", snap);
   if (unmapped != "count" && unmapped != "exclude") throw py::value_error("unmapped must be 'count' or 'exclude'");
   Request r;
   r.split = split_of(split);

@@ -8,6 +8,7 @@
 
 #include "bindings.h"
 #include "catf/feasibility/filter.h"
+#include "guards.h"
 #include "named_tuple.h"
 #include "predictions.h"
 
@@ -26,15 +27,26 @@ py::dict report_dict(const feasibility::FilterReport& r) {
   return d;
 }
 
-void check_snap(double snap) {
-  if (!(snap >= 0.0) || snap > 100.0) throw py::value_error("snap must be 0..100 metres");
+// The filter's waypoint flags as catf filter finds them without --tracks: the map test, then the
+// waypoints within `tolerance` of the road and those that snapping moves counted as on it (the
+// moved points into `moved`, which may be null).
+std::vector<std::uint8_t> filter_flags(const map::GridIndex& index, const feasibility::PredictionsView& view,
+                                       unsigned threads, double tolerance, double snap, map::Point* moved) {
+  feasibility::CheckOptions check;
+  check.threads = threads;
+  std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, view, check);
+  feasibility::FilterContext context;
+  context.maps = {&index};
+  feasibility::clear_near_road(context, view, tolerance, flags);
+  feasibility::snap_to_road(context, view, snap, flags, moved);
+  return flags;
 }
 
 // The trajectories with the waypoints near the road moved onto it, as the filter moves them.
 py::array_t<double> snap_to_road(const map::GridIndex& index, const py::object& trajectories,
                                  const py::object& confidences, double snap, unsigned threads, double tolerance) {
-  check_snap(snap);
-  if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
+  checked_metres("snap", snap);
+  checked_metres("tolerance", tolerance);
   const ArrayPredictions p = array_predictions(trajectories, confidences);
   py::array_t<double> out({static_cast<py::ssize_t>(p.agents), static_cast<py::ssize_t>(p.hypotheses),
                            static_cast<py::ssize_t>(p.steps), py::ssize_t{2}});
@@ -43,13 +55,7 @@ py::array_t<double> snap_to_road(const map::GridIndex& index, const py::object& 
     py::gil_scoped_release release;
     const feasibility::PredictionsView view = p.view();
     std::copy(view.waypoints.begin(), view.waypoints.end(), points);
-    feasibility::CheckOptions check;
-    check.threads = threads;
-    std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, view, check);
-    feasibility::FilterContext context;
-    context.maps = {&index};
-    feasibility::clear_near_road(context, view, tolerance, flags);  // as catf.filter: those stay
-    feasibility::snap_to_road(context, view, snap, flags, points);
+    filter_flags(index, view, threads, tolerance, snap, points);
   }
   return out;
 }
@@ -59,9 +65,9 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
                   double protect_first, double snap) {
   feasibility::FilterOptions options;
   if (!std::isfinite(lam) || lam < 0.0) throw py::value_error("lam must be a finite number >= 0");
-  if (!(tolerance >= 0.0) || tolerance > 100.0) throw py::value_error("tolerance must be 0..100 metres");
+  checked_metres("tolerance", tolerance);
   if (!std::isfinite(protect_first) || protect_first < 0.0) throw py::value_error("protect_first must be a finite number >= 0");
-  check_snap(snap);
+  checked_metres("snap", snap);
   options.lambda = lam;
   options.snap = snap;
   options.tolerance = tolerance;
@@ -78,15 +84,8 @@ py::object filter(const map::GridIndex& index, const py::object& trajectories, c
   std::int64_t* o = order.mutable_data();
   {
     py::gil_scoped_release release;
-    feasibility::CheckOptions check;
-    check.threads = threads;
-    std::vector<std::uint8_t> flags = feasibility::check_waypoints(index, p.view(), check);
-    // As catf filter without --tracks: waypoints near the road count as on it.
-    feasibility::FilterContext context;
-    context.maps = {&index};
-    feasibility::clear_near_road(context, p.view(), options.tolerance, flags);
-    // The waypoints that snapping moves count as on the road (catf.snap_to_road gives where to).
-    feasibility::snap_to_road(context, p.view(), options.snap, flags, nullptr);
+    // Where snapping moves the waypoints, catf.snap_to_road says.
+    const std::vector<std::uint8_t> flags = filter_flags(index, p.view(), threads, tolerance, snap, nullptr);
     std::fill(c, c + n * K, 0.0);
     std::fill(o, o + n * K, -1);
     feasibility::AgentFilter kept;

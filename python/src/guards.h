@@ -16,6 +16,13 @@ inline const std::string& checked_path(const std::string& path) {
   return path;
 }
 
+// A distance in metres as given, or ValueError naming `name` outside 0..100 (NaN too): the
+// filter's tolerance and snap, as the CLI bounds them.
+inline double checked_metres(const char* name, double value) {
+  if (!(value >= 0.0) || value > 100.0) throw pybind11::value_error(std::string(name) + " must be 0..100 metres");
+  return value;
+}
+
 // Makes `T()` and `T.__new__(T)` of the class `type` raise TypeError saying how its objects are
 // made (`how`). Without it `__new__` makes an object with no C++ value in it, and a method called
 // on that one crashes. The module's own functions create objects without calling __new__.
