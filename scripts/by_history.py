@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """minADE_1 by how much history each sample had, for predictions from `catf eval --gaps
---pred-out P --truth-out T` on an INTERACTION-format manifest: whole history, short (only the
-newest 1-3 or 4-9 of the 10 states before t observed) or with holes, each split moving / still
+--pred-out P --truth-out T` on an INTERACTION-format manifest: whole history, short (none, or only
+the newest 1-3 or 4-9, of the 10 states before t observed) or with holes, each split moving / still
 (0.5 m/s at t). Shows where perception's short tracks cost (docs/onboard_gaps.md).
   python3 scripts/by_history.py MANIFEST TRUTH.csv NAME=PRED.csv [NAME=PRED.csv ...]
 The last NAME is the reference of the ratio column (constant velocity, say)."""
@@ -48,7 +48,9 @@ def history_kind(frames, t):
     seen = [(t - j) in frames for j in range(HISTORY, 0, -1)]
     if all(seen):
         return "whole"
-    first = seen.index(True) if True in seen else HISTORY
+    if True not in seen:
+        return "none"
+    first = seen.index(True)
     if not all(seen[first:]):
         return "holes"
     return "short 1-3" if HISTORY - first <= 3 else "short 4-9"

@@ -21,6 +21,7 @@ bool is_sample(const Recording& rec, std::size_t track, std::int64_t t, const Sa
   // a short history is).
   const bool is_case = rec.present_frame >= 0;
   if (is_case && (t != rec.present_frame || !tr.to_predict)) return false;
+  if (o.window_in_recording && !is_case && t < o.history) return false;
   if (!o.partial_history && !is_case) {
     if (t - o.history < tr.first_frame) return false;
     for (std::int64_t f = t - o.history; f < t; ++f)

@@ -171,7 +171,7 @@ std::string Corpus::cache_key(std::size_t i) const {
       << file_hash(file.tracks, "tracks file") << '\n'
       << static_cast<int>(options_.track_format) << " stride " << stride_of(i) << " history " << spec_.history
       << " future " << spec_.future << " raster " << spec_.raster_size << " res " << spec_.raster_resolution
-      << " partial " << spec_.partial_history << (spec_.partial_future ? " gaps" : "")
+      << " partial " << spec_.partial_history << (spec_.partial_future ? " gaps within-recording" : "")
       << (spec_.fill_history ? " filled " + std::to_string(spec_.dt) : std::string())
       << (spec_.unknown_outside_map ? " unmapped" : "")
       << (spec_.neighbours ? " neighbours" : "");

@@ -40,6 +40,7 @@ dataset::SampleOptions sample_options(const FeatureSpec& spec) {
   o.future = spec.future;
   o.partial_history = spec.partial_history;
   o.partial_future = spec.partial_future && spec.future > 0;
+  o.window_in_recording = o.partial_future;  // evaluation on gappy tracks (catf eval --gaps)
   o.min_future = std::max(1, (spec.future + 1) / 2);
   return o;
 }
@@ -314,6 +315,7 @@ dataset::SampleOptions agent_rule(const FeatureSpec& spec) {
   dataset::SampleOptions o = sample_options(spec);
   o.future = 0;
   o.partial_future = false;
+  o.window_in_recording = false;  // a live log is predicted from its first frame on
   return o;
 }
 

@@ -123,6 +123,26 @@ TEST(Samples, StrideCountsFromTheRecordingsFirstFrameAndPartialFutures) {
   EXPECT_TRUE(enumerate_samples(recs, o).empty());
 }
 
+TEST(Samples, WindowInRecordingLeavesOutTheRecordingsFirstFramesOnly) {
+  // One car from frame 0, one that appears at frame 25: with gaps allowed, t = 0 (no history
+  // window at all) is left out, the newcomer at t = 30 (4 of its 10 history states) stays.
+  std::vector<Recording> recs = {straight_line(0, 0, 0, 5, 0, 100, 100)};
+  recs[0].tracks.push_back(straight_line(0, 5, 0, 5, 25, 75, 100).tracks[0]);
+  recs[0].tracks.back().id = "b";
+  recs[0].index_frames();
+  SampleOptions o;
+  o.partial_history = o.partial_future = true;
+  std::set<std::pair<std::uint32_t, std::int64_t>> all, within;
+  for (const SampleRef& r : enumerate_samples(recs, o)) all.insert({r.track, r.frame});
+  o.window_in_recording = true;
+  for (const SampleRef& r : enumerate_samples(recs, o)) within.insert({r.track, r.frame});
+  EXPECT_TRUE(all.count({0, 0}));
+  EXPECT_FALSE(within.count({0, 0}));
+  EXPECT_TRUE(within.count({0, 10}));
+  EXPECT_TRUE(within.count({1, 30}));
+  EXPECT_EQ(all.size(), within.size() + 1);
+}
+
 TEST(Split, TimeBlocksNeverShareAWindow) {
   const std::vector<Recording> recs = {straight_line(0, 0, 0, 5, 0, 3000, 3000)};
   SampleOptions so;

@@ -173,6 +173,12 @@ TEST(PredictorFeatures, GappyTracksAreSamplesOnlyWithPartialFutures) {
   rec.tracks[0].present[11] = rec.tracks[0].present[16] = 0;
   EXPECT_FALSE(at(spec, 10));  // 4 of 10: too few
   EXPECT_EQ(cp::sample_options(spec).min_future, 5);
+  // Evaluation on gaps predicts where the recording has the history window (t >= 10), so not
+  // at frame 3, where the car has no past only because recording began ...
+  EXPECT_TRUE(cp::sample_options(spec).window_in_recording);
+  EXPECT_FALSE(at(spec, 3));
+  // ... while a prediction at a frame takes what is there, from the first frame on.
+  EXPECT_EQ(cp::agents_at_frame(rec, 0, 3, spec).size(), 1u);
   // Agents at a frame need no future, whatever the spec says of it.
   EXPECT_EQ(cp::agents_at_frame(rec, 0, 10, spec).size(), 1u);
 }

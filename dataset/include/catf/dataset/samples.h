@@ -22,6 +22,12 @@ struct SampleOptions {
   // min_future of them present. partial_history likewise for history frames (t itself always).
   bool partial_future = false;
   bool partial_history = false;
+  // The history window t-history..t lies inside the recording (t >= history), whatever of it
+  // the agent's own track has. Evaluation on gappy tracks (catf eval --gaps) predicts only
+  // where the recording has its history, as Waymo's protocol predicts at its 11th frame: at a
+  // recording's first frames every agent lacks a past because recording began, not because
+  // perception missed it.
+  bool window_in_recording = false;
   int min_future = 1;
   std::set<std::string> types;  // only agents of these types (Track::type); empty: all
 };
