@@ -208,6 +208,7 @@ void validate_transformer(const ModelConfig& c) {
             "coverage_cap_moving must be -1 (merge_radius) or 0..100 m");
     require(c.coverage_temperature >= 0.01 && c.coverage_temperature <= 100.0, "coverage_temperature must be 0.01..100");
     require(c.stationary_speed >= 0.0 && c.stationary_speed <= 100.0, "stationary_speed must be 0..100 m/s");
+    require(c.first_output == "medoid" || c.first_output == "median", "first_output must be medoid or median");
     require(c.mode_selection == "confidence" || c.decoder == "queries", "mode_selection coverage needs the queries decoder");
     require(c.rank_confidences.empty() || valid_rank_confidences(c.rank_confidences, c.modes),
             "rank_confidences must be modes non-increasing numbers in (0, 1] that sum to 1");
@@ -349,6 +350,7 @@ const std::vector<Field>& fields() {
       CATF_LIST_FIELD(rank_confidences),
       CATF_DOUBLE_FIELD(coverage_cap_moving),
       CATF_DOUBLE_FIELD(coverage_temperature),
+      CATF_STRING_FIELD(first_output),
       CATF_DOUBLE_FIELD(stationary_speed),
       CATF_LIST_FIELD(stay_probabilities),
       CATF_STRING_FIELD(confidences),

@@ -35,9 +35,10 @@ double rank_confidence(const CoverageOptions& o, std::size_t s, std::size_t k) {
                                     : o.rank_confidences[s];
 }
 
-// One agent: the k chosen among M candidates (trajectories t, weights p), and their masses.
+// One agent: the k chosen among M candidates (trajectories t, weights p), and their masses;
+// candidate `first` (when >= 0) is chosen first whatever it costs.
 void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::int64_t H, std::int64_t k, double cap,
-            std::vector<double>& d, std::vector<std::int64_t>& chosen, std::vector<double>& mass) {
+            std::int64_t first, std::vector<double>& d, std::vector<std::int64_t>& chosen, std::vector<double>& mass) {
   pairwise_displacement(t, M, H, d);
   const auto capped = [&](std::int64_t m, std::int64_t j) {
     const double v = d[static_cast<std::size_t>(m * M + j)];
@@ -48,9 +49,9 @@ void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::i
   chosen.clear();
   for (std::int64_t s = 0; s < k; ++s) {
     // The expected distance from the mixture to its nearest chosen hypothesis, were m added.
-    std::int64_t best = -1;
+    std::int64_t best = s == 0 && first >= 0 ? first : -1;
     double best_cost = std::numeric_limits<double>::infinity();
-    for (std::int64_t m = 0; m < M; ++m) {
+    for (std::int64_t m = 0; m < M && !(s == 0 && first >= 0); ++m) {
       if (taken[static_cast<std::size_t>(m)]) continue;
       double cost = 0.0;
       for (std::int64_t j = 0; j < M; ++j) cost += p[static_cast<std::size_t>(j)] * std::min(nearest[static_cast<std::size_t>(j)], capped(m, j));
@@ -97,16 +98,62 @@ void output_confidences(const std::vector<double>& mass, const CoverageOptions& 
   for (std::size_t s = 1; s < k; ++s) out[s] = static_cast<float>((1.0 - first) * rank_confidence(o, s, k) / rest);
 }
 
-std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
+namespace {
+
+// Per agent: does it move at stationary_speed or faster at t?
+std::vector<char> moving_at_t(const Batch& b, const ModelConfig& c) {
   const std::int64_t B = b.size(), T = b.history.size(1);
-  std::vector<double> caps(static_cast<std::size_t>(B), c.merge_radius);
-  if (c.coverage_cap_moving < 0.0) return caps;
   const Tensor now = b.history.select(1, T - 1).contiguous();  // (B, 7): x, y, vx, vy, ...
   const float* s = now.data_ptr<float>();
   const std::int64_t n = now.size(1);
-  for (std::int64_t i = 0; i < B; ++i)
-    if (std::hypot(s[i * n + 2], s[i * n + 3]) >= c.stationary_speed) caps[static_cast<std::size_t>(i)] = c.coverage_cap_moving;
+  std::vector<char> out(static_cast<std::size_t>(B));
+  for (std::int64_t i = 0; i < B; ++i) out[static_cast<std::size_t>(i)] = std::hypot(s[i * n + 2], s[i * n + 3]) >= c.stationary_speed;
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
+  std::vector<double> caps(static_cast<std::size_t>(b.size()), c.merge_radius);
+  if (c.coverage_cap_moving < 0.0) return caps;
+  const std::vector<char> moving = moving_at_t(b, c);
+  for (std::size_t i = 0; i < caps.size(); ++i)
+    if (moving[i]) caps[i] = c.coverage_cap_moving;
   return caps;
+}
+
+void weighted_median_trajectory(const float* t, const std::vector<double>& w, std::int64_t n, std::int64_t H, float* out) {
+  double total = 0.0;
+  for (std::int64_t m = 0; m < n; ++m) total += w[static_cast<std::size_t>(m)];
+  if (!(total > 0.0)) total = 1.0;
+  double last_mean_x = 0.0, last_mean_y = 0.0, x = 0.0, y = 0.0;
+  for (std::int64_t h = 0; h < H; ++h) {
+    const auto px = [&](std::int64_t m) { return static_cast<double>(t[(m * H + h) * 2]); };
+    const auto py = [&](std::int64_t m) { return static_cast<double>(t[(m * H + h) * 2 + 1]); };
+    double mean_x = 0.0, mean_y = 0.0;
+    for (std::int64_t m = 0; m < n; ++m)
+      mean_x += w[static_cast<std::size_t>(m)] * px(m), mean_y += w[static_cast<std::size_t>(m)] * py(m);
+    mean_x /= total, mean_y /= total;
+    // From the last step's median moved as the mean moved (the first step: the mean), Weiszfeld:
+    // each step a mean weighted by w / distance, until it moves less than a centimetre.
+    if (h == 0) x = mean_x, y = mean_y;
+    else x += mean_x - last_mean_x, y += mean_y - last_mean_y;
+    last_mean_x = mean_x, last_mean_y = mean_y;
+    for (int it = 0; it < 32; ++it) {
+      double sx = 0.0, sy = 0.0, sw = 0.0;
+      for (std::int64_t m = 0; m < n; ++m) {
+        const double dx = px(m) - x, dy = py(m) - y;
+        // 1 mm floor: a hypothesis at the estimate pulls hard, but finitely.
+        const double v = w[static_cast<std::size_t>(m)] / std::max(std::sqrt(dx * dx + dy * dy), 1e-3);
+        sx += v * px(m), sy += v * py(m), sw += v;
+      }
+      if (!(sw > 0.0)) break;
+      const double dx = sx / sw - x, dy = sy / sw - y;
+      x += dx, y += dy;
+      if (dx * dx + dy * dy < 1e-4) break;
+    }
+    out[h * 2] = static_cast<float>(x), out[h * 2 + 1] = static_cast<float>(y);
+  }
 }
 
 CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
@@ -116,6 +163,7 @@ CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
   o.rank_confidences = c.rank_confidences;
   o.confidences = c.confidences;
   o.top_confidences = c.top_confidences;
+  if (c.first_output == "median") o.median = moving_at_t(b, c);
   if (c.stay_probabilities.empty() && c.confidences != "calibrated") return o;
   // The history speeds, once, for the stay weights and the confidences' speed classes.
   const Tensor history = b.history.contiguous();
@@ -136,6 +184,8 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const C
   if (o.caps.size() != static_cast<std::size_t>(B)) throw PredictorError("select_modes_by_coverage: one cap per agent");
   if (!o.stay.empty() && o.stay.size() != static_cast<std::size_t>(B))
     throw PredictorError("select_modes_by_coverage: one stay weight per agent");
+  if (!o.median.empty() && o.median.size() != static_cast<std::size_t>(B))
+    throw PredictorError("select_modes_by_coverage: one median flag per agent");
   Tensor out = torch::empty({B, k, H, 2});
   Tensor conf = torch::empty({B, k});
   const float* t = traj.data_ptr<float>();
@@ -153,7 +203,15 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const C
     w.assign(p + b * M, p + (b + 1) * M);
     for (double& v : w) v *= 1.0 - stay;
     if (n > M) w.push_back(stay);
-    choose(pool.data(), w, n, H, k, o.caps[static_cast<std::size_t>(b)], d, chosen, mass);
+    // The median: one more candidate, of no weight of its own, chosen first; coverage then
+    // picks the other outputs around it.
+    const bool median = !o.median.empty() && o.median[static_cast<std::size_t>(b)];
+    if (median) {
+      pool.resize(static_cast<std::size_t>((n + 1) * H * 2));
+      weighted_median_trajectory(pool.data(), w, n, H, pool.data() + n * H * 2);
+      w.push_back(0.0);
+    }
+    choose(pool.data(), w, median ? n + 1 : n, H, k, o.caps[static_cast<std::size_t>(b)], median ? n : -1, d, chosen, mass);
     for (std::int64_t s = 0; s < k; ++s)
       std::copy_n(pool.data() + chosen[static_cast<std::size_t>(s)] * H * 2, H * 2, o_xy + (b * k + s) * H * 2);
     output_confidences(mass, o, o.speed_class.empty() ? 0 : o.speed_class[static_cast<std::size_t>(b)], o_conf + b * k);

@@ -18,6 +18,7 @@ struct CoverageOptions {
   std::string confidences = "rank";      // ModelConfig::confidences
   std::vector<double> top_confidences;   // for "calibrated"
   std::vector<int> speed_class;          // per agent, for "calibrated" (stationary.h)
+  std::vector<char> median;              // per agent: the first output is the mixture's median (empty: none)
 };
 
 // The options a model's configuration gives the agents of a batch: caps (merge_radius, or
@@ -38,6 +39,9 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, double 
                                    const std::vector<double>& rank_confidences);
 NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const std::vector<double>& caps,
                                    const std::vector<double>& rank_confidences);
+// At each of the H steps, the geometric median of the n hypotheses t (n x H x 2) under weights w
+// (Weiszfeld's iterations from the weighted mean): out (H x 2).
+void weighted_median_trajectory(const float* t, const std::vector<double>& w, std::int64_t n, std::int64_t H, float* out);
 // Each agent's coverage cap (coverage_options' caps).
 std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
 

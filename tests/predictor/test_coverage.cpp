@@ -79,6 +79,59 @@ TEST(PredictorNetworks, CoverageCapsOnlyTheStoppedAgentsWhenAskedTo) {
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
 }
 
+TEST(PredictorNetworks, MedianFirstOutputMinimisesTheExpectedDisplacementOfMovingAgents) {
+  // Collinear hypotheses ending at 0, 1 and 10 with weights .3, .3, .4: at every step the
+  // geometric median is the weighted median, the middle one's point (the mean would be at 4.3).
+  auto straight = [](std::int64_t agents, const std::vector<float>& ends) {
+    Tensor t = torch::zeros({agents, static_cast<std::int64_t>(ends.size()), 10, 2});
+    for (std::int64_t a = 0; a < agents; ++a)
+      for (std::size_t m = 0; m < ends.size(); ++m)
+        for (int h = 0; h < 10; ++h) t[a][static_cast<std::int64_t>(m)][h][0] = ends[m] * (h + 1) / 10.0f;
+    return t;
+  };
+  const Tensor one = straight(1, {0.0f, 1.0f, 10.0f}).contiguous();
+  std::vector<float> median(20);
+  ci::weighted_median_trajectory(one.data_ptr<float>(), {0.3, 0.3, 0.4}, 3, 10, median.data());
+  for (int h = 0; h < 10; ++h) {
+    EXPECT_NEAR(median[static_cast<std::size_t>(2 * h)], (h + 1) / 10.0, 0.02) << h;
+    EXPECT_NEAR(median[static_cast<std::size_t>(2 * h + 1)], 0.0, 1e-6);
+  }
+  // Off the line, three equal weights at the corners of an equilateral triangle: the centre.
+  const std::vector<float> corners = {0.0f, 0.0f, 2.0f, 0.0f, 1.0f, std::sqrt(3.0f)};
+  std::vector<float> centre(2);
+  ci::weighted_median_trajectory(corners.data(), {1.0, 1.0, 1.0}, 3, 1, centre.data());
+  EXPECT_NEAR(centre[0], 1.0, 0.01);
+  EXPECT_NEAR(centre[1], 1.0 / std::sqrt(3.0), 0.01);
+  // Through coverage, hypotheses fanning out to the triangle's corners: the moving agent's first
+  // output is the median (towards the centre), the others hypotheses chosen around it; the
+  // stopped one keeps a corner, its medoid.
+  Tensor fan = torch::zeros({2, 3, 10, 2});
+  for (std::int64_t a = 0; a < 2; ++a)
+    for (std::int64_t m = 0; m < 3; ++m)
+      for (int h = 0; h < 10; ++h)
+        for (int k = 0; k < 2; ++k) fan[a][m][h][k] = corners[static_cast<std::size_t>(2 * m + k)] * (h + 1) / 10.0f;
+  ci::CoverageOptions o;
+  o.caps = {0.0, 0.0};
+  o.median = {0, 1};
+  const Tensor logits = torch::zeros({2, 3});
+  const ci::NetOutput out = ci::select_modes_by_coverage({fan, logits}, 2, o);
+  EXPECT_NEAR(out.traj[0][0][9][1].item<double>(), 0.0, 1e-6);  // a corner on the x axis
+  EXPECT_NEAR(out.traj[1][0][9][0].item<double>(), 1.0, 0.01);
+  EXPECT_NEAR(out.traj[1][0][9][1].item<double>(), 1.0 / std::sqrt(3.0), 0.01);
+  const double second_y = out.traj[1][1][9][1].item<double>();
+  EXPECT_TRUE(std::abs(second_y) < 1e-6 || std::abs(second_y - std::sqrt(3.0)) < 1e-5) << second_y;
+  // The configuration names it; coverage_options flags the agents at stationary_speed or above.
+  cp::ModelConfig c;
+  EXPECT_EQ(c.first_output, "medoid");
+  c.first_output = "mean";
+  EXPECT_THROW(cp::validate(c), cp::PredictorError);
+  c.first_output = "median";
+  ci::Batch b;
+  b.history = torch::zeros({2, 3, 7});
+  b.history[1][2][2] = 0.5f;
+  EXPECT_EQ(ci::coverage_options(b, c).median, (std::vector<char>{0, 1}));
+}
+
 TEST(PredictorNetworks, RankConfidencesCountTheClosestRankSmoothedAndNonIncreasing) {
   // Three ranks, eight samples of 2-step futures at the origin; the hypotheses of rank r sit at
   // distance 1 + r, except where a sample makes another rank the closest.

@@ -102,6 +102,11 @@ struct ModelConfig {
   // output moves towards the most probable hypothesis, above 1 towards the medoid of them all.
   // 1: the mixture as trained. Set by catf calibrate (--set), chosen on validation.
   double coverage_temperature = 1.0;
+  // The first output of an agent moving at stationary_speed or faster: "medoid", the hypothesis
+  // coverage chose first (the best single guess among them), or "median", at each step the
+  // geometric median of all the hypotheses under the mixture's weights (what minimises the
+  // expected displacement, ADE, under the mixture; not one of them). Set by catf calibrate.
+  std::string first_output = "medoid";
   double stationary_speed = 0.5;
   // Stopped agents (coverage; predictor/src/stationary.h): an agent whose speed over its observed
   // history is in bin b of kStayBinEnds gets a "stay" hypothesis (every waypoint where it is at
