@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "catf/common/json.h"
+#include "catf/dataset/error.h"
+#include "catf/dataset/split.h"
 #include "catf/dataset/town.h"
 #include "map_source.h"
 #include "tracks_flag.h"
@@ -123,12 +125,11 @@ std::string model_path(const std::string& name) {
 }
 
 dataset::Split split_flag(const Args& args, const std::string& fallback) {
-  const std::string name = args.get("--split", fallback);
-  if (name == "test") return dataset::Split::Test;
-  if (name == "val") return dataset::Split::Val;
-  if (name == "train") return dataset::Split::Train;
-  if (name == "all") return dataset::Split::None;
-  throw UsageError("--split must be test, val, train or all, got '" + name + "'");
+  try {
+    return dataset::parse_split_or_all(args.get("--split", fallback));
+  } catch (const dataset::DataError& e) {
+    throw UsageError(std::string("--") + e.what());
+  }
 }
 
 predictor::Predictor load_model_flag(const Args& args) {

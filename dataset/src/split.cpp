@@ -25,6 +25,13 @@ Split parse_split(const std::string& name) {
   throw DataError("unknown split '" + name + "' (train, val, test)");
 }
 
+Split parse_split_or_all(const std::string& name) {
+  if (name == "all") return Split::None;
+  if (name != "test" && name != "val" && name != "train")
+    throw DataError("split must be test, val, train or all, got '" + name + "'");
+  return parse_split(name);
+}
+
 SplitPlan plan_splits(const std::vector<Recording>& recordings, const SampleOptions& sampling, const SplitOptions& o) {
   if (!(o.train >= 0 && o.val >= 0 && o.train + o.val <= 1.0)) throw DataError("split fractions must be >= 0 and sum to at most 1");
   SplitPlan plan;

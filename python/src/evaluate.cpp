@@ -33,10 +33,11 @@ whose tracks have missing frames count too (--gaps). filter: the hypotheses rewe
 commands find it; '' for none). The GIL is released while it runs.)";
 
 dataset::Split split_of(const std::string& name) {
-  if (name == "all") return dataset::Split::None;
-  if (name != "test" && name != "val" && name != "train")
-    throw py::value_error("split must be 'test', 'val', 'train' or 'all', got '" + name + "'");
-  return dataset::parse_split(name);
+  try {
+    return dataset::parse_split_or_all(name);
+  } catch (const dataset::DataError& e) {
+    throw py::value_error(e.what());
+  }
 }
 
 std::vector<std::string> manifests_of(const py::object& data) {

@@ -16,6 +16,9 @@ namespace catf::dataset {
 enum class Split : std::uint8_t { Train, Val, Test, None };
 const char* split_name(Split split);
 Split parse_split(const std::string& name);  // "train", "val", "test"; throws DataError
+// What a command's split argument names: "test", "val", "train", or "all" (Split::None, every
+// sample); anything else throws DataError saying so.
+Split parse_split_or_all(const std::string& name);
 
 struct SplitOptions {
   double train = 0.70, val = 0.15;   // test = the rest
