@@ -49,9 +49,11 @@ void choose(const float* t, const std::vector<double>& p, std::int64_t M, std::i
   chosen.clear();
   for (std::int64_t s = 0; s < k; ++s) {
     // The expected distance from the mixture to its nearest chosen hypothesis, were m added.
-    std::int64_t best = s == 0 && first >= 0 ? first : -1;
+    const bool given = s == 0 && first >= 0;
+    std::int64_t best = given ? first : -1;
     double best_cost = std::numeric_limits<double>::infinity();
-    for (std::int64_t m = 0; m < M && !(s == 0 && first >= 0); ++m) {
+    for (std::int64_t m = 0; m < M; ++m) {
+      if (given) break;
       if (taken[static_cast<std::size_t>(m)]) continue;
       double cost = 0.0;
       for (std::int64_t j = 0; j < M; ++j) cost += p[static_cast<std::size_t>(j)] * std::min(nearest[static_cast<std::size_t>(j)], capped(m, j));

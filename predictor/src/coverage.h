@@ -30,7 +30,9 @@ CoverageOptions coverage_options(const Batch& b, const ModelConfig& c);
 // (every waypoint at the origin) weighing w while the model's own weigh (1 - w) p: greedily, the
 // hypothesis that most lowers sum_j p_j min_chosen D(chosen, j), D the mean displacement between
 // two hypotheses capped at the agent's cap and p the softmax of the logits. The first output is
-// so the best single guess under the mixture. Confidences as options.confidences says; the mass
+// so the best single guess under the mixture; for an agent flagged in options.median it is
+// instead the mixture's per-step geometric median (weighted_median_trajectory), taken first, the
+// others chosen around it. Confidences as options.confidences says; the mass
 // of an output is the mixture's weight on the hypotheses nearest to it (uncapped D, ties to the
 // earlier output). Returns (B, K, H, 2) in the order chosen and log-confidences (B, K).
 NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const CoverageOptions& options);
