@@ -12,6 +12,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from filter_effect import ade, first_hypotheses, read_truth  # noqa: E402
+
 HISTORY = 10  # states before t
 
 
@@ -33,17 +36,6 @@ def read_tracks(manifest):
     return out
 
 
-def most_confident(path):
-    """{(scene, agent): {step: (x, y)}} of each agent's most confident hypothesis."""
-    best, points = {}, collections.defaultdict(dict)
-    for r in csv.DictReader(open(path)):
-        key, mode = (r["scene_id"], r["agent_id"]), r["mode"]
-        points[(key, mode)][int(r["step"])] = (float(r["x"]), float(r["y"]))
-        if key not in best or float(r["confidence"]) > best[key][0]:
-            best[key] = (float(r["confidence"]), mode)
-    return {key: points[(key, mode)] for key, (_, mode) in best.items()}
-
-
 def history_kind(frames, t):
     seen = [(t - j) in frames for j in range(HISTORY, 0, -1)]
     if all(seen):
@@ -59,11 +51,8 @@ def history_kind(frames, t):
 def main():
     manifest, truth_path, named = sys.argv[1], sys.argv[2], [a.split("=", 1) for a in sys.argv[3:]]
     tracks = read_tracks(manifest)
-    truth = collections.defaultdict(dict)
-    for r in csv.DictReader(open(truth_path)):
-        if r["avail"] == "1":
-            truth[(r["scene_id"], r["agent_id"])][int(r["step"])] = (float(r["x"]), float(r["y"]))
-    preds = {name: most_confident(path) for name, path in named}
+    truth = read_truth(truth_path)
+    preds = {name: first_hypotheses(path) for name, path in named}
     sums = collections.defaultdict(lambda: collections.defaultdict(float))
     for key, steps in truth.items():
         stem, frame = key[0].split("/")[-1].split("@")
@@ -71,7 +60,7 @@ def main():
         group = (history_kind(frames, int(frame)), "moving" if frames[int(frame)] >= 0.5 else "still")
         sums[group]["n"] += 1
         for name, p in preds.items():
-            sums[group][name] += sum(math.dist(p[key][s], xy) for s, xy in steps.items()) / len(steps)
+            sums[group][name] += ade(p[key], steps)
     names = [n for n, _ in named]
     print("| history | at t | samples | " + " | ".join(f"{n} minADE_1" for n in names) + f" | {names[0]} / {names[-1]} |")
     print("|---" * (len(names) + 4) + "|")

@@ -9,17 +9,18 @@ over to a location it has not seen.
 import collections
 import csv
 import math
+import os
 import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from filter_effect import read_truth  # noqa: E402
+
 
 def samples(pred_path, truth_path):
     """[(location, first output's confidence, 1 if it is the closest of the K else 0)]"""
-    truth = collections.defaultdict(dict)
-    for r in csv.DictReader(open(truth_path)):
-        if r["avail"] == "1":
-            truth[(r["scene_id"], r["agent_id"])][int(r["step"])] = (float(r["x"]), float(r["y"]))
+    truth = read_truth(truth_path)
     err, conf = collections.defaultdict(lambda: collections.defaultdict(float)), {}
     for r in csv.DictReader(open(pred_path)):
         key, mode = (r["scene_id"], r["agent_id"]), int(r["mode"])

@@ -27,9 +27,11 @@ Split parse_split(const std::string& name) {
 
 Split parse_split_or_all(const std::string& name) {
   if (name == "all") return Split::None;
-  if (name != "test" && name != "val" && name != "train")
+  try {
+    return parse_split(name);
+  } catch (const DataError&) {  // the same names, and "all", in the message
     throw DataError("split must be test, val, train or all, got '" + name + "'");
-  return parse_split(name);
+  }
 }
 
 SplitPlan plan_splits(const std::vector<Recording>& recordings, const SampleOptions& sampling, const SplitOptions& o) {

@@ -100,9 +100,6 @@ void output_confidences(const std::vector<double>& mass, const CoverageOptions& 
   for (std::size_t s = 1; s < k; ++s) out[s] = static_cast<float>((1.0 - first) * rank_confidence(o, s, k) / rest);
 }
 
-namespace {
-
-// Per agent: does it move at stationary_speed or faster at t?
 std::vector<char> moving_at_t(const Batch& b, const ModelConfig& c) {
   const std::int64_t B = b.size(), T = b.history.size(1);
   const Tensor now = b.history.select(1, T - 1).contiguous();  // (B, 7): x, y, vx, vy, ...
@@ -113,12 +110,9 @@ std::vector<char> moving_at_t(const Batch& b, const ModelConfig& c) {
   return out;
 }
 
-}  // namespace
-
-std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c) {
-  std::vector<double> caps(static_cast<std::size_t>(b.size()), c.merge_radius);
+std::vector<double> coverage_caps(const std::vector<char>& moving, const ModelConfig& c) {
+  std::vector<double> caps(moving.size(), c.merge_radius);
   if (c.coverage_cap_moving < 0.0) return caps;
-  const std::vector<char> moving = moving_at_t(b, c);
   for (std::size_t i = 0; i < caps.size(); ++i)
     if (moving[i]) caps[i] = c.coverage_cap_moving;
   return caps;
@@ -160,12 +154,13 @@ void weighted_median_trajectory(const float* t, const std::vector<double>& w, st
 
 CoverageOptions coverage_options(const Batch& b, const ModelConfig& c) {
   CoverageOptions o;
-  o.caps = coverage_caps(b, c);
+  const std::vector<char> moving = moving_at_t(b, c);  // for the caps and the median
+  o.caps = coverage_caps(moving, c);
   o.temperature = c.coverage_temperature;
   o.rank_confidences = c.rank_confidences;
   o.confidences = c.confidences;
   o.top_confidences = c.top_confidences;
-  if (c.first_output == "median") o.median = moving_at_t(b, c);
+  if (c.first_output == "median") o.median = moving;
   if (c.stay_probabilities.empty() && c.confidences != "calibrated") return o;
   // The history speeds, once, for the stay weights and the confidences' speed classes.
   const Tensor history = b.history.contiguous();

@@ -44,8 +44,10 @@ NetOutput select_modes_by_coverage(const NetOutput& all, std::int64_t k, const s
 // At each of the H steps, the geometric median of the n hypotheses t (n x H x 2) under weights w
 // (Weiszfeld's iterations from the weighted mean): out (H x 2).
 void weighted_median_trajectory(const float* t, const std::vector<double>& w, std::int64_t n, std::int64_t H, float* out);
-// Each agent's coverage cap (coverage_options' caps).
-std::vector<double> coverage_caps(const Batch& b, const ModelConfig& c);
+// Per agent of the batch: does it move at stationary_speed or faster at t?
+std::vector<char> moving_at_t(const Batch& b, const ModelConfig& c);
+// Each agent's coverage cap (coverage_options' caps), from moving_at_t's flags.
+std::vector<double> coverage_caps(const std::vector<char>& moving, const ModelConfig& c);
 
 // The confidences of K outputs of masses m (summing to 1) under options (rank, mass, calibrated),
 // for an agent of speed class `speed_class`.

@@ -56,11 +56,11 @@ TEST(PredictorNetworks, CoverageCapsOnlyTheStoppedAgentsWhenAskedTo) {
   b.history[0][2][2] = 0.3f;
   b.history[1][2][3] = 0.5f;
   cp::ModelConfig c;
-  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 2.0}));  // by default, merge_radius for all
+  EXPECT_EQ(ci::coverage_caps(ci::moving_at_t(b, c), c), (std::vector<double>{2.0, 2.0}));  // by default, merge_radius for all
   c.coverage_cap_moving = 0.0;
-  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 0.0}));
+  EXPECT_EQ(ci::coverage_caps(ci::moving_at_t(b, c), c), (std::vector<double>{2.0, 0.0}));
   c.stationary_speed = 0.6;
-  EXPECT_EQ(ci::coverage_caps(b, c), (std::vector<double>{2.0, 2.0}));
+  EXPECT_EQ(ci::coverage_caps(ci::moving_at_t(b, c), c), (std::vector<double>{2.0, 2.0}));
   // With those caps the stopped agent stays and the moving one takes the compromise.
   auto straight = [](const std::vector<float>& ends) {
     Tensor t = torch::zeros({2, static_cast<std::int64_t>(ends.size()), 10, 2});
