@@ -17,7 +17,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   std::set<std::string> valued = kMapFlags;
   valued.insert(kDataFlags.begin(), kDataFlags.end());
   for (const char* f : {"--model", "--split", "--max-samples", "--threads", "--unmapped", "--pred-out", "--truth-out",
-                        "--history", "--future"})
+                        "--history", "--future", "--confidence-adapt"})
     valued.insert(f);
   valued.insert(kFilterFlags.begin(), kFilterFlags.end());
   std::set<std::string> switches = kMapSwitches;
@@ -51,6 +51,9 @@ int cmd_eval(const std::vector<std::string>& argv) {
   options.checks.unmapped = unmapped_flag(args);
   if (args.has("--filter")) options.filter = &filter;
   options.source = data.get();  // the stationary agents as obstacles, from the recordings
+  // --confidence-adapt P: the online recalibration's prior (0 off) instead of the model's.
+  options.confidence_adapt = args.number("--confidence-adapt", model.config().confidence_adapt);
+  if (!(options.confidence_adapt >= 0.0)) throw UsageError("--confidence-adapt must be >= 0");
   const predictor::Evaluation e = predictor::evaluate(model, features, data->indexes(), options);
   const predictor::Metrics& m = e.metrics;
 
@@ -67,6 +70,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
     m.report_json(out);
     benchmark_json(out, *data, features, e.predictions);
     out.field("model", model_name).field("split", args.get("--split", "test")).field("filter", args.has("--filter"));
+    out.field("confidence_adapt", options.confidence_adapt);
     print_json(out.field_fixed("predict_s", e.predict_s, 3).end_object());
     return 0;
   }

@@ -127,4 +127,15 @@ AgentMetrics agent_metrics(const Features& f, const feasibility::Predictions& p,
   return out;
 }
 
+std::vector<std::int8_t> top_is_closest(const Features& f, const feasibility::Predictions& p) {
+  if (p.agents.size() != f.count) throw PredictorError("top_is_closest: one prediction per sample is needed");
+  std::vector<std::int8_t> out(f.count, -1);
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < f.count; ++i) {
+    const Sample s = measure(f, i, p, nullptr, order);
+    if (s.valid) out[i] = s.top_closest ? 1 : 0;
+  }
+  return out;
+}
+
 }  // namespace catf::predictor

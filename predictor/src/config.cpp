@@ -219,6 +219,7 @@ void validate_transformer(const ModelConfig& c) {
     require(c.confidences == "rank" || c.confidences == "mass" || c.confidences == "calibrated",
             "confidences must be rank, mass or calibrated");
     require(c.confidences == "rank" || c.mode_selection == "coverage", "confidences mass or calibrated need mode_selection coverage");
+    require(c.confidence_adapt >= 0.0 && c.confidence_adapt <= 1e6, "confidence_adapt must be 0..1e6");
     require(c.confidences != "calibrated" || valid_top_confidences(c.top_confidences),
             "confidences calibrated needs top_confidences: " + std::to_string(kConfidenceClasses) + " x " +
                 std::to_string(kConfidenceBins) + " numbers in (0, 1], non-decreasing within each class");
@@ -355,6 +356,7 @@ const std::vector<Field>& fields() {
       CATF_LIST_FIELD(stay_probabilities),
       CATF_STRING_FIELD(confidences),
       CATF_LIST_FIELD(top_confidences),
+      CATF_DOUBLE_FIELD(confidence_adapt),
       CATF_INT_FIELD(ensemble),
       CATF_INT_FIELD(decoder_chunk),
       CATF_INT_FIELD(decoder_passes),

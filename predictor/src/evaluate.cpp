@@ -9,6 +9,7 @@
 #include "catf/feasibility/losses.h"
 #include "catf/feasibility/report.h"
 #include "obstacles.h"
+#include "online_confidence.h"
 
 namespace catf::predictor {
 
@@ -91,6 +92,7 @@ Evaluation evaluate(const std::vector<AgentForecast>& forecasts, const Features&
   e.predictions = feasibility::first_steps(to_predictions(forecasts), static_cast<std::size_t>(features.spec.future));
   e.truth = to_ground_truth(features);
   name_samples(features, e.predictions, e.truth);
+  internal::adapt_confidences(features, e.predictions, options.confidence_adapt);
   Metrics& m = e.metrics;
   m.ks = options.ks;
   m.samples = features.count;
@@ -128,7 +130,9 @@ Evaluation evaluate(const Predictor& model, const Features& features, const std:
   const auto start = std::chrono::steady_clock::now();
   const std::vector<AgentForecast> forecasts = model.predict(features);
   const double predict_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  Evaluation e = evaluate(forecasts, features, maps, options);
+  EvaluateOptions o = options;
+  if (o.confidence_adapt < 0.0) o.confidence_adapt = model.config().confidence_adapt;
+  Evaluation e = evaluate(forecasts, features, maps, o);
   e.predict_s = predict_s;
   return e;
 }

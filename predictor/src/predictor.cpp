@@ -192,9 +192,9 @@ ModelConfig with_selection(const ModelConfig& config, const std::vector<std::str
     // One setting a line in the config text: a line break would smuggle in another key.
     if (eq == std::string::npos || kv.find_first_of("\r\n") != std::string::npos ||
         (key != "merge_radius" && key != "coverage_cap_moving" && key != "coverage_temperature" && key != "stationary_speed" &&
-         key != "history_fill" && key != "first_output"))
+         key != "history_fill" && key != "first_output" && key != "confidence_adapt"))
       throw PredictorError("calibration may set merge_radius, coverage_cap_moving, coverage_temperature, first_output, "
-                           "stationary_speed or history_fill (KEY=VALUE), "
+                           "stationary_speed, history_fill or confidence_adapt (KEY=VALUE), "
                            "stay=0|1, confidences=rank|calibrated or jitter=M, not '" + kv + "'");
     text += kv + "\n";
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "catf/feasibility/predictions.h"
@@ -49,5 +50,9 @@ inline constexpr int kReliabilityBins = 10;
 // to_predictions give them), maps[m] the index of map id m.
 AgentMetrics agent_metrics(const Features& features, const feasibility::Predictions& predictions,
                            const std::vector<const map::GridIndex*>& maps);
+
+// Per sample: 1 when its most confident hypothesis has the lowest ADE of them all over the
+// available future steps (what confidence_ece counts), 0 when not, -1 without a future step.
+std::vector<std::int8_t> top_is_closest(const Features& features, const feasibility::Predictions& predictions);
 
 }  // namespace catf::predictor

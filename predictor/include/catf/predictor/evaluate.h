@@ -34,6 +34,9 @@ struct EvaluateOptions {
   // (for 10 s, or off the road) are obstacles for the collision checks, the report's and the
   // filter's (where its collision weight asks). Its recordings are read again for that.
   const SampleSource* source = nullptr;
+  // ModelConfig::confidence_adapt for this evaluation: < 0 the model's (evaluate(model, ...);
+  // off for forecasts given), 0 off.
+  double confidence_adapt = -1.0;
 };
 
 struct Metrics {
