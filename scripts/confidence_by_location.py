@@ -19,7 +19,7 @@ from filter_effect import read_truth  # noqa: E402
 
 
 def samples(pred_path, truth_path):
-    """[(location, first output's confidence, 1 if it is the closest of the K else 0)]"""
+    """[((scene, agent), location, first output's confidence, 1 if it is the closest of the K else 0)]"""
     truth = read_truth(truth_path)
     err, conf = collections.defaultdict(lambda: collections.defaultdict(float)), {}
     for r in csv.DictReader(open(pred_path)):
@@ -33,7 +33,7 @@ def samples(pred_path, truth_path):
     out = []
     for key, by_mode in err.items():
         best = min(by_mode, key=by_mode.get)
-        out.append((key[0].split("/")[0], conf[key], 1.0 if best == 0 else 0.0))
+        out.append((key, key[0].split("/")[0], conf[key], 1.0 if best == 0 else 0.0))
     return out
 
 
@@ -54,9 +54,9 @@ def platt(x, y, steps=30):
 
 def main():
     rows = [s for i in range(1, len(sys.argv), 2) for s in samples(sys.argv[i], sys.argv[i + 1])]
-    loc = np.array([r[0] for r in rows])
-    p = np.array([r[1] for r in rows])
-    y = np.array([r[2] for r in rows])
+    loc = np.array([r[1] for r in rows])
+    p = np.array([r[2] for r in rows])
+    y = np.array([r[3] for r in rows])
     logit = np.log(np.clip(p, 1e-4, 1 - 1e-4) / (1 - np.clip(p, 1e-4, 1 - 1e-4)))
     print("| location | samples | mean confidence | closest | ECE | recalibrated on the others: mean, ECE |")
     print("|---|---|---|---|---|---|")

@@ -64,6 +64,28 @@ TEST(CliEval, KinematicAndCollisionRatesAreCatfFeasibilitys) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(CliEval, ConfidenceAdaptMovesOnlyTheConfidences) {
+  // Through a recording the most confident hypothesis's confidence is recalibrated from the
+  // outcomes already seen (ModelConfig::confidence_adapt); the hypotheses and their ranking stay.
+  const std::filesystem::path dir = catf::test::temp_dir("eval_adapt");
+  ASSERT_EQ(catf::test::run_catf("generate --seed 4 --duration 60 --out " + (dir / "town").string()).status, 0);
+  const std::string data = "eval --map " + (dir / "town" / "map.geojson").string() + " --tracks " +
+                           (dir / "town" / "tracks.csv").string() + " --split all --no-cache --json --threads 1";
+  const catf::test::CliRun off = catf::test::run_catf(data + " --confidence-adapt 0");
+  const catf::test::CliRun on = catf::test::run_catf(data + " --confidence-adapt 1");
+  ASSERT_EQ(off.status, 0) << off.err;
+  ASSERT_EQ(on.status, 0) << on.err;
+  EXPECT_EQ(json_value(off.out, "confidence_adapt"), 0.0);
+  EXPECT_EQ(json_value(on.out, "confidence_adapt"), 1.0);
+  for (const char* key : {"samples", "minADE_1", "minADE_3", "minFDE_1", "offroad_rate_3", "parked_stay_rate"})
+    EXPECT_DOUBLE_EQ(json_value(on.out, key), json_value(off.out, key)) << key;
+  EXPECT_NE(json_value(on.out, "confidence_ece"), json_value(off.out, "confidence_ece"));
+  const catf::test::CliRun bad = catf::test::run_catf(data + " --confidence-adapt -1");
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--confidence-adapt"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliCalibrate, MeasuresRankConfidencesAndTheCalibratedModelEvaluates) {
   const std::filesystem::path dir = catf::test::temp_dir("calibrate");
   const std::string out = (dir / "calibrated.catf").string();

@@ -126,6 +126,11 @@ TEST(PredictorNetworks, MedianFirstOutputMinimisesTheExpectedDisplacementOfMovin
   c.first_output = "mean";
   EXPECT_THROW(cp::validate(c), cp::PredictorError);
   c.first_output = "median";
+  c.confidence_adapt = -1.0;  // the online recalibration's prior: 0 (off) or more
+  EXPECT_THROW(cp::validate(c), cp::PredictorError);
+  c.confidence_adapt = 10.0;
+  EXPECT_NO_THROW(cp::validate(c));
+  EXPECT_EQ(cp::config_from_text(cp::to_text(c), "test").confidence_adapt, 10.0);
   ci::Batch b;
   b.history = torch::zeros({2, 3, 7});
   b.history[1][2][2] = 0.5f;

@@ -203,11 +203,12 @@ def test_evaluate_is_catf_eval(model, town, tmp_path):
     manifest = tmp_path / "town.txt"
     manifest.write_text(f"{map_path} {tracks_path} stride=5\n")
     for flags, kwargs in (((), {}), (("--filter", "--lambda", "5"), {"filter": True, "lam": 5.0}),
-                          (("--filter", "--snap", "0"), {"filter": True, "snap": 0.0})):
+                          (("--filter", "--snap", "0"), {"filter": True, "snap": 0.0}),
+                          (("--confidence-adapt", "0"), {"confidence_adapt": 0.0})):
         cli = catf_json("eval", "--data", manifest, "--split", "all", "--no-cache", "--threads", 1, *flags)
         ours = model.evaluate(str(manifest), split="all", cache="", **kwargs)
         assert set(ours) == set(cli) and ours["samples"] > 0
-        assert ours["filter"] == bool(flags) and ours["split"] == "all" and ours["model"].endswith("catf_cpu.catf")
+        assert ours["filter"] == ("--filter" in flags) and ours["split"] == "all" and ours["model"].endswith("catf_cpu.catf")
         for key in cli:
             if key not in ("predict_s", "model"):
                 assert ours[key] == cli[key], key
@@ -219,6 +220,8 @@ def test_evaluate_errors(model, tmp_path):
         model.evaluate("x.txt", split="dev")
     with pytest.raises(ValueError, match="snap"):
         model.evaluate("x.txt", filter=True, snap=-1.0)
+    with pytest.raises(ValueError, match="confidence_adapt"):
+        model.evaluate("x.txt", confidence_adapt=-1.0)
     with pytest.raises(TypeError, match="manifest"):
         model.evaluate([1])
     with pytest.raises(catf.Error, match="nowhere.txt"):
