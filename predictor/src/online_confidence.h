@@ -1,7 +1,6 @@
-// The first output's confidence recalibrated online, from outcomes already seen: a predictor
-// that runs through a recording learns, as each earlier prediction's horizon passes, how often
-// its first output really was the closest, and shifts its confidences by that
-// (docs/experiments/online_confidence.md). No libtorch.
+// catf eval's online recalibration of the confidences through each recording (the public
+// catf/predictor/online_confidence.h has the rule's parts and the same for a prediction loop;
+// docs/experiments/online_confidence.md). No libtorch.
 #pragma once
 
 #include "catf/feasibility/predictions.h"
@@ -15,8 +14,8 @@ namespace catf::predictor::internal {
 // outcomes. The logit of the confidence of i's most confident hypothesis (the first output)
 // moves by the b that maximises their likelihood (was their most confident hypothesis the
 // closest, as catf eval's confidence_ece asks?) plus a Gaussian prior on b of strength `prior`
-// (about prior x 5 outcomes outweigh it); the others' confidences scale to keep the sum, and the
-// most confident stays the most confident. Samples without resolved outcomes (a
+// (about prior x 5 outcomes outweigh it; the latest OutcomeShift::kWindow count); the others'
+// confidences scale to keep the sum, and the most confident stays the most confident. Samples without resolved outcomes (a
 // recording's first seconds, a benchmark case) keep their confidences. prior <= 0: no change.
 void adapt_confidences(const Features& f, feasibility::Predictions& p, double prior);
 

@@ -12,6 +12,7 @@
 
 #include "catf/map/grid_index.h"
 #include "catf/predictor/features.h"
+#include "catf/predictor/online_confidence.h"
 #include "catf/predictor/predictor.h"
 #include "named_tuple.h"
 #include "tracks.h"
@@ -159,9 +160,14 @@ py::object predict(const py::object& self, const py::object& map_or_index, const
 // and the map, so they live as long as it does. Calls from several threads take turns.
 class Session {
  public:
-  Session(py::object model, const py::object& map_or_index, const py::object& index)
+  Session(py::object model, const py::object& map_or_index, const py::object& index,
+          const std::optional<double>& confidence_adapt)
       : model_ref_(std::move(model)), map_ref_(map_or_index), index_ref_(index),
-        model_(model_ref_.cast<const Predictor&>()), map_(map_or_index, index, model_.feature_spec()) {}
+        model_(model_ref_.cast<const Predictor&>()), map_(map_or_index, index, model_.feature_spec()) {
+    const double prior = confidence_adapt.value_or(model_.config().confidence_adapt);
+    if (!(prior >= 0.0)) throw py::value_error("confidence_adapt must be >= 0");
+    if (prior > 0.0 && model_.config().hypotheses() > 1) online_.emplace(prior, model_.config().future);
+  }
 
   py::object predict(const Tracks& tracks, const std::optional<std::int64_t>& frame,
                      const std::optional<std::string>& scene, std::size_t batch) {
@@ -172,8 +178,15 @@ class Session {
       const std::lock_guard<std::mutex> lock(mutex_);
       features_at(model_.feature_spec(), map_.context, tracks, frame, scene, features_);
       forecasts = model_.predict(features_, batch);
+      if (online_) online_->update(features_, tracks.recordings, forecasts);
     }
     return forecasts_of(model_, std::move(forecasts));
+  }
+
+  // The outcomes learnt from so far (0 with the recalibration off).
+  std::size_t outcomes() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return online_ ? online_->outcomes() : 0;
   }
 
  private:
@@ -181,6 +194,7 @@ class Session {
   const Predictor& model_;
   PreparedMap map_;
   predictor::Features features_;
+  std::optional<predictor::OnlineConfidence> online_;  // the confidences recalibrated online
   std::mutex mutex_;
 };
 
@@ -198,19 +212,28 @@ trajectories (N, K, T, 2) float64 in the map frame, confidences (N, K) summing t
 agent_ids and scene_ids lists of N str, frame_ids (N,) int64. Ready for catf.offroad_rate and
 catf.filter. Raises catf.PredictorError when no agent has the history the model reads.)";
 
-constexpr const char* kSessionDoc = R"(session(map, *, index=None) -> PredictorSession
+constexpr const char* kSessionDoc = R"(session(map, *, index=None, confidence_adapt=None) -> PredictorSession
 
 A planner's loop on one map: session.predict(tracks, frame=None, *, scene=None, batch=256) gives
 what predict(map, tracks, frame, index=index) gives, with the map's index (built once here unless
 given) and the raster's map layer made once, and the feature buffers reused from call to call
-(docs/python.md, "Latency"). The session keeps the model and the map alive.)";
+(docs/python.md, "Latency"). The session keeps the model and the map alive. As the tracks grow,
+it recalibrates the confidences online as catf eval does: each call first learns, from the
+agents' observed positions, whether the top hypothesis of its forecasts whose horizon has passed
+was the closest, then shifts the new forecasts' top confidence (stopped and moving agents apart;
+the trajectories and the ranking unchanged). confidence_adapt: the prior's strength (None: the
+model's, 10 for the bundled ones; 0: off, the confidences are predict's). session.outcomes
+counts what it has learnt from.)";
 
 void bind_session(py::module_& m) {
   py::class_<Session>(m, "PredictorSession", "Predictor.session(map): predictions on one map, call after call.")
       .def("predict", &Session::predict, py::arg("tracks"), py::arg("frame") = py::none(), py::kw_only(),
            py::arg("scene") = py::none(), py::arg("batch") = 256,
            "predict(tracks, frame=None, *, scene=None, batch=256) -> Forecast\n\nAs Predictor.predict on the "
-           "session's map. The GIL is released while it runs; calls from several threads take turns.");
+           "session's map, the confidences recalibrated by the outcomes seen so far. The GIL is released "
+           "while it runs; calls from several threads take turns.")
+      .def_property_readonly("outcomes", &Session::outcomes,
+                             "The resolved forecasts the confidences have learnt from (0 with confidence_adapt=0).");
 }
 
 void bind_predictor(py::module_& m) {
@@ -235,10 +258,11 @@ void bind_predictor(py::module_& m) {
            py::arg("index") = py::none(), py::arg("scene") = py::none(), py::arg("batch") = 256, kPredictDoc)
       .def(
           "session",
-          [](py::object self, const py::object& map, const py::object& index) {
-            return std::make_unique<Session>(std::move(self), map, index);
+          [](py::object self, const py::object& map, const py::object& index, const std::optional<double>& confidence_adapt) {
+            return std::make_unique<Session>(std::move(self), map, index, confidence_adapt);
           },
-          py::arg("map"), py::kw_only(), py::arg("index") = py::none(), kSessionDoc)
+          py::arg("map"), py::kw_only(), py::arg("index") = py::none(), py::arg("confidence_adapt") = py::none(),
+          kSessionDoc)
       .def_property_readonly(
           "kind", [](const Predictor& p) { return std::string(predictor::kind_name(p.config().kind)); },
           "The model's kind, e.g. 'catf'.")

@@ -6,6 +6,8 @@
 #include <numeric>
 
 #include "catf/predictor/agent_metrics.h"
+#include "catf/predictor/error.h"
+#include "catf/predictor/online_confidence.h"
 #include "online_confidence.h"
 
 namespace cp = catf::predictor;
@@ -99,4 +101,74 @@ TEST(OnlineConfidence, TheRankingStaysAndRecordingsAndClassesStayApart) {
   Case d(10, 1);
   ci::adapt_confidences(d.f, d.p, 0.0);
   for (const auto& a : d.p.agents) EXPECT_DOUBLE_EQ(a.confidences[0], 0.4);
+}
+
+namespace {
+
+// One agent at frame t of a recording where track "0" drives along x at 1 m a frame: its
+// features (1 s a frame, two future steps) and its forecast, the first hypothesis exact.
+struct Step {
+  cp::Features f;
+  std::vector<cp::AgentForecast> forecasts;
+  Step(std::int64_t t, const char* agent = "0") {
+    f.spec.history = 1, f.spec.future = 2, f.spec.dt = 1.0;
+    f.count = 1;
+    f.history = {-1.0f, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 1, 1};  // 1 m/s: moving
+    f.pose = {static_cast<double>(t), 0, 0};
+    f.scene_id = {"rec"}, f.agent_id = {agent}, f.frame_id = {t};
+    cp::AgentForecast a;
+    a.scene_id = "rec", a.agent_id = agent, a.frame_id = t, a.steps = 2;
+    a.confidences = {0.4, 0.3, 0.3};
+    const double x = static_cast<double>(t);
+    a.xy = {{x + 1, 0}, {x + 2, 0}, {x + 1, 3}, {x + 2, 3}, {x + 1, -3}, {x + 2, -3}};
+    forecasts.push_back(a);
+  }
+};
+
+std::vector<catf::dataset::Recording> driving(std::int64_t frames) {
+  catf::dataset::Recording r;
+  r.scene_id = "rec", r.frame_count = frames;
+  catf::dataset::Track t;
+  t.id = "0";
+  for (std::int64_t k = 0; k < frames; ++k) {
+    catf::dataset::AgentState s;
+    s.x = static_cast<double>(k);
+    t.states.push_back(s), t.present.push_back(1);
+  }
+  r.tracks.push_back(t);
+  r.index_frames();
+  return {r};
+}
+
+}  // namespace
+
+TEST(OnlineConfidence, ALoopLearnsFromItsForecastsOnceTheirHorizonHasPassed) {
+  const std::vector<catf::dataset::Recording> recording = driving(20);
+  cp::OnlineConfidence online(10.0, 2);
+  Step t0(0), t1(1), t2(2);
+  online.update(t0.f, recording, t0.forecasts);
+  online.update(t1.f, recording, t1.forecasts);
+  EXPECT_EQ(online.outcomes(), 0u);
+  EXPECT_EQ(online.pending(), 2u);
+  EXPECT_DOUBLE_EQ(t1.forecasts[0].confidences[0], 0.4) << "nothing resolved yet";
+  online.update(t2.f, recording, t2.forecasts);  // frame 0's horizon has passed: its first was right
+  EXPECT_EQ(online.outcomes(), 1u);
+  EXPECT_GT(t2.forecasts[0].confidences[0], 0.4);
+  EXPECT_NEAR(t2.forecasts[0].confidences[0] + 2 * t2.forecasts[0].confidences[1], 1.0, 1e-12);
+  // An agent the recording does not have is forgotten without an outcome; time going back (a
+  // new log under the same name) forgets what lies ahead of it.
+  Step ghost(3, "9");
+  online.update(ghost.f, recording, ghost.forecasts);  // frame 1's resolves
+  EXPECT_EQ(online.outcomes(), 2u);
+  EXPECT_EQ(online.pending(), 2u);  // frame 2's (agent 0) and frame 3's (agent 9)
+  Step late(6, "9"), later(7);
+  online.update(late.f, recording, late.forecasts);
+  EXPECT_EQ(online.outcomes(), 3u) << "frame 2's resolved, agent 9's forgotten";
+  online.update(later.f, recording, later.forecasts);
+  EXPECT_EQ(online.pending(), 2u);  // frames 6 (agent 9) and 7 (agent 0)
+  Step back(0);
+  online.update(back.f, recording, back.forecasts);
+  EXPECT_EQ(online.pending(), 1u) << "only the forecast just made";
+  EXPECT_EQ(online.outcomes(), 3u);
+  EXPECT_THROW(cp::OnlineConfidence(0.0, 2), cp::PredictorError);
 }

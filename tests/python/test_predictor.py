@@ -135,6 +135,30 @@ def test_a_session_predicts_what_predict_does_call_after_call(model, town):
         session.predict(tracks, FRAME, scene="nope")
 
 
+def test_a_session_recalibrates_its_confidences_from_the_outcomes_it_has_seen(model, town):
+    """Once a forecast's 5 s have passed, the session learns whether its top hypothesis was the
+    closest and shifts later forecasts' top confidence; trajectories and ranking stay predict's."""
+    map_path, tracks_path = town
+    m = catf.load_map(str(map_path))
+    tracks = catf.read_tracks(str(tracks_path))
+    session, fixed = model.session(m), model.session(m, confidence_adapt=0)
+    learnt = []
+    for frame in range(20, 200, 10):
+        expected = model.predict(m, tracks, frame)
+        got, same = session.predict(tracks, frame), fixed.predict(tracks, frame)
+        assert np.array_equal(got.trajectories, expected.trajectories)
+        assert np.array_equal(same.confidences, expected.confidences) and fixed.outcomes == 0
+        assert (got.confidences.argmax(1) == expected.confidences.argmax(1)).all()
+        assert np.allclose(got.confidences.sum(1), 1.0)
+        if frame < 20 + 50:  # nothing has resolved yet
+            assert session.outcomes == 0 and np.array_equal(got.confidences, expected.confidences)
+        learnt.append(session.outcomes)
+    assert learnt[-1] > 0 and learnt == sorted(learnt)
+    assert not np.array_equal(got.confidences, expected.confidences)
+    with pytest.raises(ValueError, match="confidence_adapt"):
+        model.session(m, confidence_adapt=-1)
+
+
 def test_the_allocator_is_tuned_as_the_commands_tune_it():
     code = "import catf; catf.Predictor; print(catf.allocator_tuned())"
     tuned = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
