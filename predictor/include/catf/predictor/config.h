@@ -126,12 +126,12 @@ struct ModelConfig {
   // above the first.
   std::string confidences = "rank";
   std::vector<double> top_confidences;
-  // Evaluation through a recording (catf eval, Python's evaluate) recalibrates the most
-  // confident hypothesis's confidence online from the outcomes it has already seen there, the
-  // predictions whose horizon has passed, stopped and moving agents apart; this is the prior's
-  // strength (about 5x as many outcomes outweigh validation's calibration). 0: off; catf eval
-  // --confidence-adapt overrides it. predictor/src/online_confidence.h,
-  // docs/experiments/online_confidence.md.
+  // Evaluation through a recording (catf eval, Python's evaluate) and a prediction loop
+  // (Python's PredictorSession, OnlineConfidence) recalibrate the most confident hypothesis's
+  // confidence online from the outcomes already seen, the predictions whose horizon has passed,
+  // stopped and moving agents apart; this is the prior's strength (about 5x as many outcomes
+  // outweigh validation's calibration). 0: off; catf eval --confidence-adapt overrides it.
+  // catf/predictor/online_confidence.h, docs/experiments/online_confidence.md.
   double confidence_adapt = 0.0;
   // An ensemble: `ensemble` (> 1) networks of this configuration, trained separately (other
   // seeds) and joined by `catf ensemble`. Inference pools the members' hypotheses, each member's
