@@ -28,6 +28,9 @@ int cmd_eval(const std::vector<std::string>& argv) {
   const long max_samples = args.integer("--max-samples", 0);
   if (max_samples < 0) throw UsageError("--max-samples must be >= 0");
   const feasibility::FilterOptions filter = filter_options_flag(args, "--filter");
+  // --confidence-adapt P: the online recalibration's prior (0 off) instead of the model's.
+  const double adapt = args.number("--confidence-adapt", 0.0);
+  if (!(adapt >= 0.0)) throw UsageError("--confidence-adapt must be >= 0");
 
   predictor::tune_allocator();
   set_threads_flag(args);
@@ -51,9 +54,7 @@ int cmd_eval(const std::vector<std::string>& argv) {
   options.checks.unmapped = unmapped_flag(args);
   if (args.has("--filter")) options.filter = &filter;
   options.source = data.get();  // the stationary agents as obstacles, from the recordings
-  // --confidence-adapt P: the online recalibration's prior (0 off) instead of the model's.
-  options.confidence_adapt = args.number("--confidence-adapt", model.config().confidence_adapt);
-  if (!(options.confidence_adapt >= 0.0)) throw UsageError("--confidence-adapt must be >= 0");
+  options.confidence_adapt = args.has("--confidence-adapt") ? adapt : model.config().confidence_adapt;
   const predictor::Evaluation e = predictor::evaluate(model, features, data->indexes(), options);
   const predictor::Metrics& m = e.metrics;
 

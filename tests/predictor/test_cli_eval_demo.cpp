@@ -68,7 +68,7 @@ TEST(CliEval, ConfidenceAdaptMovesOnlyTheConfidences) {
   // Through a recording the most confident hypothesis's confidence is recalibrated from the
   // outcomes already seen (ModelConfig::confidence_adapt); the hypotheses and their ranking stay.
   const std::filesystem::path dir = catf::test::temp_dir("eval_adapt");
-  ASSERT_EQ(catf::test::run_catf("generate --seed 4 --duration 60 --out " + (dir / "town").string()).status, 0);
+  ASSERT_EQ(catf::test::run_catf("generate --seed 4 --duration 25 --vehicles 10 --out " + (dir / "town").string()).status, 0);
   const std::string data = "eval --map " + (dir / "town" / "map.geojson").string() + " --tracks " +
                            (dir / "town" / "tracks.csv").string() + " --split all --no-cache --json --threads 1";
   const catf::test::CliRun off = catf::test::run_catf(data + " --confidence-adapt 0");
