@@ -119,7 +119,8 @@ void adapt_confidences(const Features& f, feasibility::Predictions& p, double pr
 
 }  // namespace internal
 
-OnlineConfidence::OnlineConfidence(double prior, int future) : prior_(prior), future_(future) {
+OnlineConfidence::OnlineConfidence(double prior, int future, std::size_t max_pending)
+    : prior_(prior), future_(future), max_pending_(max_pending) {
   if (!(prior > 0.0)) throw PredictorError("OnlineConfidence: the prior must be > 0");
   if (future < 1) throw PredictorError("OnlineConfidence: the horizon must be at least one frame");
 }
@@ -133,6 +134,7 @@ void OnlineConfidence::update(const Features& f, const std::vector<dataset::Reco
     if (!added) it->second = std::max(it->second, f.frame_id[i]);
   }
   resolve(now, recordings);
+  if (pending_count_ + f.count > max_pending_) forget_absent(now);
   std::vector<char> moving(f.count);
   std::vector<double> z(f.count);
   for (std::size_t i = 0; i < f.count; ++i) {
@@ -198,12 +200,24 @@ void OnlineConfidence::resolve(const std::map<std::string, std::int64_t>& now,
   }
 }
 
+// Scenes no call names any more would hold their forecasts for ever.
+void OnlineConfidence::forget_absent(const std::map<std::string, std::int64_t>& now) {
+  for (auto it = pending_.begin(); it != pending_.end();) {
+    if (now.count(it->first.first)) {
+      ++it;
+      continue;
+    }
+    pending_count_ -= it->second.size();
+    it = pending_.erase(it);
+  }
+}
+
 void OnlineConfidence::remember(const Features& f, const std::vector<AgentForecast>& forecasts,
                                 const std::vector<char>& moving, const std::vector<double>& logits) {
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(1.0 / f.spec.dt));  // once a second
   for (std::size_t i = 0; i < f.count; ++i) {
     const AgentForecast& a = forecasts[i];
-    if (a.hypotheses() < 2 || a.steps == 0 || pending_count_ >= kPending) continue;
+    if (a.hypotheses() < 2 || a.steps == 0 || pending_count_ >= max_pending_) continue;
     std::vector<Pending>& list = pending_[{a.scene_id, a.agent_id}];
     if (!list.empty() && list.back().frame <= a.frame_id && a.frame_id < list.back().frame + every) continue;
     Pending p;

@@ -172,3 +172,15 @@ TEST(OnlineConfidence, ALoopLearnsFromItsForecastsOnceTheirHorizonHasPassed) {
   EXPECT_EQ(online.outcomes(), 3u);
   EXPECT_THROW(cp::OnlineConfidence(0.0, 2), cp::PredictorError);
 }
+
+TEST(OnlineConfidence, WhenFullTheScenesNoLongerCalledAreForgotten) {
+  const std::vector<catf::dataset::Recording> recording = driving(20);
+  cp::OnlineConfidence online(10.0, 2, 2);
+  Step a(0, "0"), b(0, "1"), c(1, "2");
+  online.update(a.f, recording, a.forecasts);
+  online.update(b.f, recording, b.forecasts);
+  EXPECT_EQ(online.pending(), 2u);
+  c.f.scene_id = {"elsewhere"}, c.forecasts[0].scene_id = "elsewhere";
+  online.update(c.f, recording, c.forecasts);
+  EXPECT_EQ(online.pending(), 1u) << "rec's two forgotten, the new one remembered";
+}

@@ -39,19 +39,20 @@ class OutcomeShift {
 class OnlineConfidence {
  public:
   // prior: ModelConfig::confidence_adapt (> 0). future: the forecasts' horizon in frames.
-  OnlineConfidence(double prior, int future);
+  // max_pending: how many forecasts may wait for their outcome; when full, those of the scenes
+  // absent from the current call are forgotten first.
+  OnlineConfidence(double prior, int future, std::size_t max_pending = 20000);
 
   // `forecasts` are the predictions from `features` (in order) on `recordings`' frames. Resolves
   // the remembered forecasts whose horizon has passed by their scene's latest frame in
   // `features` against their agent's observed positions in `recordings` (the scene's; one seen at
   // fewer than half the steps is dropped), shifts the top confidence of `forecasts`, then
-  // remembers them (an agent's at most once a second, as catf eval samples, at most kPending).
+  // remembers them (an agent's at most once a second, as catf eval samples).
   void update(const Features& features, const std::vector<dataset::Recording>& recordings,
               std::vector<AgentForecast>& forecasts);
 
   std::size_t outcomes() const { return seen_[0].size() + seen_[1].size(); }
   std::size_t pending() const { return pending_count_; }
-  static constexpr std::size_t kPending = 20000;
 
  private:
   struct Pending {
@@ -62,11 +63,13 @@ class OnlineConfidence {
     std::vector<float> xy;   // K x steps x 2, map frame
   };
   void resolve(const std::map<std::string, std::int64_t>& now, const std::vector<dataset::Recording>& recordings);
+  void forget_absent(const std::map<std::string, std::int64_t>& now);
   void remember(const Features& features, const std::vector<AgentForecast>& forecasts, const std::vector<char>& moving,
                 const std::vector<double>& logits);
 
   double prior_;
   int future_;
+  std::size_t max_pending_;
   OutcomeShift seen_[2];  // stopped, moving
   std::map<std::pair<std::string, std::string>, std::vector<Pending>> pending_;  // by (scene, agent), oldest first
   std::size_t pending_count_ = 0;
