@@ -21,15 +21,16 @@ double logit(double c) {
 }
 double sigmoid(double z) { return 1.0 / (1.0 + std::exp(-z)); }
 
-// The most confident hypothesis (the first of equals) and its share of the confidences.
-std::size_t top_of(const std::vector<double>& conf, double& share) {
-  std::size_t top = 0;
+using internal::Top;
+
+Top top_of(const std::vector<double>& conf) {
+  Top top;
   double total = 0.0;
   for (std::size_t k = 0; k < conf.size(); ++k) {
     total += conf[k];
-    if (conf[k] > conf[top]) top = k;
+    if (conf[k] > conf[top.index]) top.index = k;
   }
-  share = total > 0.0 ? conf[top] / total : 0.0;
+  top.logit = logit(total > 0.0 ? conf[top.index] / total : 0.0);
   return top;
 }
 
@@ -55,16 +56,15 @@ bool moving_of(const Features& f, std::size_t i) {
 }
 
 // Shifts one agent's top confidence by its class's shift, when that class has outcomes.
-void shift_top(std::vector<double>& conf, OutcomeShift& seen, double prior) {
+void shift_top(std::vector<double>& conf, const Top& top, OutcomeShift& seen) {
   if (conf.size() < 2 || seen.size() == 0) return;
-  double share = 0.0;
-  const std::size_t top = top_of(conf, share);
-  set_top(conf, top, sigmoid(logit(share) + seen.shift(prior)));
+  set_top(conf, top.index, sigmoid(top.logit + seen.shift()));
 }
 
 }  // namespace
 
 void OutcomeShift::add(double z, bool hit) {
+  solved_ = false;
   if (z_.size() < kWindow) {
     z_.push_back(z), hit_.push_back(hit ? 1.0 : 0.0);
     return;
@@ -75,10 +75,11 @@ void OutcomeShift::add(double z, bool hit) {
 
 // The b maximising sum log-likelihood(hit | sigmoid(z + b)) - prior b^2 / 2: concave, so Newton's
 // method from the last shift converges in a few steps.
-double OutcomeShift::shift(double prior) {
-  if (z_.empty()) return 0.0;
+double OutcomeShift::shift() {
+  if (z_.empty() || solved_) return z_.empty() ? 0.0 : b_;
+  solved_ = true;
   for (int it = 0; it < 20; ++it) {
-    double g = -prior * b_, h = prior;
+    double g = -prior_ * b_, h = prior_;
     for (std::size_t j = 0; j < z_.size(); ++j) {
       const double q = sigmoid(z_[j] + b_);
       g += hit_[j] - q, h += q * (1.0 - q);
@@ -101,18 +102,15 @@ void adapt_confidences(const Features& f, feasibility::Predictions& p, double pr
   for (auto& [key, rows] : recordings) {
     std::stable_sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return f.frame_id[a] < f.frame_id[b]; });
     std::vector<char> moving(rows.size());
-    std::vector<double> z(rows.size());  // the model's top confidence, before any shift
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      double share = 0.0;
-      top_of(p.agents[rows[r]].confidences, share);
-      moving[r] = moving_of(f, rows[r]), z[r] = logit(share);
-    }
-    OutcomeShift seen[2];
+    std::vector<Top> top(rows.size());  // as the model gave them, before any shift
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      moving[r] = moving_of(f, rows[r]), top[r] = top_of(p.agents[rows[r]].confidences);
+    OutcomeShift seen[2] = {OutcomeShift(prior), OutcomeShift(prior)};
     std::size_t resolved = 0;  // rows[0, resolved) have been added to `seen`
     for (std::size_t r = 0; r < rows.size(); ++r) {
       for (; resolved < rows.size() && f.frame_id[rows[resolved]] + f.spec.future <= f.frame_id[rows[r]]; ++resolved)
-        if (hit[rows[resolved]] >= 0) seen[moving[resolved] ? 1 : 0].add(z[resolved], hit[rows[resolved]] == 1);
-      shift_top(p.agents[rows[r]].confidences, seen[moving[r] ? 1 : 0], prior);
+        if (hit[rows[resolved]] >= 0) seen[moving[resolved] ? 1 : 0].add(top[resolved].logit, hit[rows[resolved]] == 1);
+      shift_top(p.agents[rows[r]].confidences, top[r], seen[moving[r] ? 1 : 0]);
     }
   }
 }
@@ -136,14 +134,10 @@ void OnlineConfidence::update(const Features& f, const std::vector<dataset::Reco
   resolve(now, recordings);
   if (pending_count_ + f.count > max_pending_) forget_absent(now);
   std::vector<char> moving(f.count);
-  std::vector<double> z(f.count);
-  for (std::size_t i = 0; i < f.count; ++i) {
-    double share = 0.0;
-    top_of(forecasts[i].confidences, share);
-    moving[i] = moving_of(f, i), z[i] = logit(share);
-  }
-  remember(f, forecasts, moving, z);
-  for (std::size_t i = 0; i < f.count; ++i) shift_top(forecasts[i].confidences, seen_[moving[i] ? 1 : 0], prior_);
+  std::vector<Top> top(f.count);
+  for (std::size_t i = 0; i < f.count; ++i) moving[i] = moving_of(f, i), top[i] = top_of(forecasts[i].confidences);
+  remember(f, forecasts, moving, top);
+  for (std::size_t i = 0; i < f.count; ++i) shift_top(forecasts[i].confidences, top[i], seen_[moving[i] ? 1 : 0]);
 }
 
 namespace {
@@ -213,7 +207,7 @@ void OnlineConfidence::forget_absent(const std::map<std::string, std::int64_t>& 
 }
 
 void OnlineConfidence::remember(const Features& f, const std::vector<AgentForecast>& forecasts,
-                                const std::vector<char>& moving, const std::vector<double>& logits) {
+                                const std::vector<char>& moving, const std::vector<Top>& tops) {
   const std::int64_t every = std::max<std::int64_t>(1, std::llround(1.0 / f.spec.dt));  // once a second
   for (std::size_t i = 0; i < f.count; ++i) {
     const AgentForecast& a = forecasts[i];
@@ -221,9 +215,7 @@ void OnlineConfidence::remember(const Features& f, const std::vector<AgentForeca
     std::vector<Pending>& list = pending_[{a.scene_id, a.agent_id}];
     if (!list.empty() && list.back().frame <= a.frame_id && a.frame_id < list.back().frame + every) continue;
     Pending p;
-    p.frame = a.frame_id, p.moving = moving[i] != 0, p.logit = logits[i], p.steps = a.steps;
-    double share = 0.0;
-    p.top = top_of(a.confidences, share);
+    p.frame = a.frame_id, p.moving = moving[i] != 0, p.logit = tops[i].logit, p.top = tops[i].index, p.steps = a.steps;
     p.xy.reserve(a.xy.size() * 2);
     for (const map::Point& w : a.xy) p.xy.push_back(static_cast<float>(w.x)), p.xy.push_back(static_cast<float>(w.y));
     list.push_back(std::move(p));

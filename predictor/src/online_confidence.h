@@ -3,10 +3,19 @@
 // docs/experiments/online_confidence.md). No libtorch.
 #pragma once
 
+#include <cstddef>
+
 #include "catf/feasibility/predictions.h"
 #include "catf/predictor/features.h"
 
 namespace catf::predictor::internal {
+
+// An agent's most confident hypothesis (the first of equals) and the logit of its share of the
+// confidences, as the model gave them.
+struct Top {
+  std::size_t index = 0;
+  double logit = 0.0;
+};
 
 // For each sample i of `f` (predictions p in the same order, map frame), the samples of the same
 // recording whose whole future lies at or before i's t (frame_j + future <= frame_i) and of the

@@ -19,6 +19,10 @@
 
 namespace catf::predictor {
 
+namespace internal {
+struct Top;  // an agent's most confident hypothesis (predictor/src/online_confidence.h)
+}
+
 // One class's resolved outcomes (stopped or moving agents): each the logit of a forecast's top
 // confidence as the model gave it and whether that hypothesis was the closest. The shift is the
 // MAP logit offset under a Gaussian prior of strength `prior`; only the latest kWindow outcomes
@@ -26,14 +30,17 @@ namespace catf::predictor {
 class OutcomeShift {
  public:
   static constexpr std::size_t kWindow = 5000;
+  explicit OutcomeShift(double prior) : prior_(prior) {}
   void add(double logit, bool hit);
-  double shift(double prior);  // 0 without outcomes
+  double shift();  // 0 without outcomes; solved again only after an add
   std::size_t size() const { return z_.size(); }
 
  private:
+  double prior_;
   std::vector<double> z_, hit_;
   std::size_t next_ = 0;  // where the next outcome goes once the window is full
   double b_ = 0.0;        // the last shift, where Newton's method starts
+  bool solved_ = true;    // b_ is the shift of the outcomes as they are
 };
 
 class OnlineConfidence {
@@ -65,12 +72,12 @@ class OnlineConfidence {
   void resolve(const std::map<std::string, std::int64_t>& now, const std::vector<dataset::Recording>& recordings);
   void forget_absent(const std::map<std::string, std::int64_t>& now);
   void remember(const Features& features, const std::vector<AgentForecast>& forecasts, const std::vector<char>& moving,
-                const std::vector<double>& logits);
+                const std::vector<internal::Top>& tops);
 
   double prior_;
   int future_;
   std::size_t max_pending_;
-  OutcomeShift seen_[2];  // stopped, moving
+  OutcomeShift seen_[2] = {OutcomeShift(prior_), OutcomeShift(prior_)};  // stopped, moving
   std::map<std::pair<std::string, std::string>, std::vector<Pending>> pending_;  // by (scene, agent), oldest first
   std::size_t pending_count_ = 0;
 };
